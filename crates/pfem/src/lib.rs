@@ -21,6 +21,7 @@ pub mod boundary;
 pub mod effects;
 pub mod error;
 pub mod particles;
+pub mod recession;
 pub mod reduction;
 pub mod scaling;
 pub mod simulation;

@@ -21,8 +21,9 @@ use crate::effects::Inertia;
 use crate::error::{PfemError, StepFailure, invalid};
 use crate::simulation::Simulation;
 
-/// A particle belongs to the failed mass when it moves at least this fraction of the
-/// mechanism's largest displacement.
+/// No particle moving less than this fraction of the mechanism's largest displacement
+/// belongs to the failed mass; the particles moving at least half of it seed the block's
+/// rigid motion (see [`failed_mass`]).
 pub const MECHANISM_FRACTION: f64 = 0.1;
 
 /// The parameters of a strength-reduction sequence.
@@ -133,18 +134,64 @@ pub enum ReductionOutcome {
     },
 }
 
-/// The particles that move with a mechanism: |u_k| ≥ [`MECHANISM_FRACTION`] × max |u|.
-pub fn failed_mass(mechanism: &[[f64; 2]]) -> Vec<usize> {
-    let max = mechanism
-        .iter()
-        .map(|u| u[0].hypot(u[1]))
-        .fold(0.0, f64::max);
-    if max == 0.0 {
+/// The particles that move with a mechanism: those that follow the failing block's rigid
+/// motion more closely than they stay at rest.
+///
+/// A mechanism is a block moving almost rigidly over a shear band a few particles wide
+/// (paper fig. 7), whose particles move by anything between the block's motion and none.
+/// The block's motion R(x) = t + ω ẑ × (x − x̄) is fitted by least squares to the particles
+/// moving at least half the largest displacement; then particle k belongs to the failed mass
+/// when |u_k − R(x_k)| < |u_k| (it is nearer to moving with the block than to standing
+/// still, which cuts the band along its middle) and |u_k| ≥ [`MECHANISM_FRACTION`] × max |u|.
+/// The fit is repeated on the particles so found until they no longer change (at most 8
+/// times). Positions are `positions`, displacements `mechanism`; empty when nothing moves.
+pub fn failed_mass(positions: &[[f64; 2]], mechanism: &[[f64; 2]]) -> Vec<usize> {
+    let norm = |u: [f64; 2]| u[0].hypot(u[1]);
+    let max = mechanism.iter().map(|&u| norm(u)).fold(0.0, f64::max);
+    if max == 0.0 || !max.is_finite() {
         return Vec::new();
     }
-    (0..mechanism.len())
-        .filter(|&k| mechanism[k][0].hypot(mechanism[k][1]) >= MECHANISM_FRACTION * max)
-        .collect()
+    let mut set: Vec<usize> = (0..mechanism.len())
+        .filter(|&k| norm(mechanism[k]) >= 0.5 * max)
+        .collect();
+    for _ in 0..8 {
+        let [t, c, omega] = fit_rigid(positions, mechanism, &set);
+        let next: Vec<usize> = (0..mechanism.len())
+            .filter(|&k| {
+                let u = mechanism[k];
+                let d = [positions[k][0] - c[0], positions[k][1] - c[1]];
+                let r = [t[0] - omega[0] * d[1], t[1] + omega[0] * d[0]];
+                norm(u) >= MECHANISM_FRACTION * max && norm([u[0] - r[0], u[1] - r[1]]) < norm(u)
+            })
+            .collect();
+        if next == set || next.is_empty() {
+            return if next.is_empty() { set } else { next };
+        }
+        set = next;
+    }
+    set
+}
+
+/// The least-squares rigid motion of the particles `set`: [translation at the centroid,
+/// centroid, [ω, 0]] with u ≈ t + ω ẑ × (x − x̄) (small rotation).
+fn fit_rigid(positions: &[[f64; 2]], u: &[[f64; 2]], set: &[usize]) -> [[f64; 2]; 3] {
+    let n = set.len().max(1) as f64;
+    let mut c = [0.0; 2];
+    let mut t = [0.0; 2];
+    for &k in set {
+        c[0] += positions[k][0] / n;
+        c[1] += positions[k][1] / n;
+        t[0] += u[k][0] / n;
+        t[1] += u[k][1] / n;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for &k in set {
+        let d = [positions[k][0] - c[0], positions[k][1] - c[1]];
+        num += d[0] * u[k][1] - d[1] * u[k][0];
+        den += d[0] * d[0] + d[1] * d[1];
+    }
+    let omega = if den > 0.0 { num / den } else { 0.0 };
+    [t, c, [omega, 0.0]]
 }
 
 /// Sets every particle whose material has a strength to cohesion `c` (Pa).
@@ -217,7 +264,7 @@ pub fn reduce_until_failure(
                 cohesion: c.max(0.0),
                 criterion: FailureCriterion::NoAdmissibleState { status },
                 states,
-                failed: failed_mass(&mechanism),
+                failed: failed_mass(&sim.particles().position, &mechanism),
                 mechanism,
             }));
         }
@@ -234,7 +281,7 @@ pub fn reduce_until_failure(
                 cohesion: c.max(0.0),
                 criterion: FailureCriterion::Displacement { index },
                 states,
-                failed: failed_mass(&mechanism),
+                failed: failed_mass(&sim.particles().position, &mechanism),
                 mechanism,
             }));
         }

@@ -65,6 +65,23 @@ pub struct RunStats {
     pub remesh_time: f64,
 }
 
+impl RunStats {
+    /// The work done since `earlier`, a snapshot of the same run (counters and timers
+    /// subtracted).
+    pub fn since(&self, earlier: &RunStats) -> RunStats {
+        RunStats {
+            steps: self.steps - earlier.steps,
+            solves: self.solves - earlier.solves,
+            retried_steps: self.retried_steps - earlier.retried_steps,
+            solver_iterations: self.solver_iterations - earlier.solver_iterations,
+            remeshes: self.remeshes - earlier.remeshes,
+            assembly_time: self.assembly_time - earlier.assembly_time,
+            solve_time: self.solve_time - earlier.solve_time,
+            remesh_time: self.remesh_time - earlier.remesh_time,
+        }
+    }
+}
+
 /// What one step did.
 #[derive(Debug, Clone)]
 pub struct StepReport {
@@ -180,6 +197,19 @@ impl Simulation {
             },
             boundary_forces: vec![[0.0; 2]; n_boundaries],
         })
+    }
+
+    /// Adds work done elsewhere to this run's counters, e.g. a trial step solved on a clone
+    /// and dropped, so that the counters and timers cover all the work the run did. The
+    /// steps of `extra` are not counted as steps of this run.
+    pub fn add_work(&mut self, extra: &RunStats) {
+        let s = &mut self.stats;
+        s.solves += extra.solves;
+        s.solver_iterations += extra.solver_iterations;
+        s.remeshes += extra.remeshes;
+        s.assembly_time += extra.assembly_time;
+        s.solve_time += extra.solve_time;
+        s.remesh_time += extra.remesh_time;
     }
 
     /// The particles.

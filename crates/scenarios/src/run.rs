@@ -11,6 +11,13 @@ use crate::output::{
     CsvWriter, FieldData, Frame, LinePlot, OutputError, PvdWriter, Series, Style, write_svg,
 };
 use crate::reference::SlidingBlockReference;
+
+mod plots;
+mod recession;
+
+pub use recession::{
+    FailureSummary, RECESSION_COLUMNS, RecessionSummary, ReferenceComparison, outline,
+};
 use crate::scene::{Benchmark, Scene, SceneError};
 
 /// Errors of a run.
@@ -31,6 +38,10 @@ pub enum RunError {
         #[source]
         source: std::io::Error,
     },
+    /// A benchmark's reference could not be computed, or the scene has nothing to measure
+    /// it on.
+    #[error("{0}")]
+    Reference(String),
     /// The simulation stopped; the last good state and the summary were written.
     #[error("the run stopped at t = {time} s: {source}")]
     Stopped {
@@ -106,6 +117,12 @@ pub struct Summary {
     pub area: [f64; 2],
     /// The comparison with the scene's reference, if it has one.
     pub benchmark: Option<BenchmarkSummary>,
+    /// The failures of a uniform-weathering run, in order (absent for other runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failures: Option<Vec<FailureSummary>>,
+    /// The rest of a uniform-weathering run's results (absent for other runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recession: Option<RecessionSummary>,
 }
 
 /// A run compared with its benchmark's reference.
@@ -170,7 +187,7 @@ impl Probe {
                 start: sim.particles().centre_of_mass(),
                 max_penetration: 0.0,
             },
-            None => Probe::None,
+            _ => Probe::None,
         }
     }
 
@@ -295,6 +312,9 @@ pub fn frame(sim: &Simulation) -> Frame {
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
     let wall = Instant::now();
     let mut sim = scene.build()?;
+    if scene.weathering.is_some() {
+        return recession::run_recession(scene, options, wall, sim);
+    }
     let out = options.out_dir.as_path();
     std::fs::create_dir_all(out).map_err(|source| RunError::Io {
         path: out.to_path_buf(),
@@ -442,6 +462,8 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
         remesh_time: stats.remesh_time,
         area: [area0, sim.area()],
         benchmark: probe.summary(&sim, area0),
+        failures: None,
+        recession: None,
     };
     if options.plots {
         write_plots(out, &summary, &columns)?;

@@ -67,6 +67,7 @@ use std::path::Path;
 use serde::{Deserialize, Deserializer, Serialize};
 use talus_pfem::conic::{KktSolver, Settings};
 use talus_pfem::material::MaterialParams;
+use talus_pfem::recession::{RecessionParams, Search};
 use talus_pfem::{ContactLaw, Effects, Inertia, Remeshing, Scaling, SimulationParams, StepParams};
 
 pub use error::{Location, SceneError};
@@ -116,9 +117,94 @@ pub struct Scene {
     /// The `[output]` table.
     #[serde(default)]
     pub output: OutputParams,
+    /// The `[weathering]` table: how the material's strength decreases, if it does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weathering: Option<WeatheringSpec>,
+    /// The `[failure]` table: how failures are detected (with weathering).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<FailureParams>,
+    /// The `[debris]` table: what happens to a failed mass (with weathering). Default
+    /// `handling = "remove"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub debris: Option<DebrisParams>,
     /// The `[benchmark]` table: the reference this scene is checked against, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub benchmark: Option<Benchmark>,
+}
+
+/// The `[weathering]` table, tagged by `model` (DESIGN.md §5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+#[non_exhaustive]
+pub enum WeatheringSpec {
+    /// Uniform weathering (paper section 5): the cohesion of every particle decreases
+    /// between quasi-static states, friction constant, and the cliff fails in a sequence of
+    /// landslides (run by [`talus_pfem::recession`]).
+    Uniform {
+        /// The cohesion resolution Δc (Pa), positive: the decrement between states when
+        /// stepping (paper: 500 Pa), the final bracket's width when bisecting. Required.
+        decrement: f64,
+        /// `"stepping"` (one state per Δc, as the paper) or `"bisection"` (each failure's
+        /// cohesion bracketed to within Δc). Default `"stepping"`.
+        #[serde(default)]
+        search: SearchMethod,
+        /// The cohesion floor (Pa), at least 0: the sequence ends when the cliff stands at it.
+        /// Default 0.
+        #[serde(default)]
+        min_cohesion: f64,
+    },
+}
+
+/// How a uniform-weathering run finds each failure's cohesion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SearchMethod {
+    /// One quasi-static state per decrement (states that stay elastic are skipped exactly).
+    #[default]
+    Stepping,
+    /// Bisection of the bracket between standing and failing to within the decrement.
+    Bisection,
+}
+
+/// The `[failure]` table: the failure criterion of DESIGN.md §6.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FailureParams {
+    /// The failure index I_failure = d_crest / H at which a failure is declared, positive.
+    /// Default 3.5 × 10⁻³ (paper section 5).
+    #[serde(default = "default_failure_index")]
+    pub index: f64,
+    /// The run ends after this many failures, at least 1. Required.
+    pub max_failures: usize,
+    /// The cliff height H (m), positive. Default: the height of the bodies' bounding box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<f64>,
+    /// The undisturbed top level (m) on which the crest is sought. Default: the top of the
+    /// bodies' bounding box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top_level: Option<f64>,
+    /// Free-surface particles within this distance (m) of the top level are on it,
+    /// positive. Default: half the smallest body spacing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level_tolerance: Option<f64>,
+}
+
+/// The `[debris]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DebrisParams {
+    /// What happens to a failed mass. Default `"remove"`.
+    pub handling: DebrisHandling,
+}
+
+/// What happens to a failed mass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum DebrisHandling {
+    /// Removed at once (weathering-limited conditions, paper section 5).
+    #[default]
+    Remove,
 }
 
 /// The `[scene]` table.
@@ -405,6 +491,16 @@ pub enum Benchmark {
         /// The block's mass m (kg per metre of thickness), positive.
         mass: f64,
     },
+    /// The uniformly weathering vertical cliff of the paper's section 5, against the
+    /// log-spiral limit-analysis sequence of Utili & Crosta (2011a)
+    /// ([`crate::limit_analysis::failure_sequence`]) of the same cliff (height, friction and
+    /// unit weight from the scene).
+    UniformWeathering {
+        /// Where the reference mechanisms' lower end lies: `"toe"` (Utili & Crosta) or
+        /// `"face"`. Default `"toe"`.
+        #[serde(default = "default_lower_end")]
+        lower_end: crate::limit_analysis::LowerEnd,
+    },
 }
 
 impl Benchmark {
@@ -412,6 +508,7 @@ impl Benchmark {
     pub fn kind(&self) -> &'static str {
         match self {
             Benchmark::SlidingBlock { .. } => "sliding-block",
+            Benchmark::UniformWeathering { .. } => "uniform-weathering",
         }
     }
 }
@@ -559,6 +656,61 @@ impl Scene {
         validate::solver_settings(&self.solver)
     }
 
+    /// The bodies' bounding box in y: (lowest, highest) vertex elevation (m).
+    pub fn vertical_extent(&self) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for v in self.bodies.iter().flat_map(|b| &b.polygon) {
+            lo = lo.min(v[1]);
+            hi = hi.max(v[1]);
+        }
+        (lo, hi)
+    }
+
+    /// The parameters of a uniform-weathering recession run, with the `[failure]` table's
+    /// defaults filled in; `None` unless the scene has uniform weathering. The start cohesion
+    /// is that of the materials (validation makes every strength material share it).
+    pub fn recession_params(&self) -> Result<Option<RecessionParams>, SceneError> {
+        let Some(WeatheringSpec::Uniform {
+            decrement,
+            search,
+            min_cohesion,
+        }) = self.weathering
+        else {
+            return Ok(None);
+        };
+        self.validate()?;
+        let failure = self
+            .failure
+            .expect("validated: uniform weathering has a [failure] table");
+        let (lo, hi) = self.vertical_extent();
+        let spacing = self
+            .bodies
+            .iter()
+            .map(|b| b.spacing)
+            .fold(f64::INFINITY, f64::min);
+        let start_cohesion = self
+            .materials
+            .iter()
+            .filter_map(|m| m.mohr_coulomb.map(|mc| mc.cohesion))
+            .fold(0.0, f64::max);
+        Ok(Some(RecessionParams {
+            search: match search {
+                SearchMethod::Stepping => Search::Stepping { decrement },
+                SearchMethod::Bisection => Search::Bisection {
+                    tolerance: decrement,
+                },
+            },
+            failure_index: failure.index,
+            height: failure.height.unwrap_or(hi - lo),
+            top_level: failure.top_level.unwrap_or(hi),
+            level_tolerance: failure.level_tolerance.unwrap_or(0.5 * spacing),
+            start_cohesion,
+            min_cohesion,
+            max_failures: failure.max_failures,
+        }))
+    }
+
     /// The simulation's parameters: [`SimulationParams::new`] with the scene's time step,
     /// θs, gravity, scaling and solver settings, then the `[mesh]` and `[solver]` values.
     pub fn simulation_params(&self) -> Result<SimulationParams, SceneError> {
@@ -584,6 +736,14 @@ impl Scene {
         }
         Ok(params)
     }
+}
+
+fn default_failure_index() -> f64 {
+    3.5e-3
+}
+
+fn default_lower_end() -> crate::limit_analysis::LowerEnd {
+    crate::limit_analysis::LowerEnd::Toe
 }
 
 fn default_gravity() -> [f64; 2] {

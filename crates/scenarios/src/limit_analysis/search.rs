@@ -9,6 +9,7 @@ use super::{Admissibility, LimitAnalysisError, LogSpiral, Profile};
 
 /// Where the lower end of the mechanisms may lie.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum LowerEnd {
     /// Through the toe, as Utili & Crosta (2011a) assume: two parameters, the upper end's
     /// distance behind the toe along the profile and the spiral's sweep.

@@ -4,9 +4,9 @@ use talus_pfem::conic::{ConicError, Settings};
 use talus_pfem::geometry::primitives::{closest_point_on_segment, distance, orient2d};
 use talus_pfem::geometry::{GeometryError, MAX_COORDINATE, MAX_FILL_PARTICLES, Polygon};
 use talus_pfem::material::{ElasticParams, MaterialError, MaterialParams, MohrCoulombParams};
-use talus_pfem::{PfemError, Remeshing};
+use talus_pfem::{Inertia, PfemError, Remeshing};
 
-use super::{Benchmark, MaterialSpec, Scene, SceneError, SolverParams};
+use super::{Benchmark, MaterialSpec, Scene, SceneError, SolverParams, WeatheringSpec};
 
 /// The most halvings of a step: 2²⁰ sub-steps of one step is already far past useful.
 const MAX_HALVINGS: u32 = 20;
@@ -341,7 +341,18 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
     p.non_negative("output.frame_interval", scene.output.frame_interval);
     p.non_negative("output.series_interval", scene.output.series_interval);
 
+    // [weathering], [failure], [debris]
+    weathering_problems(scene, &mut p);
+
     // [benchmark]
+    if let Some(Benchmark::UniformWeathering { .. }) = scene.benchmark
+        && scene.weathering.is_none()
+    {
+        p.push(
+            "benchmark.kind",
+            "\"uniform-weathering\" needs a [weathering] table with model = \"uniform\"",
+        );
+    }
     if let Some(Benchmark::SlidingBlock {
         slope_deg,
         friction_deg,
@@ -368,6 +379,91 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
     }
 
     p.0
+}
+
+/// The problems of the weathering, failure and debris tables.
+fn weathering_problems(scene: &Scene, p: &mut Problems) {
+    let Some(WeatheringSpec::Uniform {
+        decrement,
+        min_cohesion,
+        ..
+    }) = scene.weathering
+    else {
+        if scene.failure.is_some() {
+            p.push("failure", "needs a [weathering] table: nothing fails without it");
+        }
+        if scene.debris.is_some() {
+            p.push("debris", "needs a [weathering] table: nothing fails without it");
+        }
+        return;
+    };
+    p.positive("weathering.decrement", decrement);
+    p.non_negative("weathering.min_cohesion", min_cohesion);
+    if scene.effects.inertia != Inertia::QuasiStatic {
+        p.push(
+            "effects.inertia",
+            "uniform weathering runs quasi-static states: set inertia = \"quasi-static\"",
+        );
+    }
+    if scene.effects.plasticity == Some(false) {
+        p.push(
+            "effects.plasticity",
+            "uniform weathering needs plasticity: the cliff fails by yielding",
+        );
+    }
+    let strengths: Vec<(usize, f64)> = scene
+        .materials
+        .iter()
+        .enumerate()
+        .filter_map(|(i, m)| m.mohr_coulomb.map(|mc| (i, mc.cohesion)))
+        .collect();
+    match strengths.first() {
+        None => p.push(
+            "weathering",
+            "uniform weathering needs a material with a [mohr_coulomb] strength",
+        ),
+        Some(&(i0, c0)) => {
+            for &(i, c) in &strengths[1..] {
+                if c != c0 {
+                    p.push(
+                        format!("materials[{i}].mohr_coulomb.cohesion"),
+                        format!(
+                            "uniform weathering lowers one cohesion for all materials: \
+                             materials[{i0}] has {c0} Pa, this one {c} Pa"
+                        ),
+                    );
+                }
+            }
+            if min_cohesion.is_finite() && min_cohesion > c0 {
+                p.push(
+                    "weathering.min_cohesion",
+                    format!("must not exceed the materials' cohesion {c0} Pa, got {min_cohesion}"),
+                );
+            }
+        }
+    }
+    let Some(f) = scene.failure else {
+        p.push(
+            "failure",
+            "uniform weathering needs a [failure] table (at least max_failures)",
+        );
+        return;
+    };
+    p.positive("failure.index", f.index);
+    if f.max_failures == 0 {
+        p.push("failure.max_failures", "must be at least 1, got 0");
+    }
+    if let Some(h) = f.height {
+        p.positive("failure.height", h);
+    }
+    if let Some(t) = f.top_level
+        && !t.is_finite()
+    {
+        p.push("failure.top_level", format!("must be finite, got {t}"));
+    }
+    if let Some(t) = f.level_tolerance {
+        p.positive("failure.level_tolerance", t);
+    }
 }
 
 /// The validated material, and every problem of its entry.

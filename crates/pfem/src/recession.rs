@@ -1,0 +1,741 @@
+//! Weathering-limited cliff recession under uniform weathering (paper section 5): a sequence
+//! of failures, each failed mass removed before weathering goes on (DESIGN.md §5-6).
+//!
+//! The cohesion of every particle is lowered between quasi-static states, the friction
+//! staying constant; each state is the elasto-plastic step from the previous one, so the
+//! history (stresses, plastic strain) stays on the particles. A failure is declared by either
+//! criterion of [`crate::reduction`]: the failure index I = d_crest / H reaches I_failure, or
+//! no statically admissible state exists. The failed mass is identified from the mechanism
+//! ([`failed_mass`]), removed together with whatever it leaves unconnected to the largest
+//! remaining piece, the cliff is remeshed, the reference of I is reset to the new crest, and
+//! the sequence goes on from the failure's cohesion until a given number of failures or until
+//! the cohesion reaches its floor with the cliff standing.
+//!
+//! Two ways of finding each failure's cohesion ([`Search`]):
+//!
+//! - **stepping**: c_k = c_start − k Δc, one state per decrement, as in the paper. States in
+//!   which every particle would stay elastic are skipped exactly: lowering c changes nothing
+//!   while the current stress lies strictly inside every particle's yield surface at the next
+//!   cohesion (the step from an equilibrated state with unchanged loads and an admissible
+//!   elastic predictor is Δu = 0), so the driver jumps to the first decrement at which some
+//!   particle reaches its yield surface. The skipped states are counted.
+//! - **bisection**: the failure cohesion is bracketed between a cohesion at which the cliff
+//!   stands and one at which it fails, halving the bracket to a tolerance. A trial is a step
+//!   from the last standing state; a trial that stands becomes the state (the history
+//!   follows a decreasing cohesion, as in stepping, with larger decrements), one that fails
+//!   is dropped.
+//!
+//! The reported cohesion of a failure is that of the failing state (stepping) or the highest
+//! cohesion found to fail (bisection, within the tolerance of one found to stand).
+
+use talus_conic::SolveStatus;
+use talus_geometry::connected_components;
+
+use crate::effects::Inertia;
+use crate::error::{PfemError, StepFailure, invalid};
+use crate::reduction::{FailureCriterion, failed_mass};
+use crate::simulation::Simulation;
+
+/// How each failure's cohesion is found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Search {
+    /// One quasi-static state per decrement Δc (Pa), skipping states that stay elastic.
+    Stepping {
+        /// The cohesion decrement Δc (Pa), > 0. The paper uses 0.5 kPa.
+        decrement: f64,
+    },
+    /// Bisection of the bracket between standing and failing to `tolerance` (Pa), > 0.
+    Bisection {
+        /// The width of the final bracket (Pa).
+        tolerance: f64,
+    },
+}
+
+/// The parameters of a recession sequence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecessionParams {
+    /// How each failure's cohesion is found.
+    pub search: Search,
+    /// The failure index I_failure (paper: 3.5 × 10⁻³), > 0.
+    pub failure_index: f64,
+    /// The cliff height H (m) of the failure index and of the ratios, > 0.
+    pub height: f64,
+    /// The undisturbed top level (m): the crest is the free-surface particle on this level
+    /// that lies furthest towards −x (the cliff faces −x).
+    pub top_level: f64,
+    /// Particles within this distance (m) of the top level count as on it, > 0.
+    pub level_tolerance: f64,
+    /// The cohesion of the first state (Pa), ≥ 0: the intact cohesion c0.
+    pub start_cohesion: f64,
+    /// The cohesion floor (Pa), in [0, start_cohesion]: the sequence ends, standing, when the
+    /// cliff stands at it. 0 runs until the material has no cohesion left.
+    pub min_cohesion: f64,
+    /// The sequence ends after this many failures (≥ 1).
+    pub max_failures: usize,
+}
+
+impl RecessionParams {
+    /// Checks the parameters against a simulation, naming the bad field.
+    pub fn validate(&self, sim: &Simulation) -> Result<(), PfemError> {
+        let positive = |v: f64, field: &str| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(invalid(field, format!("must be positive, got {v}")))
+            }
+        };
+        match self.search {
+            Search::Stepping { decrement } => positive(decrement, "search.decrement")?,
+            Search::Bisection { tolerance } => positive(tolerance, "search.tolerance")?,
+        }
+        positive(self.failure_index, "failure_index")?;
+        positive(self.height, "height")?;
+        positive(self.level_tolerance, "level_tolerance")?;
+        if !self.top_level.is_finite() {
+            return Err(invalid(
+                "top_level",
+                format!("must be finite, got {}", self.top_level),
+            ));
+        }
+        if !(self.start_cohesion >= 0.0 && self.start_cohesion.is_finite()) {
+            return Err(invalid(
+                "start_cohesion",
+                format!("must be non-negative, got {}", self.start_cohesion),
+            ));
+        }
+        if !(self.min_cohesion >= 0.0 && self.min_cohesion <= self.start_cohesion) {
+            return Err(invalid(
+                "min_cohesion",
+                format!(
+                    "must lie in [0, start_cohesion = {}], got {}",
+                    self.start_cohesion, self.min_cohesion
+                ),
+            ));
+        }
+        if self.max_failures == 0 {
+            return Err(invalid("max_failures", "must be at least 1"));
+        }
+        if sim.effects().inertia != Inertia::QuasiStatic || !sim.effects().plasticity {
+            return Err(invalid(
+                "effects",
+                "cliff recession needs quasi-static steps with plasticity",
+            ));
+        }
+        if !sim
+            .particles()
+            .material
+            .iter()
+            .any(|&m| sim.materials()[m].mohr_coulomb().is_some())
+        {
+            return Err(invalid("materials", "no material has a strength to weather"));
+        }
+        Ok(())
+    }
+}
+
+/// One failure of a recession sequence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecessionFailure {
+    /// 1 for the first failure, 2 for the next, ...
+    pub index: usize,
+    /// The cohesion at failure (Pa).
+    pub cohesion: f64,
+    /// The criterion that fired.
+    pub criterion: FailureCriterion,
+    /// The crest before the failure (m).
+    pub crest_before: [f64; 2],
+    /// The crest after the removal (m); `None` if no free-surface particle is left on the top
+    /// level.
+    pub crest_after: Option<[f64; 2]>,
+    /// Particles removed: the failed mass and the fragments it left.
+    pub removed_particles: usize,
+    /// Particles of the failed mass alone.
+    pub failed_particles: usize,
+    /// The mesh area removed (m² per metre).
+    pub removed_area: f64,
+    /// The mass removed (kg per metre).
+    pub removed_mass: f64,
+    /// Quasi-static states solved since the previous failure (bisection trials included).
+    pub states: u64,
+    /// States skipped because they stayed elastic (stepping only).
+    pub skipped_states: u64,
+    /// The onset of the failure, before the removal: positions, mesh and fields.
+    pub onset: Onset,
+}
+
+/// The cliff at the onset of a failure, before its mass is removed (for the paper's fig. 7).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Onset {
+    /// Particle positions (m).
+    pub position: Vec<[f64; 2]>,
+    /// The mesh's triangles.
+    pub triangles: Vec<[usize; 3]>,
+    /// The mechanism: each particle's displacement in the failing state (m), or the collapse
+    /// direction scaled to a largest entry of 1 when no admissible state exists.
+    pub mechanism: Vec<[f64; 2]>,
+    /// The shear strain of the mechanism field, √((εxx − εyy)² + γxy²) of its smoothed
+    /// strain (dimensionless; relative for a collapse direction): where the shear band is.
+    pub mechanism_shear_strain: Vec<f64>,
+    /// The increment of accumulated plastic shear strain in the failing state (zero
+    /// everywhere for a collapse, whose state does not exist).
+    pub plastic_strain_increment: Vec<f64>,
+    /// Whether each particle belongs to the failed mass.
+    pub failed: Vec<bool>,
+}
+
+/// How a recession sequence ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RecessionEnd {
+    /// `max_failures` failures happened.
+    MaxFailures,
+    /// The cliff stands at the cohesion floor.
+    Stable,
+    /// Nothing is left of the cliff's top level to measure a crest on, or the failed mass
+    /// would be the whole body.
+    Exhausted,
+}
+
+/// Something a sequence reports as it goes, for progress and outputs.
+#[derive(Debug)]
+pub enum RecessionEvent<'a> {
+    /// A state stood (stepping) or a trial was decided (bisection).
+    State {
+        /// Its cohesion (Pa).
+        cohesion: f64,
+        /// The failure index reached, if the state stood.
+        failure_index: Option<f64>,
+        /// Whether the state failed.
+        failed: bool,
+    },
+    /// A failure, before its mass is removed (the simulation is at the onset).
+    Onset {
+        /// The failure.
+        failure: &'a RecessionFailure,
+        /// The simulation at the onset.
+        sim: &'a Simulation,
+    },
+    /// A failure's mass was removed and the cliff remeshed.
+    Removed {
+        /// The failure.
+        failure: &'a RecessionFailure,
+        /// The simulation after the removal.
+        sim: &'a Simulation,
+    },
+}
+
+/// The result of a recession sequence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recession {
+    /// The failures, in order.
+    pub failures: Vec<RecessionFailure>,
+    /// How the sequence ended.
+    pub end: RecessionEnd,
+    /// The last cohesion at which the cliff stood (Pa).
+    pub final_cohesion: f64,
+    /// Quasi-static states solved in all.
+    pub states: u64,
+    /// States skipped as elastic in all.
+    pub skipped_states: u64,
+}
+
+/// The crest of the current cliff (see [`RecessionParams::top_level`]).
+fn crest_particle(sim: &Simulation, params: &RecessionParams) -> Option<usize> {
+    let cells = sim.cells();
+    sim.particles()
+        .position
+        .iter()
+        .enumerate()
+        .filter(|&(k, p)| {
+            cells.is_boundary(k) && (p[1] - params.top_level).abs() <= params.level_tolerance
+        })
+        .min_by(|a, b| a.1[0].total_cmp(&b.1[0]).then(a.0.cmp(&b.0)))
+        .map(|(k, _)| k)
+}
+
+/// Sets every particle whose material has a strength to cohesion `c` (Pa).
+fn set_cohesion(sim: &mut Simulation, c: f64) {
+    let strong: Vec<bool> = sim
+        .particles()
+        .material
+        .iter()
+        .map(|&m| sim.materials()[m].mohr_coulomb().is_some())
+        .collect();
+    for (ck, s) in sim.particles_mut().cohesion.iter_mut().zip(strong) {
+        if s {
+            *ck = c;
+        }
+    }
+}
+
+/// The highest cohesion at which some particle's current stress reaches its Mohr-Coulomb
+/// surface (associated or not, the yield surface is that of φ): below it some particle
+/// yields, above it every particle is elastic. −∞ when no particle has a strength.
+pub fn yield_onset_cohesion(sim: &Simulation) -> f64 {
+    let p = sim.particles();
+    let mut onset = f64::NEG_INFINITY;
+    for k in 0..p.len() {
+        let Some(mc) = sim.materials()[p.material[k]].mohr_coulomb() else {
+            continue;
+        };
+        let s = p.stress[k];
+        // F(σ; c) = R + p sin φ − c cos φ (tension positive, DESIGN.md §2): F = 0 at
+        // c = (R + p sin φ) / cos φ.
+        let r = (0.25 * (s[0] - s[1]).powi(2) + s[2] * s[2]).sqrt();
+        let mean = 0.5 * (s[0] + s[1]);
+        onset = onset.max((r + mean * mc.sin_friction()) / mc.cos_friction());
+    }
+    onset
+}
+
+/// A trial state: the step at cohesion `c` from `sim` and what came of it.
+enum Trial {
+    /// It stood with failure index `index`.
+    Stood { index: f64 },
+    /// No admissible state: `sim` is unchanged.
+    Collapse(SolveStatus),
+}
+
+fn trial(sim: &mut Simulation, c: f64, crest: usize, x0: f64, h: f64) -> Result<Trial, PfemError> {
+    set_cohesion(sim, c);
+    match sim.step() {
+        Ok(_) => Ok(Trial::Stood {
+            index: (sim.particles().position[crest][0] - x0).abs() / h,
+        }),
+        Err(PfemError::StepFailed {
+            reason: StepFailure::Solver(status),
+            ..
+        }) if status.is_infeasible() => Ok(Trial::Collapse(status)),
+        Err(e) => Err(e),
+    }
+}
+
+/// The shear strain √((εxx − εyy)² + γxy²) of a displacement field through the cells.
+fn shear_strain(sim: &Simulation, field: &[[f64; 2]]) -> Vec<f64> {
+    let u: Vec<f64> = field.iter().flat_map(|d| [d[0], d[1]]).collect();
+    let cells = sim.cells();
+    (0..field.len())
+        .map(|k| {
+            if cells.areas()[k] > 0.0 {
+                let e = cells.strain(k, &u);
+                (e[0] - e[1]).hypot(e[2])
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The collapse direction of the current state at cohesion `c`: the displacement field of
+/// the infeasible program's certificate, scaled to a largest entry of 1.
+fn collapse_mechanism(sim: &mut Simulation, c: f64) -> Result<Vec<[f64; 2]>, PfemError> {
+    set_cohesion(sim, c);
+    let r = sim.solve_next()?;
+    sim.add_work(&crate::simulation::RunStats {
+        solves: 1,
+        solver_iterations: u64::from(r.iterations),
+        assembly_time: r.assembly_time,
+        solve_time: r.solve_time,
+        ..Default::default()
+    });
+    let max = r
+        .delta_u
+        .iter()
+        .map(|u| u[0].hypot(u[1]))
+        .fold(0.0, f64::max);
+    let s = if max > 0.0 { 1.0 / max } else { 0.0 };
+    Ok(r.delta_u.iter().map(|u| [u[0] * s, u[1] * s]).collect())
+}
+
+/// A failure found, before removal: the simulation at the onset and what failed.
+struct Found {
+    sim: Simulation,
+    cohesion: f64,
+    criterion: FailureCriterion,
+    mechanism: Vec<[f64; 2]>,
+    plastic_increment: Vec<f64>,
+}
+
+/// The failing state as a [`Found`]: `stood` holds the state the failing step started from
+/// and `failing` the failed state itself (`None` for a collapse).
+fn found(
+    mut stood: Simulation,
+    failing: Option<Simulation>,
+    cohesion: f64,
+    criterion: FailureCriterion,
+) -> Result<Found, PfemError> {
+    match failing {
+        Some(sim) => {
+            let mechanism = sim
+                .particles()
+                .position
+                .iter()
+                .zip(&stood.particles().position)
+                .map(|(x, y)| [x[0] - y[0], x[1] - y[1]])
+                .collect();
+            let plastic_increment = sim
+                .particles()
+                .plastic_strain
+                .iter()
+                .zip(&stood.particles().plastic_strain)
+                .map(|(a, b)| a - b)
+                .collect();
+            Ok(Found {
+                sim,
+                cohesion,
+                criterion,
+                mechanism,
+                plastic_increment,
+            })
+        }
+        None => {
+            let mechanism = collapse_mechanism(&mut stood, cohesion)?;
+            let n = mechanism.len();
+            Ok(Found {
+                sim: stood,
+                cohesion,
+                criterion,
+                mechanism,
+                plastic_increment: vec![0.0; n],
+            })
+        }
+    }
+}
+
+/// The outcome of one search: a failure, or the cliff standing at the floor.
+enum SearchOutcome {
+    Failed(Box<Found>),
+    Stable,
+}
+
+/// Stepping from the current state (which stood at `c`, or `None` before the first state)
+/// down by Δc until a failure or the floor.
+fn search_stepping(
+    sim: &mut Simulation,
+    mut c_next: f64,
+    decrement: f64,
+    params: &RecessionParams,
+    crest: usize,
+    x0: f64,
+    counts: &mut (u64, u64),
+    observe: &mut dyn FnMut(RecessionEvent<'_>),
+) -> Result<SearchOutcome, PfemError> {
+    let mut first = true;
+    loop {
+        // Skip the decrements through which every particle stays elastic.
+        if !first {
+            let onset = yield_onset_cohesion(sim);
+            if c_next > onset && c_next > params.min_cohesion {
+                // The first c_next − k Δc ≤ max(onset, floor) is the next state that can
+                // differ from the current one.
+                let target = onset.max(params.min_cohesion);
+                let k = ((c_next - target) / decrement).floor();
+                if k >= 1.0 {
+                    let k = k as u64;
+                    c_next -= k as f64 * decrement;
+                    counts.1 += k;
+                }
+            }
+        }
+        first = false;
+        let c = c_next.max(params.min_cohesion);
+        let before = sim.clone();
+        counts.0 += 1;
+        match trial(sim, c, crest, x0, params.height)? {
+            Trial::Collapse(status) => {
+                observe(RecessionEvent::State {
+                    cohesion: c,
+                    failure_index: None,
+                    failed: true,
+                });
+                let criterion = FailureCriterion::NoAdmissibleState { status };
+                return Ok(SearchOutcome::Failed(Box::new(found(
+                    before, None, c, criterion,
+                )?)));
+            }
+            Trial::Stood { index } => {
+                let failed = index >= params.failure_index;
+                observe(RecessionEvent::State {
+                    cohesion: c,
+                    failure_index: Some(index),
+                    failed,
+                });
+                if failed {
+                    let criterion = FailureCriterion::Displacement { index };
+                    let failing = sim.clone();
+                    return Ok(SearchOutcome::Failed(Box::new(found(
+                        before,
+                        Some(failing),
+                        c,
+                        criterion,
+                    )?)));
+                }
+            }
+        }
+        if c <= params.min_cohesion {
+            return Ok(SearchOutcome::Stable);
+        }
+        c_next = c - decrement;
+    }
+}
+
+/// A failing trial kept by the bisection: its cohesion, the failed state (`None` for a
+/// collapse), the criterion, and the generation of the state it was tried from.
+struct Candidate {
+    cohesion: f64,
+    failing: Option<Simulation>,
+    criterion: FailureCriterion,
+    generation: u64,
+}
+
+/// Bisection from the current state for the failure below `c_high` (the first trial is at
+/// `c_high` itself: the state there has not been solved).
+///
+/// Invariant: the state stood at `stand`; the candidate failed at a lower cohesion. The
+/// state advances each time a trial stands, so a candidate may have been tried from an
+/// earlier state; the final candidate is re-tried from the final state, so that the onset
+/// is a step from the state before it, and if it then stands the bisection goes on below.
+fn search_bisection(
+    sim: &mut Simulation,
+    c_high: f64,
+    tolerance: f64,
+    params: &RecessionParams,
+    crest: usize,
+    x0: f64,
+    counts: &mut (u64, u64),
+    observe: &mut dyn FnMut(RecessionEvent<'_>),
+) -> Result<SearchOutcome, PfemError> {
+    let mut generation = 0u64;
+    // One trial at `c`: `None` if it stands (the state advances), else the candidate.
+    let mut decide = |sim: &mut Simulation,
+                      c: f64,
+                      generation: &mut u64,
+                      counts: &mut (u64, u64)|
+     -> Result<Option<Candidate>, PfemError> {
+        let mut t = sim.clone();
+        counts.0 += 1;
+        let (index, failure) = match trial(&mut t, c, crest, x0, params.height)? {
+            Trial::Collapse(status) => {
+                let work = t.stats().since(sim.stats());
+                sim.add_work(&work);
+                (
+                    None,
+                    Some((None, FailureCriterion::NoAdmissibleState { status })),
+                )
+            }
+            Trial::Stood { index } if index >= params.failure_index => {
+                let work = t.stats().since(sim.stats());
+                sim.add_work(&work);
+                (
+                    Some(index),
+                    Some((Some(t), FailureCriterion::Displacement { index })),
+                )
+            }
+            Trial::Stood { index } => {
+                *sim = t;
+                *generation += 1;
+                (Some(index), None)
+            }
+        };
+        observe(RecessionEvent::State {
+            cohesion: c,
+            failure_index: index,
+            failed: failure.is_some(),
+        });
+        Ok(failure.map(|(failing, criterion)| Candidate {
+            cohesion: c,
+            failing,
+            criterion,
+            generation: *generation,
+        }))
+    };
+    let fail_now = |sim: &Simulation, cand: Candidate| -> Result<SearchOutcome, PfemError> {
+        Ok(SearchOutcome::Failed(Box::new(found(
+            sim.clone(),
+            cand.failing,
+            cand.cohesion,
+            cand.criterion,
+        )?)))
+    };
+    // The top of the bracket: does the cliff stand at c_high?
+    if let Some(cand) = decide(sim, c_high, &mut generation, counts)? {
+        return fail_now(sim, cand);
+    }
+    let mut stand = c_high;
+    // The bottom: the floor. If the cliff stands there, the sequence is over.
+    let floor = params.min_cohesion;
+    let Some(mut fail) = decide(sim, floor, &mut generation, counts)? else {
+        return Ok(SearchOutcome::Stable);
+    };
+    loop {
+        if stand - fail.cohesion <= tolerance {
+            if fail.generation == generation {
+                return fail_now(sim, fail);
+            }
+            // Re-try the candidate from the current state.
+            let c = fail.cohesion;
+            match decide(sim, c, &mut generation, counts)? {
+                Some(cand) => return fail_now(sim, cand),
+                None => {
+                    // It stands now: look below, down to the floor (which failed).
+                    stand = c;
+                    if stand <= floor {
+                        return Ok(SearchOutcome::Stable);
+                    }
+                    fail = Candidate {
+                        cohesion: floor,
+                        failing: None,
+                        criterion: fail.criterion,
+                        generation: u64::MAX,
+                    };
+                    continue;
+                }
+            }
+        }
+        let mid = 0.5 * (stand + fail.cohesion);
+        match decide(sim, mid, &mut generation, counts)? {
+            None => stand = mid,
+            Some(cand) => fail = cand,
+        }
+    }
+}
+
+/// Runs the sequence of failures of a weathering-limited cliff from the simulation's current
+/// state (usually unstressed: the first state at `start_cohesion` is then the geostatic one),
+/// calling `observe` as it goes. See the module documentation.
+pub fn recession(
+    sim: &mut Simulation,
+    params: &RecessionParams,
+    mut observe: impl FnMut(RecessionEvent<'_>),
+) -> Result<Recession, PfemError> {
+    params.validate(sim)?;
+    let mut failures: Vec<RecessionFailure> = Vec::new();
+    let mut counts_total = (0u64, 0u64);
+    let mut c = params.start_cohesion;
+    let end = loop {
+        let Some(crest) = crest_particle(sim, params) else {
+            break RecessionEnd::Exhausted;
+        };
+        let x0 = sim.particles().position[crest][0];
+        let crest_before = sim.particles().position[crest];
+        let mut counts = (0u64, 0u64);
+        let outcome = match params.search {
+            Search::Stepping { decrement } => search_stepping(
+                sim,
+                c,
+                decrement,
+                params,
+                crest,
+                x0,
+                &mut counts,
+                &mut observe,
+            )?,
+            Search::Bisection { tolerance } => search_bisection(
+                sim,
+                c,
+                tolerance,
+                params,
+                crest,
+                x0,
+                &mut counts,
+                &mut observe,
+            )?,
+        };
+        counts_total.0 += counts.0;
+        counts_total.1 += counts.1;
+        let found = match outcome {
+            SearchOutcome::Stable => {
+                c = params.min_cohesion;
+                break RecessionEnd::Stable;
+            }
+            SearchOutcome::Failed(f) => *f,
+        };
+        let Found {
+            sim: onset_sim,
+            cohesion,
+            criterion,
+            mechanism,
+            plastic_increment,
+        } = found;
+        let failed = failed_mass(&onset_sim.particles().position, &mechanism);
+        let n = mechanism.len();
+        if failed.is_empty() || failed.len() == n {
+            break RecessionEnd::Exhausted;
+        }
+        let mut is_failed = vec![false; n];
+        for &k in &failed {
+            is_failed[k] = true;
+        }
+        let mut failure = RecessionFailure {
+            index: failures.len() + 1,
+            cohesion,
+            criterion,
+            crest_before,
+            crest_after: None,
+            removed_particles: 0,
+            failed_particles: failed.len(),
+            removed_area: 0.0,
+            removed_mass: 0.0,
+            states: counts.0,
+            skipped_states: counts.1,
+            onset: Onset {
+                position: onset_sim.particles().position.clone(),
+                triangles: onset_sim.triangles().to_vec(),
+                mechanism_shear_strain: shear_strain(&onset_sim, &mechanism),
+                mechanism,
+                plastic_strain_increment: plastic_increment,
+                failed: is_failed.clone(),
+            },
+        };
+        observe(RecessionEvent::Onset {
+            failure: &failure,
+            sim: &onset_sim,
+        });
+        // Remove the failed mass from the onset state, then whatever it leaves apart from
+        // the largest remaining piece (fragments and lone particles).
+        *sim = onset_sim;
+        let area0 = sim.area();
+        let mass0 = sim.particles().total_mass();
+        sim.remove_particles(&failed)?;
+        let fragments = fragments(sim)?;
+        if fragments.len() == sim.particles().len() {
+            break RecessionEnd::Exhausted;
+        }
+        if !fragments.is_empty() {
+            sim.remove_particles(&fragments)?;
+        }
+        failure.removed_particles = n - sim.particles().len();
+        failure.removed_area = area0 - sim.area();
+        failure.removed_mass = mass0 - sim.particles().total_mass();
+        failure.crest_after = crest_particle(sim, params).map(|k| sim.particles().position[k]);
+        observe(RecessionEvent::Removed {
+            failure: &failure,
+            sim,
+        });
+        c = cohesion;
+        failures.push(failure);
+        if failures.len() >= params.max_failures {
+            break RecessionEnd::MaxFailures;
+        }
+    };
+    Ok(Recession {
+        failures,
+        end,
+        final_cohesion: c,
+        states: counts_total.0,
+        skipped_states: counts_total.1,
+    })
+}
+
+/// The particles outside the largest connected piece of the mesh (lone particles included).
+fn fragments(sim: &Simulation) -> Result<Vec<usize>, PfemError> {
+    let mesh = sim.mesh();
+    let comps = connected_components(&mesh)?;
+    let counts = comps.point_counts();
+    let Some(largest) = (0..counts.len()).max_by_key(|&i| (counts[i], std::cmp::Reverse(i)))
+    else {
+        return Ok((0..sim.particles().len()).collect());
+    };
+    Ok((0..sim.particles().len())
+        .filter(|&k| comps.of_point[k] != Some(largest))
+        .collect())
+}

@@ -1,0 +1,522 @@
+//! Running a uniform-weathering scene: the sequence of failures of
+//! [`talus_pfem::recession`], its outputs, and the comparison with the limit-analysis
+//! sequence (paper section 5, figs. 7-9).
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::Serialize;
+use talus_pfem::geometry::boundary_loops;
+use talus_pfem::recession::{Recession, RecessionEnd, RecessionEvent, RecessionFailure};
+use talus_pfem::reduction::FailureCriterion;
+use talus_pfem::{PfemError, Simulation};
+
+use super::{RunError, RunOptions, Summary, frame, write_summary};
+use crate::limit_analysis::{FailureStep, Profile, SearchOptions, failure_sequence};
+use crate::output::{CsvWriter, FieldData, PvdWriter};
+use crate::scene::{Benchmark, Scene};
+
+/// The columns of `series.csv` of a uniform-weathering run: one row per quasi-static state
+/// (or bisection trial).
+pub const RECESSION_COLUMNS: &[&str] = &[
+    "state",
+    "cohesion",
+    "cohesion_ratio",
+    "failure_index",
+    "failed",
+    "failures",
+    "crest_retreat_ratio",
+    "particles",
+    "wall_time",
+];
+
+/// One failure of a uniform-weathering run, as written in `summary.json`'s `failures`.
+#[derive(Debug, Clone, Serialize)]
+pub struct FailureSummary {
+    /// 1 for the first failure, ...
+    pub index: usize,
+    /// The cohesion at failure c (Pa).
+    pub cohesion: f64,
+    /// c / (γ H).
+    pub cohesion_ratio: f64,
+    /// The crest retreat CR after the removal (m): from the initial crest to the current
+    /// one, horizontally. Absent if no crest is left on the top level.
+    pub crest_retreat: Option<f64>,
+    /// CR / H.
+    pub crest_retreat_ratio: Option<f64>,
+    /// The area removed (m² per metre).
+    pub removed_area: f64,
+    /// The mass removed (kg per metre).
+    pub removed_mass: f64,
+    /// Particles removed (the failed mass and the fragments it left).
+    pub removed_particles: usize,
+    /// `"displacement"` (the failure index reached its threshold) or
+    /// `"no-admissible-state"` (the static program is infeasible).
+    pub criterion: String,
+    /// The failure index reached, for the displacement criterion.
+    pub failure_index: Option<f64>,
+    /// Quasi-static states solved since the previous failure.
+    pub states: u64,
+    /// States skipped because they stayed elastic.
+    pub skipped_states: u64,
+    /// Wall time from the start of the run to this failure's removal (s).
+    pub wall_time: f64,
+    /// The limit-analysis failure of the same rank, if the scene has the benchmark.
+    pub reference: Option<ReferenceComparison>,
+}
+
+/// A failure against the limit-analysis failure of the same rank.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReferenceComparison {
+    /// The reference's c / (γ H).
+    pub cohesion_ratio: f64,
+    /// The reference's CR / H.
+    pub crest_retreat_ratio: f64,
+    /// The reference's removed area (m² per metre).
+    pub removed_area: f64,
+    /// (c − c_ref) / c_ref.
+    pub cohesion_ratio_error: f64,
+    /// CR/H − (CR/H)_ref, absent without a crest.
+    pub crest_retreat_error: Option<f64>,
+}
+
+/// The recession part of `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RecessionSummary {
+    /// How each failure's cohesion was found: `"stepping"` or `"bisection"`.
+    pub search: String,
+    /// Δc (Pa): the decrement (stepping) or the bracket's tolerance (bisection).
+    pub decrement: f64,
+    /// The cliff height H (m).
+    pub height: f64,
+    /// The unit weight γ = ρ |g| (N/m³).
+    pub unit_weight: f64,
+    /// The initial cohesion c0 (Pa).
+    pub initial_cohesion: f64,
+    /// `"max-failures"`, `"stable"` (the cliff stands at the cohesion floor) or
+    /// `"exhausted"` (nothing left to fail).
+    pub end: String,
+    /// The last cohesion at which the cliff stood (Pa).
+    pub final_cohesion: f64,
+    /// Quasi-static states solved.
+    pub states: u64,
+    /// States skipped as elastic.
+    pub skipped_states: u64,
+    /// Whether the first state already failed (the cliff cannot stand at c0).
+    pub failed_at_once: bool,
+    /// The limit-analysis sequence (c / (γ H), CR / H) of the benchmark, if any.
+    pub reference: Option<Vec<[f64; 2]>>,
+    /// Wall time of the limit-analysis reference (s).
+    pub reference_wall_time: Option<f64>,
+}
+
+/// The limit-analysis sequence of the scene's cliff, mirrored into the scene's frame (the
+/// cliff faces −x there, +x in the limit analysis), or `None` without the benchmark.
+fn reference(
+    scene: &Scene,
+    height: f64,
+    face_x: f64,
+    failures: usize,
+    unit_weight: f64,
+    friction_deg: f64,
+) -> Result<Option<(Vec<FailureStep>, f64)>, RunError> {
+    let Some(Benchmark::UniformWeathering { lower_end }) = scene.benchmark else {
+        return Ok(None);
+    };
+    let start = Instant::now();
+    let max_x = scene
+        .bodies
+        .iter()
+        .flat_map(|b| &b.polygon)
+        .map(|p| p[0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let top_length = (max_x - face_x).max(height);
+    let la_error = |e: crate::limit_analysis::LimitAnalysisError| {
+        RunError::Reference(format!("the limit-analysis reference: {e}"))
+    };
+    let profile = Profile::vertical_cliff(height, top_length, 2.0 * height).map_err(la_error)?;
+    let options = SearchOptions {
+        lower_end,
+        ..SearchOptions::default()
+    };
+    let seq = failure_sequence(&profile, friction_deg, unit_weight, failures, &options)
+        .map_err(la_error)?;
+    Ok(Some((seq, start.elapsed().as_secs_f64())))
+}
+
+/// The outer outline of the mesh, as points (the longest boundary loop).
+pub fn outline(sim: &Simulation) -> Vec<[f64; 2]> {
+    let Ok(loops) = boundary_loops(&sim.mesh()) else {
+        return Vec::new();
+    };
+    loops
+        .iter()
+        .max_by_key(|l| l.vertices.len())
+        .map(|l| {
+            l.vertices
+                .iter()
+                .map(|&k| sim.particles().position[k])
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Writes the outline as a two-column CSV (x, y).
+fn write_outline(path: &Path, points: &[[f64; 2]]) -> Result<(), RunError> {
+    let mut w = CsvWriter::create(path, &["x", "y"])?;
+    for p in points {
+        w.write_row(p)?;
+    }
+    Ok(())
+}
+
+/// Runs a uniform-weathering scene (see [`super::run`]).
+pub(super) fn run_recession(
+    scene: &Scene,
+    options: &RunOptions,
+    wall: Instant,
+    mut sim: Simulation,
+) -> Result<Summary, RunError> {
+    let params = scene
+        .recession_params()?
+        .expect("called for uniform-weathering scenes");
+    let out = options.out_dir.as_path();
+    std::fs::create_dir_all(out).map_err(|source| RunError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let g = scene.gravity[0].hypot(scene.gravity[1]);
+    let strength = scene
+        .materials
+        .iter()
+        .find(|m| m.mohr_coulomb.is_some())
+        .expect("validated: a strength material");
+    let unit_weight = strength.density * g;
+    let friction_deg = strength.mohr_coulomb.expect("found").friction_deg;
+    let gamma_h = unit_weight * params.height;
+    // The initial crest: the free-surface particle on the top level furthest towards −x.
+    let cells = sim.cells();
+    let crest0 = sim
+        .particles()
+        .position
+        .iter()
+        .enumerate()
+        .filter(|&(k, p)| {
+            cells.is_boundary(k) && (p[1] - params.top_level).abs() <= params.level_tolerance
+        })
+        .map(|(_, p)| p[0])
+        .fold(f64::INFINITY, f64::min);
+    if !crest0.is_finite() {
+        return Err(RunError::Reference(format!(
+            "no free-surface particle lies on the top level y = {} m (failure.top_level)",
+            params.top_level
+        )));
+    }
+    let reference = reference(
+        scene,
+        params.height,
+        crest0,
+        params.max_failures,
+        unit_weight,
+        friction_deg,
+    )?;
+
+    let mut series = CsvWriter::create(out.join("series.csv"), RECESSION_COLUMNS)?;
+    let mut pvd = if options.frames {
+        let mut w = PvdWriter::new(out, "frames")?;
+        w.add_frame(0.0, &frame(&sim))?;
+        Some(w)
+    } else {
+        None
+    };
+    let bar = options.progress.then(|| {
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{prefix} {spinner} {msg} ({elapsed})")
+                .expect("a valid template"),
+        );
+        bar.set_prefix(scene.info.name.clone());
+        bar
+    });
+
+    let area0 = sim.area();
+    let mut state = 0u64;
+    let mut n_failures = 0usize;
+    let mut crest_ratio = 0.0;
+    let mut n_particles = sim.particles().len();
+    let mut failure_walls: Vec<f64> = Vec::new();
+    let mut output_error: Option<RunError> = None;
+    let mut first_state_failed = None;
+    let mut onset_frames: Vec<OnsetPicture> = Vec::new();
+    let outcome = talus_pfem::recession::recession(&mut sim, &params, |event| {
+        let result: Result<(), RunError> = (|| {
+            match event {
+                RecessionEvent::State {
+                    cohesion,
+                    failure_index,
+                    failed,
+                } => {
+                    state += 1;
+                    if first_state_failed.is_none() {
+                        first_state_failed = Some(failed);
+                    }
+                    series.write_row(&[
+                        state as f64,
+                        cohesion,
+                        cohesion / gamma_h,
+                        failure_index.unwrap_or(f64::NAN),
+                        f64::from(u8::from(failed)),
+                        n_failures as f64,
+                        crest_ratio,
+                        n_particles as f64,
+                        wall.elapsed().as_secs_f64(),
+                    ])?;
+                    if let Some(bar) = &bar {
+                        bar.set_message(format!(
+                            "failures {n_failures}/{}, state {state}: c = {:.1} kPa, I = {}",
+                            params.max_failures,
+                            cohesion / 1e3,
+                            failure_index.map_or("-".into(), |i| format!("{i:.2e}")),
+                        ));
+                        bar.tick();
+                    }
+                }
+                RecessionEvent::Onset { failure, sim } => {
+                    if let Some(w) = pvd.as_mut() {
+                        let f = frame(sim)
+                            .with_field(
+                                "mechanism",
+                                FieldData::Vector(failure.onset.mechanism.clone()),
+                            )
+                            .with_field(
+                                "mechanism_shear_strain",
+                                FieldData::Scalar(failure.onset.mechanism_shear_strain.clone()),
+                            )
+                            .with_field(
+                                "plastic_strain_increment",
+                                FieldData::Scalar(failure.onset.plastic_strain_increment.clone()),
+                            )
+                            .with_field(
+                                "failed",
+                                FieldData::Int(
+                                    failure.onset.failed.iter().map(|&b| i64::from(b)).collect(),
+                                ),
+                            );
+                        w.add_frame(state as f64, &f)?;
+                    }
+                    let field = onset_field(failure);
+                    onset_frames.push(OnsetPicture {
+                        index: failure.index,
+                        position: failure.onset.position.clone(),
+                        triangles: failure.onset.triangles.clone(),
+                        field,
+                        plastic: matches!(
+                            failure.criterion,
+                            FailureCriterion::Displacement { .. }
+                        ),
+                        failed: failure.onset.failed.clone(),
+                    });
+                }
+                RecessionEvent::Removed { failure, sim } => {
+                    n_failures = failure.index;
+                    n_particles = sim.particles().len();
+                    if let Some(c) = failure.crest_after {
+                        crest_ratio = (c[0] - crest0) / params.height;
+                    }
+                    failure_walls.push(wall.elapsed().as_secs_f64());
+                    if let Some(w) = pvd.as_mut() {
+                        w.add_frame(state as f64 + 0.5, &frame(sim))?;
+                    }
+                    write_outline(
+                        &out.join(format!("profile-{}.csv", failure.index)),
+                        &outline(sim),
+                    )?;
+                }
+            }
+            Ok(())
+        })();
+        if let Err(e) = result
+            && output_error.is_none()
+        {
+            output_error = Some(e);
+        }
+    });
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    if let Some(e) = output_error {
+        return Err(e);
+    }
+    drop(series);
+    let (recession, stopped): (Option<Recession>, Option<PfemError>) = match outcome {
+        Ok(r) => (Some(r), None),
+        Err(e) => (None, Some(e)),
+    };
+    if stopped.is_some()
+        && let Some(w) = pvd.as_mut()
+    {
+        w.add_frame(state as f64 + 0.75, &frame(&sim))?;
+    }
+    write_outline(&out.join("profile.csv"), &outline(&sim))?;
+
+    let failures: Vec<FailureSummary> = recession
+        .as_ref()
+        .map(|r| {
+            r.failures
+                .iter()
+                .zip(&failure_walls)
+                .map(|(f, &w)| {
+                    failure_summary(
+                        f,
+                        crest0,
+                        params.height,
+                        gamma_h,
+                        w,
+                        reference.as_ref().map(|r| &r.0),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let (search, decrement) = match params.search {
+        talus_pfem::recession::Search::Stepping { decrement } => ("stepping", decrement),
+        talus_pfem::recession::Search::Bisection { tolerance } => ("bisection", tolerance),
+    };
+    let stats = *sim.stats();
+    let summary = Summary {
+        scene: scene.info.name.clone(),
+        description: scene.info.description.clone(),
+        status: if stopped.is_some() {
+            "stopped".into()
+        } else {
+            "completed".into()
+        },
+        failure: stopped.as_ref().map(|e| e.to_string()),
+        particles: sim.particles().len(),
+        triangles: sim.triangles().len(),
+        dt: scene.time.dt,
+        simulated_time: sim.time(),
+        steps: stats.steps,
+        solves: stats.solves,
+        retried_steps: stats.retried_steps,
+        solver_iterations: stats.solver_iterations,
+        wall_time: wall.elapsed().as_secs_f64(),
+        assembly_time: stats.assembly_time,
+        solve_time: stats.solve_time,
+        remesh_time: stats.remesh_time,
+        area: [area0, sim.area()],
+        benchmark: None,
+        failures: Some(failures.clone()),
+        recession: Some(RecessionSummary {
+            search: search.into(),
+            decrement,
+            height: params.height,
+            unit_weight,
+            initial_cohesion: params.start_cohesion,
+            end: match recession.as_ref().map(|r| r.end) {
+                Some(RecessionEnd::MaxFailures) => "max-failures",
+                Some(RecessionEnd::Stable) => "stable",
+                Some(RecessionEnd::Exhausted) => "exhausted",
+                None => "stopped",
+            }
+            .into(),
+            final_cohesion: recession
+                .as_ref()
+                .map_or(f64::NAN, |r| r.final_cohesion),
+            states: recession.as_ref().map_or(0, |r| r.states),
+            skipped_states: recession.as_ref().map_or(0, |r| r.skipped_states),
+            failed_at_once: first_state_failed.unwrap_or(false),
+            reference: reference.as_ref().map(|(seq, _)| {
+                seq.iter()
+                    .map(|s| [s.cohesion_ratio, s.crest_retreat_ratio])
+                    .collect()
+            }),
+            reference_wall_time: reference.as_ref().map(|r| r.1),
+        }),
+    };
+    if options.plots {
+        super::plots::recession_plots(
+            out,
+            &summary,
+            &outline(&sim),
+            reference.as_ref().map(|r| (&r.0[..], crest0)),
+            &onset_frames,
+        )?;
+    }
+    write_summary(out, &summary)?;
+    match stopped {
+        Some(source) => Err(RunError::Stopped {
+            time: sim.time(),
+            source,
+        }),
+        None => Ok(summary),
+    }
+}
+
+/// What the picture of a failure's onset shows (fig. 7).
+#[allow(dead_code)]
+pub(super) struct OnsetPicture {
+    /// The failure's rank.
+    pub index: usize,
+    /// Particle positions (m).
+    pub position: Vec<[f64; 2]>,
+    /// The mesh.
+    pub triangles: Vec<[usize; 3]>,
+    /// The field drawn.
+    pub field: Vec<f64>,
+    /// Whether the field is the plastic strain increment (else the collapse mechanism's
+    /// shear strain).
+    pub plastic: bool,
+    /// The failed mass.
+    pub failed: Vec<bool>,
+}
+
+/// The field shown for a failure's onset (fig. 7): the plastic strain increment of the
+/// failing state, or the mechanism's shear strain for a collapse (which has no state).
+fn onset_field(f: &RecessionFailure) -> Vec<f64> {
+    match f.criterion {
+        FailureCriterion::Displacement { .. } => f.onset.plastic_strain_increment.clone(),
+        FailureCriterion::NoAdmissibleState { .. } => f.onset.mechanism_shear_strain.clone(),
+    }
+}
+
+fn failure_summary(
+    f: &RecessionFailure,
+    crest0: f64,
+    height: f64,
+    gamma_h: f64,
+    wall_time: f64,
+    reference: Option<&Vec<FailureStep>>,
+) -> FailureSummary {
+    let cr = f.crest_after.map(|c| c[0] - crest0);
+    let ratio = cr.map(|c| c / height);
+    let (criterion, index) = match f.criterion {
+        FailureCriterion::Displacement { index } => ("displacement", Some(index)),
+        FailureCriterion::NoAdmissibleState { .. } => ("no-admissible-state", None),
+    };
+    let reference = reference
+        .and_then(|seq| seq.get(f.index - 1))
+        .map(|r| ReferenceComparison {
+            cohesion_ratio: r.cohesion_ratio,
+            crest_retreat_ratio: r.crest_retreat_ratio,
+            removed_area: r.removed_area,
+            cohesion_ratio_error: (f.cohesion / gamma_h - r.cohesion_ratio) / r.cohesion_ratio,
+            crest_retreat_error: ratio.map(|x| x - r.crest_retreat_ratio),
+        });
+    FailureSummary {
+        index: f.index,
+        cohesion: f.cohesion,
+        cohesion_ratio: f.cohesion / gamma_h,
+        crest_retreat: cr,
+        crest_retreat_ratio: ratio,
+        removed_area: f.removed_area,
+        removed_mass: f.removed_mass,
+        removed_particles: f.removed_particles,
+        criterion: criterion.into(),
+        failure_index: index,
+        states: f.states,
+        skipped_states: f.skipped_states,
+        wall_time,
+        reference,
+    }
+}
