@@ -16,6 +16,7 @@
 //! target first and are renamed into place, so a crashed run never leaves a half-written one.
 
 pub mod csv;
+pub mod field_plot;
 pub mod pvd;
 pub mod svg;
 pub mod vtu;
@@ -25,8 +26,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub use csv::{CsvWriter, SeriesTable, parse_csv, read_csv};
+pub use field_plot::{FieldPlot, render_field_svg, viridis, write_field_svg};
 pub use pvd::PvdWriter;
-pub use svg::{LinePlot, PALETTE, Series, Style, linear_ticks, log_ticks, render_svg, write_svg};
+pub use svg::{
+    LinePlot, PALETTE, Series, Style, linear_ticks, log_ticks, render_svg, staircase, write_svg,
+};
 pub use vtu::{Field, FieldData, Frame, VtuFormat, vtu_string, write_vtu, write_vtu_with};
 
 /// Everything that can go wrong while writing or reading an output file.
