@@ -5,7 +5,9 @@
 //! staying constant; each state is the elasto-plastic step from the previous one, so the
 //! history (stresses, plastic strain) stays on the particles. A failure is declared by either
 //! criterion of [`crate::reduction`]: the failure index I = d_crest / H reaches I_failure, or
-//! no statically admissible state exists. The failed mass is identified from the mechanism
+//! no statically admissible state exists; a step whose displacement would turn the mesh
+//! inside out is a failure too (a mechanism too large to mesh:
+//! [`FailureCriterion::MeshInverted`]). The failed mass is identified from the mechanism
 //! ([`failed_mass`]), removed together with whatever it leaves unconnected to the largest
 //! remaining piece, the cliff is remeshed, the reference of I is reset to the new crest, and
 //! the sequence goes on from the failure's cohesion until a given number of failures or until
@@ -25,10 +27,14 @@
 //!   follows a decreasing cohesion, as in stepping, with larger decrements), one that fails
 //!   is dropped.
 //!
+//! The failure index is measured from the first state that stands in each search (the
+//! geostatic state for the first failure, the re-equilibrated cliff after a removal), so
+//! that the elastic response to gravity and the rebound after a removal do not count as
+//! motion towards failure.
+//!
 //! The reported cohesion of a failure is that of the failing state (stepping) or the highest
 //! cohesion found to fail (bisection, within the tolerance of one found to stand).
 
-use talus_conic::SolveStatus;
 use talus_geometry::connected_components;
 
 use crate::effects::Inertia;
@@ -127,7 +133,10 @@ impl RecessionParams {
             .iter()
             .any(|&m| sim.materials()[m].mohr_coulomb().is_some())
         {
-            return Err(invalid("materials", "no material has a strength to weather"));
+            return Err(invalid(
+                "materials",
+                "no material has a strength to weather",
+            ));
         }
         Ok(())
     }
@@ -291,20 +300,38 @@ pub fn yield_onset_cohesion(sim: &Simulation) -> f64 {
 enum Trial {
     /// It stood with failure index `index`.
     Stood { index: f64 },
-    /// No admissible state: `sim` is unchanged.
-    Collapse(SolveStatus),
+    /// No state: no admissible one, or one that inverts the mesh; `sim` is unchanged.
+    NoState(FailureCriterion),
 }
 
-fn trial(sim: &mut Simulation, c: f64, crest: usize, x0: f64, h: f64) -> Result<Trial, PfemError> {
+/// The index is measured from `x0`, the crest's x in the reference state; without one (the
+/// first state of a search) it is 0 and the state becomes the reference.
+fn trial(
+    sim: &mut Simulation,
+    c: f64,
+    crest: usize,
+    x0: &mut Option<f64>,
+    h: f64,
+) -> Result<Trial, PfemError> {
     set_cohesion(sim, c);
     match sim.step() {
-        Ok(_) => Ok(Trial::Stood {
-            index: (sim.particles().position[crest][0] - x0).abs() / h,
-        }),
+        Ok(_) => {
+            let x = sim.particles().position[crest][0];
+            let reference = *x0.get_or_insert(x);
+            Ok(Trial::Stood {
+                index: (x - reference).abs() / h,
+            })
+        }
         Err(PfemError::StepFailed {
             reason: StepFailure::Solver(status),
             ..
-        }) if status.is_infeasible() => Ok(Trial::Collapse(status)),
+        }) if status.is_infeasible() => Ok(Trial::NoState(FailureCriterion::NoAdmissibleState {
+            status,
+        })),
+        Err(PfemError::StepFailed {
+            reason: StepFailure::InvertedTriangle { triangle },
+            ..
+        }) => Ok(Trial::NoState(FailureCriterion::MeshInverted { triangle })),
         Err(e) => Err(e),
     }
 }
@@ -325,8 +352,10 @@ fn shear_strain(sim: &Simulation, field: &[[f64; 2]]) -> Vec<f64> {
         .collect()
 }
 
-/// The collapse direction of the current state at cohesion `c`: the displacement field of
-/// the infeasible program's certificate, scaled to a largest entry of 1.
+/// The mechanism of a failing step that leaves no state, at cohesion `c` from the current
+/// state, scaled to a largest entry of 1: the displacement field of the infeasible program's
+/// certificate (no admissible state), or the step's own displacement (one that would invert
+/// the mesh).
 fn collapse_mechanism(sim: &mut Simulation, c: f64) -> Result<Vec<[f64; 2]>, PfemError> {
     set_cohesion(sim, c);
     let r = sim.solve_next()?;
@@ -415,11 +444,11 @@ fn search_stepping(
     decrement: f64,
     params: &RecessionParams,
     crest: usize,
-    x0: f64,
     counts: &mut (u64, u64),
     observe: &mut dyn FnMut(RecessionEvent<'_>),
 ) -> Result<SearchOutcome, PfemError> {
     let mut first = true;
+    let mut x0: Option<f64> = None;
     loop {
         // Skip the decrements through which every particle stays elastic.
         if !first {
@@ -440,14 +469,13 @@ fn search_stepping(
         let c = c_next.max(params.min_cohesion);
         let before = sim.clone();
         counts.0 += 1;
-        match trial(sim, c, crest, x0, params.height)? {
-            Trial::Collapse(status) => {
+        match trial(sim, c, crest, &mut x0, params.height)? {
+            Trial::NoState(criterion) => {
                 observe(RecessionEvent::State {
                     cohesion: c,
                     failure_index: None,
                     failed: true,
                 });
-                let criterion = FailureCriterion::NoAdmissibleState { status };
                 return Ok(SearchOutcome::Failed(Box::new(found(
                     before, None, c, criterion,
                 )?)));
@@ -479,123 +507,121 @@ fn search_stepping(
 }
 
 /// A failing trial kept by the bisection: its cohesion, the failed state (`None` for a
-/// collapse), the criterion, and the generation of the state it was tried from.
+/// collapse) and the criterion.
 struct Candidate {
     cohesion: f64,
     failing: Option<Simulation>,
     criterion: FailureCriterion,
-    generation: u64,
 }
 
-/// Bisection from the current state for the failure below `c_high` (the first trial is at
-/// `c_high` itself: the state there has not been solved).
-///
-/// Invariant: the state stood at `stand`; the candidate failed at a lower cohesion. The
-/// state advances each time a trial stands, so a candidate may have been tried from an
-/// earlier state; the final candidate is re-tried from the final state, so that the onset
-/// is a step from the state before it, and if it then stands the bisection goes on below.
+/// Bisection for the failure below `c_high`. The first trial is the state at `c_high`
+/// itself (it has not been solved: after a removal the cliff must first find its new
+/// equilibrium); if it stands it becomes the base state, and every further trial is one
+/// elasto-plastic step from that base at a lower cohesion. Trials do not advance the base, so
+/// the bracket is exact: the cliff stands at `stand` and fails at `fail` as seen from the
+/// same state, and the onset is a step from it.
 fn search_bisection(
     sim: &mut Simulation,
     c_high: f64,
     tolerance: f64,
     params: &RecessionParams,
     crest: usize,
-    x0: f64,
     counts: &mut (u64, u64),
     observe: &mut dyn FnMut(RecessionEvent<'_>),
 ) -> Result<SearchOutcome, PfemError> {
-    let mut generation = 0u64;
-    // One trial at `c`: `None` if it stands (the state advances), else the candidate.
-    let mut decide = |sim: &mut Simulation,
+    let mut x0: Option<f64> = None;
+    // The work of trials that are dropped, for the run's counters.
+    let work = std::cell::Cell::new(crate::simulation::RunStats::default());
+    // One trial at `c` from `base`: `Ok(Err(state))` if it stands, `Ok(Ok(candidate))` if
+    // it fails.
+    let mut decide = |base: &mut Simulation,
                       c: f64,
-                      generation: &mut u64,
                       counts: &mut (u64, u64)|
-     -> Result<Option<Candidate>, PfemError> {
-        let mut t = sim.clone();
+     -> Result<Result<Candidate, Simulation>, PfemError> {
+        let mut t = base.clone();
         counts.0 += 1;
-        let (index, failure) = match trial(&mut t, c, crest, x0, params.height)? {
-            Trial::Collapse(status) => {
-                let work = t.stats().since(sim.stats());
-                sim.add_work(&work);
-                (
-                    None,
-                    Some((None, FailureCriterion::NoAdmissibleState { status })),
-                )
-            }
-            Trial::Stood { index } if index >= params.failure_index => {
-                let work = t.stats().since(sim.stats());
-                sim.add_work(&work);
-                (
-                    Some(index),
-                    Some((Some(t), FailureCriterion::Displacement { index })),
-                )
-            }
-            Trial::Stood { index } => {
-                *sim = t;
-                *generation += 1;
-                (Some(index), None)
-            }
+        let before = *base.stats();
+        // The first trial that stands sets the reference of the index (a collapse leaves it
+        // unset, and the first standing state has index 0).
+        let result = trial(&mut t, c, crest, &mut x0, params.height)?;
+        work.set(add(work.get(), t.stats().since(&before)));
+        let (index, outcome) = match result {
+            Trial::NoState(criterion) => (
+                None,
+                Ok(Candidate {
+                    cohesion: c,
+                    failing: None,
+                    criterion,
+                }),
+            ),
+            Trial::Stood { index } if index >= params.failure_index => (
+                Some(index),
+                Ok(Candidate {
+                    cohesion: c,
+                    failing: Some(t),
+                    criterion: FailureCriterion::Displacement { index },
+                }),
+            ),
+            Trial::Stood { index } => (Some(index), Err(t)),
         };
         observe(RecessionEvent::State {
             cohesion: c,
             failure_index: index,
-            failed: failure.is_some(),
+            failed: outcome.is_ok(),
         });
-        Ok(failure.map(|(failing, criterion)| Candidate {
-            cohesion: c,
-            failing,
-            criterion,
-            generation: *generation,
-        }))
+        Ok(outcome)
     };
-    let fail_now = |sim: &Simulation, cand: Candidate| -> Result<SearchOutcome, PfemError> {
+    let fail_now = |base: &mut Simulation, cand: Candidate| -> Result<SearchOutcome, PfemError> {
         Ok(SearchOutcome::Failed(Box::new(found(
-            sim.clone(),
+            base.clone(),
             cand.failing,
             cand.cohesion,
             cand.criterion,
         )?)))
     };
-    // The top of the bracket: does the cliff stand at c_high?
-    if let Some(cand) = decide(sim, c_high, &mut generation, counts)? {
-        return fail_now(sim, cand);
+    // The top of the bracket: does the cliff stand at c_high? Its state is the base.
+    match decide(sim, c_high, counts)? {
+        Ok(cand) => return fail_now(sim, cand),
+        Err(state) => *sim = state,
     }
+    let first_work = work.get();
     let mut stand = c_high;
     // The bottom: the floor. If the cliff stands there, the sequence is over.
     let floor = params.min_cohesion;
-    let Some(mut fail) = decide(sim, floor, &mut generation, counts)? else {
-        return Ok(SearchOutcome::Stable);
+    let mut fail = match decide(sim, floor, counts)? {
+        Ok(cand) => cand,
+        Err(state) => {
+            *sim = state;
+            return Ok(SearchOutcome::Stable);
+        }
     };
-    loop {
-        if stand - fail.cohesion <= tolerance {
-            if fail.generation == generation {
-                return fail_now(sim, fail);
-            }
-            // Re-try the candidate from the current state.
-            let c = fail.cohesion;
-            match decide(sim, c, &mut generation, counts)? {
-                Some(cand) => return fail_now(sim, cand),
-                None => {
-                    // It stands now: look below, down to the floor (which failed).
-                    stand = c;
-                    if stand <= floor {
-                        return Ok(SearchOutcome::Stable);
-                    }
-                    fail = Candidate {
-                        cohesion: floor,
-                        failing: None,
-                        criterion: fail.criterion,
-                        generation: u64::MAX,
-                    };
-                    continue;
-                }
-            }
-        }
+    while stand - fail.cohesion > tolerance {
         let mid = 0.5 * (stand + fail.cohesion);
-        match decide(sim, mid, &mut generation, counts)? {
-            None => stand = mid,
-            Some(cand) => fail = cand,
+        match decide(sim, mid, counts)? {
+            Err(_) => stand = mid,
+            Ok(cand) => fail = cand,
         }
+    }
+    // Every trial after the base's was dropped: its work joins the run's.
+    let dropped = work.get().since(&first_work);
+    sim.add_work(&dropped);
+    fail_now(sim, fail)
+}
+
+/// The sum of two tallies of work (steps excepted: trials are not steps of the run).
+fn add(
+    a: crate::simulation::RunStats,
+    b: crate::simulation::RunStats,
+) -> crate::simulation::RunStats {
+    crate::simulation::RunStats {
+        steps: 0,
+        solves: a.solves + b.solves,
+        retried_steps: 0,
+        solver_iterations: a.solver_iterations + b.solver_iterations,
+        remeshes: a.remeshes + b.remeshes,
+        assembly_time: a.assembly_time + b.assembly_time,
+        solve_time: a.solve_time + b.solve_time,
+        remesh_time: a.remesh_time + b.remesh_time,
     }
 }
 
@@ -615,30 +641,15 @@ pub fn recession(
         let Some(crest) = crest_particle(sim, params) else {
             break RecessionEnd::Exhausted;
         };
-        let x0 = sim.particles().position[crest][0];
         let crest_before = sim.particles().position[crest];
         let mut counts = (0u64, 0u64);
         let outcome = match params.search {
-            Search::Stepping { decrement } => search_stepping(
-                sim,
-                c,
-                decrement,
-                params,
-                crest,
-                x0,
-                &mut counts,
-                &mut observe,
-            )?,
-            Search::Bisection { tolerance } => search_bisection(
-                sim,
-                c,
-                tolerance,
-                params,
-                crest,
-                x0,
-                &mut counts,
-                &mut observe,
-            )?,
+            Search::Stepping { decrement } => {
+                search_stepping(sim, c, decrement, params, crest, &mut counts, &mut observe)?
+            }
+            Search::Bisection { tolerance } => {
+                search_bisection(sim, c, tolerance, params, crest, &mut counts, &mut observe)?
+            }
         };
         counts_total.0 += counts.0;
         counts_total.1 += counts.1;
@@ -731,8 +742,7 @@ fn fragments(sim: &Simulation) -> Result<Vec<usize>, PfemError> {
     let mesh = sim.mesh();
     let comps = connected_components(&mesh)?;
     let counts = comps.point_counts();
-    let Some(largest) = (0..counts.len()).max_by_key(|&i| (counts[i], std::cmp::Reverse(i)))
-    else {
+    let Some(largest) = (0..counts.len()).max_by_key(|&i| (counts[i], std::cmp::Reverse(i))) else {
         return Ok((0..sim.particles().len()).collect());
     };
     Ok((0..sim.particles().len())

@@ -101,6 +101,13 @@ pub enum FailureCriterion {
         /// The solver's status (an infeasibility).
         status: SolveStatus,
     },
+    /// The failing step's displacement is so large that it would turn a triangle inside
+    /// out: a mechanism has formed, and the state it leads to cannot be meshed, so the
+    /// failure index cannot be measured on it.
+    MeshInverted {
+        /// The first triangle that would invert.
+        triangle: usize,
+    },
 }
 
 /// A failure found by strength reduction.

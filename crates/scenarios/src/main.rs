@@ -106,6 +106,18 @@ fn main() -> ExitCode {
                 }
             };
             match scene.build() {
+                Ok(sim) if scene.weathering.is_some() => {
+                    println!(
+                        "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; uniform weathering, {} failures at most",
+                        path.display(),
+                        sim.particles().len(),
+                        sim.triangles().len(),
+                        sim.materials().len(),
+                        sim.boundaries().len(),
+                        scene.failure.map_or(0, |f| f.max_failures),
+                    );
+                    ExitCode::SUCCESS
+                }
                 Ok(sim) => {
                     println!(
                         "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; Δt = {} s for {} s",
@@ -129,10 +141,41 @@ fn execute(scene: &Scene, options: RunOptions) -> ExitCode {
     let out = options.out_dir.clone();
     match run(scene, &options) {
         Ok(summary) => {
-            println!(
-                "talus: {} steps, {:.3} s simulated in {:.1} s of wall time ({} solver iterations)",
-                summary.steps, summary.simulated_time, summary.wall_time, summary.solver_iterations
-            );
+            if let (Some(failures), Some(rec)) = (&summary.failures, &summary.recession) {
+                println!(
+                    "talus: {} failures ({}), {} states solved and {} skipped as elastic in {:.1} s of wall time ({:.1} s in the solver)",
+                    failures.len(),
+                    rec.end,
+                    rec.states,
+                    rec.skipped_states,
+                    summary.wall_time,
+                    summary.solve_time
+                );
+                for f in failures {
+                    let reference = f.reference.as_ref().map_or(String::new(), |r| {
+                        format!(
+                            "; limit analysis c/(γH) = {:.4}, CR/H = {:.3}",
+                            r.cohesion_ratio, r.crest_retreat_ratio
+                        )
+                    });
+                    println!(
+                        "talus: failure {} ({}): c/(γH) = {:.4}, CR/H = {}{reference}",
+                        f.index,
+                        f.criterion,
+                        f.cohesion_ratio,
+                        f.crest_retreat_ratio
+                            .map_or("-".into(), |r| format!("{r:.3}")),
+                    );
+                }
+            } else {
+                println!(
+                    "talus: {} steps, {:.3} s simulated in {:.1} s of wall time ({} solver iterations)",
+                    summary.steps,
+                    summary.simulated_time,
+                    summary.wall_time,
+                    summary.solver_iterations
+                );
+            }
             if let Some(b) = &summary.benchmark {
                 println!("talus: {}", serde_json::to_string(b).unwrap_or_default());
             }

@@ -15,10 +15,10 @@ use crate::reference::SlidingBlockReference;
 mod plots;
 mod recession;
 
+use crate::scene::{Benchmark, Scene, SceneError};
 pub use recession::{
     FailureSummary, RECESSION_COLUMNS, RecessionSummary, ReferenceComparison, outline,
 };
-use crate::scene::{Benchmark, Scene, SceneError};
 
 /// Errors of a run.
 #[derive(Debug, thiserror::Error)]

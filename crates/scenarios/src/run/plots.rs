@@ -2,42 +2,43 @@
 
 use std::path::Path;
 
+use super::recession::OnsetPicture;
 use super::{RunError, Summary};
 use crate::limit_analysis::FailureStep;
-use crate::output::{LinePlot, Series, Style, write_svg};
+use crate::output::{FieldPlot, LinePlot, Series, Style, staircase, write_field_svg, write_svg};
 
-/// The staircase of a failure sequence from (CR/H = 0, c0/(γH)): down to each failure's
-/// cohesion, across to its retreat (paper fig. 8). `failures` are (c/(γH), CR/H).
-pub fn staircase(start_cohesion_ratio: f64, failures: &[[f64; 2]]) -> Vec<[f64; 2]> {
-    let mut points = vec![[0.0, start_cohesion_ratio]];
-    let mut cr = 0.0;
-    for &[c, r] in failures {
-        points.push([cr, c]);
-        points.push([r, c]);
-        cr = r;
-    }
-    points
-}
-
-/// Writes `retreat.svg` (fig. 8): CR/H against c/(γH) of the run, with the limit-analysis
-/// sequence when the scene has it.
+/// Writes the run's plots:
+///
+/// - `retreat.svg` (fig. 8): the staircase of c/(γH) against CR/H, with the limit-analysis
+///   sequence when the scene has the benchmark;
+/// - `profile.svg` (fig. 9): the cliff's outline after the last failure, with the
+///   limit-analysis profile after as many failures;
+/// - `onset-1.svg` (fig. 7): the plastic shear strain increment of the first failure's
+///   failing state (the collapse mechanism's shear strain when no admissible state existed),
+///   the failed mass marked.
+///
+/// `reference` is the limit-analysis sequence and the scene's initial crest x (the limit
+/// analysis's cliff faces +x with its crest at x = 0; the scene's faces −x).
 pub(super) fn recession_plots(
     out: &Path,
     summary: &Summary,
-    _outline: &[[f64; 2]],
+    outline: &[[f64; 2]],
     reference: Option<(&[FailureStep], f64)>,
-    _onsets: &[super::recession::OnsetPicture],
+    onsets: &[OnsetPicture],
 ) -> Result<(), RunError> {
     let Some(rec) = &summary.recession else {
         return Ok(());
     };
     let failures = summary.failures.as_deref().unwrap_or(&[]);
+
+    // Fig. 8.
     let run: Vec<[f64; 2]> = failures
         .iter()
         .filter_map(|f| f.crest_retreat_ratio.map(|r| [f.cohesion_ratio, r]))
         .collect();
     let c0 = rec.initial_cohesion / (rec.unit_weight * rec.height);
-    // Start the staircase at the first failure's level if c0 is far above it.
+    // Start the staircase at 1.5 times the first failure's level if c0 is far above it, so
+    // that the steps are not squeezed against the axis.
     let top = failures
         .first()
         .map_or(c0, |f| c0.min(1.5 * f.cohesion_ratio));
@@ -46,32 +47,79 @@ pub(super) fn recession_plots(
         "CR/H",
         "c/(γH)",
     )
-    .with_series(Series::new("N-PFEM", staircase(top, &run), Style::Line));
+    .with_series(Series::new(
+        "N-PFEM",
+        staircase(top, &run),
+        Style::LineMarkers,
+    ));
     if let Some((seq, _)) = reference {
         let la: Vec<[f64; 2]> = seq
             .iter()
             .map(|s| [s.cohesion_ratio, s.crest_retreat_ratio])
             .collect();
-        plot = plot.with_series(Series::new(
-            "limit analysis (log-spiral)",
-            staircase(top, &la),
-            Style::Dashed,
-        ));
-    }
-    write_svg(out.join("retreat.svg"), &plot)?;
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_staircase_goes_down_then_across() {
-        let s = staircase(0.6, &[[0.14, 0.46], [0.06, 0.73]]);
-        assert_eq!(
-            s,
-            vec![[0.0, 0.6], [0.0, 0.14], [0.46, 0.14], [0.46, 0.06], [0.73, 0.06]]
+        plot = plot.with_series(
+            Series::new(
+                "limit analysis (log-spiral, Utili & Crosta 2011a)",
+                staircase(top, &la),
+                Style::DashedMarkers,
+            )
+            .with_colour("black"),
         );
     }
+    write_svg(out.join("retreat.svg"), &plot)?;
+
+    // Fig. 9.
+    if !outline.is_empty() {
+        let mut plot = LinePlot::new(
+            format!(
+                "{}: the cliff after {} failure{}",
+                summary.scene,
+                failures.len(),
+                if failures.len() == 1 { "" } else { "s" }
+            ),
+            "x (m)",
+            "y (m)",
+        )
+        .with_series(Series::new("N-PFEM", outline.to_vec(), Style::Line).closed())
+        .with_equal_aspect();
+        if let Some((seq, crest0)) = reference
+            && let Some(step) = seq.get(failures.len().wrapping_sub(1))
+        {
+            let profile: Vec<[f64; 2]> = step
+                .profile
+                .vertices()
+                .iter()
+                .map(|p| [crest0 - p[0], p[1]])
+                .collect();
+            plot = plot.with_series(
+                Series::new("limit analysis", profile, Style::Dashed).with_colour("black"),
+            );
+        }
+        write_svg(out.join("profile.svg"), &plot)?;
+    }
+
+    // Fig. 7.
+    if let Some(onset) = onsets.first() {
+        let marked: Vec<usize> = (0..onset.failed.len())
+            .filter(|&k| onset.failed[k])
+            .collect();
+        let label = if onset.plastic {
+            "plastic shear strain increment"
+        } else {
+            "shear strain of the collapse mechanism (relative)"
+        };
+        let plot = FieldPlot::new(
+            format!(
+                "{}: onset of failure {} (dots: the failed mass)",
+                summary.scene, onset.index
+            ),
+            &onset.position,
+            &onset.triangles,
+            &onset.field,
+        )
+        .with_value_label(label)
+        .with_marked(&marked);
+        write_field_svg(out.join(format!("onset-{}.svg", onset.index)), &plot)?;
+    }
+    Ok(())
 }

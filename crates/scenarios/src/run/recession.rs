@@ -50,8 +50,9 @@ pub struct FailureSummary {
     pub removed_mass: f64,
     /// Particles removed (the failed mass and the fragments it left).
     pub removed_particles: usize,
-    /// `"displacement"` (the failure index reached its threshold) or
-    /// `"no-admissible-state"` (the static program is infeasible).
+    /// `"displacement"` (the failure index reached its threshold),
+    /// `"no-admissible-state"` (the static program is infeasible) or `"mesh-inverted"` (the
+    /// failing step's displacement would turn the mesh inside out).
     pub criterion: String,
     /// The failure index reached, for the displacement criterion.
     pub failure_index: Option<f64>,
@@ -310,10 +311,7 @@ pub(super) fn run_recession(
                         position: failure.onset.position.clone(),
                         triangles: failure.onset.triangles.clone(),
                         field,
-                        plastic: matches!(
-                            failure.criterion,
-                            FailureCriterion::Displacement { .. }
-                        ),
+                        plastic: matches!(failure.criterion, FailureCriterion::Displacement { .. }),
                         failed: failure.onset.failed.clone(),
                     });
                 }
@@ -420,9 +418,7 @@ pub(super) fn run_recession(
                 None => "stopped",
             }
             .into(),
-            final_cohesion: recession
-                .as_ref()
-                .map_or(f64::NAN, |r| r.final_cohesion),
+            final_cohesion: recession.as_ref().map_or(f64::NAN, |r| r.final_cohesion),
             states: recession.as_ref().map_or(0, |r| r.states),
             skipped_states: recession.as_ref().map_or(0, |r| r.skipped_states),
             failed_at_once: first_state_failed.unwrap_or(false),
@@ -454,7 +450,6 @@ pub(super) fn run_recession(
 }
 
 /// What the picture of a failure's onset shows (fig. 7).
-#[allow(dead_code)]
 pub(super) struct OnsetPicture {
     /// The failure's rank.
     pub index: usize,
@@ -476,7 +471,9 @@ pub(super) struct OnsetPicture {
 fn onset_field(f: &RecessionFailure) -> Vec<f64> {
     match f.criterion {
         FailureCriterion::Displacement { .. } => f.onset.plastic_strain_increment.clone(),
-        FailureCriterion::NoAdmissibleState { .. } => f.onset.mechanism_shear_strain.clone(),
+        FailureCriterion::NoAdmissibleState { .. } | FailureCriterion::MeshInverted { .. } => {
+            f.onset.mechanism_shear_strain.clone()
+        }
     }
 }
 
@@ -493,6 +490,7 @@ fn failure_summary(
     let (criterion, index) = match f.criterion {
         FailureCriterion::Displacement { index } => ("displacement", Some(index)),
         FailureCriterion::NoAdmissibleState { .. } => ("no-admissible-state", None),
+        FailureCriterion::MeshInverted { .. } => ("mesh-inverted", None),
     };
     let reference = reference
         .and_then(|seq| seq.get(f.index - 1))

@@ -390,10 +390,16 @@ fn weathering_problems(scene: &Scene, p: &mut Problems) {
     }) = scene.weathering
     else {
         if scene.failure.is_some() {
-            p.push("failure", "needs a [weathering] table: nothing fails without it");
+            p.push(
+                "failure",
+                "needs a [weathering] table: nothing fails without it",
+            );
         }
         if scene.debris.is_some() {
-            p.push("debris", "needs a [weathering] table: nothing fails without it");
+            p.push(
+                "debris",
+                "needs a [weathering] table: nothing fails without it",
+            );
         }
         return;
     };

@@ -1,0 +1,302 @@
+//! The paper's uniformly weathering cliff (section 5) through the scene files and `run`:
+//! the coarse scene's first two failures by bisection against the limit-analysis sequence,
+//! an insta snapshot of its rounded summary, the elastic constants' (small) influence, and
+//! the hard cases (a Tresca cliff, a cohesionless one, φ = 45°, a resolution far below what
+//! the solver can tell apart). The fine and very fine meshes and the full four failures are
+//! `#[ignore]`d here and run by the bench suite.
+
+use std::path::PathBuf;
+
+use talus_scenarios::run::{FailureSummary, RunOptions, Summary, run};
+use talus_scenarios::scene::{Scene, SearchMethod, WeatheringSpec};
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/scenes")
+        .join(format!("{name}.toml"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("talus-uw-{}-{name}", std::process::id()))
+}
+
+/// The fixture scene `name` with bisection to within `decrement` Pa and `failures` failures.
+fn scene(name: &str, failures: usize, decrement: f64) -> Scene {
+    let mut scene = Scene::from_file(fixture(name)).unwrap();
+    scene.weathering = Some(WeatheringSpec::Uniform {
+        decrement,
+        search: SearchMethod::Bisection,
+        min_cohesion: 0.0,
+    });
+    scene.failure.as_mut().unwrap().max_failures = failures;
+    scene
+}
+
+fn run_quiet(scene: &Scene, name: &str, plots: bool) -> Summary {
+    let mut options = RunOptions::new(tmp(name));
+    options.progress = false;
+    options.frames = false;
+    options.plots = plots;
+    run(scene, &options).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn failures(s: &Summary) -> &[FailureSummary] {
+    s.failures.as_deref().unwrap()
+}
+
+/// Checks the acceptance bars of the first two failures and prints every failure against
+/// the reference.
+fn check_against_limit_analysis(name: &str, s: &Summary) {
+    for f in failures(s) {
+        let r = f.reference.as_ref().expect("the scene has the benchmark");
+        println!(
+            "{name} failure {}: c/(γH) = {:.4} (LA {:.4}, {:+.1}%), CR/H = {:.3} (LA {:.3}, {:+.3}), {}",
+            f.index,
+            f.cohesion_ratio,
+            r.cohesion_ratio,
+            100.0 * r.cohesion_ratio_error,
+            f.crest_retreat_ratio.unwrap_or(f64::NAN),
+            r.crest_retreat_ratio,
+            r.crest_retreat_error.unwrap_or(f64::NAN),
+            f.criterion
+        );
+    }
+    let f = failures(s);
+    let bars = [(0.05, 0.05), (0.10, 0.08)];
+    for (f, (dc, dcr)) in f.iter().zip(bars) {
+        let r = f.reference.as_ref().unwrap();
+        assert!(
+            r.cohesion_ratio_error.abs() <= dc,
+            "{name} failure {}: c/(γH) {:.4} vs {:.4}",
+            f.index,
+            f.cohesion_ratio,
+            r.cohesion_ratio
+        );
+        let e = r.crest_retreat_error.expect("a crest is left");
+        assert!(
+            e.abs() <= dcr,
+            "{name} failure {}: CR/H {:?} vs {:.3}",
+            f.index,
+            f.crest_retreat_ratio,
+            r.crest_retreat_ratio
+        );
+    }
+}
+
+#[test]
+fn coarse_cliff_first_two_failures_by_bisection() {
+    let scene = scene("uniform-weathering-coarse", 2, 500.0);
+    let s = run_quiet(&scene, "coarse", true);
+    assert_eq!(s.status, "completed");
+    let rec = s.recession.as_ref().unwrap();
+    assert_eq!(rec.end, "max-failures");
+    assert!(!rec.failed_at_once);
+    let f = failures(&s);
+    assert_eq!(f.len(), 2);
+    // The first failure's cohesion: within 5% of limit analysis on this mesh. (Its crest
+    // retreat errs by about 0.05 here, a particle spacing; the fine mesh's is 0.02: see the
+    // ignored test below.)
+    let r = f[0].reference.as_ref().unwrap();
+    assert!(
+        r.cohesion_ratio_error.abs() <= 0.05,
+        "{:.4} vs {:.4}",
+        f[0].cohesion_ratio,
+        r.cohesion_ratio
+    );
+    let r = f[1].reference.as_ref().unwrap();
+    assert!(r.cohesion_ratio_error.abs() <= 0.10);
+    assert!(r.crest_retreat_error.unwrap().abs() <= 0.08);
+    // The sequence: cohesion falls, the crest retreats, mass is removed.
+    assert!(f[1].cohesion < f[0].cohesion);
+    assert!(f[1].crest_retreat.unwrap() > f[0].crest_retreat.unwrap());
+    assert!(
+        f.iter()
+            .all(|f| f.removed_area > 0.0 && f.removed_particles > 0)
+    );
+    // The removed areas are of the reference blocks' size (a loose check: the mechanisms'
+    // shapes differ, the failed mass's outline is a particle spacing wide).
+    for f in f {
+        let a = f.reference.as_ref().unwrap().removed_area;
+        assert!(
+            f.removed_area > a / 1.5 && f.removed_area < 1.5 * a,
+            "failure {}: removed {:.1} m² against {a:.1} m²",
+            f.index,
+            f.removed_area
+        );
+    }
+    assert!(s.solve_time > 0.0 && s.solve_time <= s.wall_time);
+    let dir = tmp("coarse");
+    for file in [
+        "summary.json",
+        "series.csv",
+        "retreat.svg",
+        "profile.csv",
+        "profile-1.csv",
+    ] {
+        assert!(dir.join(file).is_file(), "{file} missing");
+    }
+
+    // The rounded summary, for regressions.
+    let rounded: Vec<String> = f
+        .iter()
+        .map(|f| {
+            format!(
+                "failure {}: c/(γH) = {:.4}, CR/H = {:.3}, removed {:.0} m² ({} particles), {}",
+                f.index,
+                f.cohesion_ratio,
+                f.crest_retreat_ratio.unwrap(),
+                f.removed_area,
+                f.removed_particles,
+                f.criterion
+            )
+        })
+        .collect();
+    insta::assert_debug_snapshot!("coarse_two_failures", rounded);
+}
+
+#[test]
+fn halving_or_doubling_young_s_modulus_moves_the_first_failure_by_less_than_2_percent() {
+    let mut cohesions = Vec::new();
+    for factor in [0.5, 1.0, 2.0] {
+        let mut scene = scene("uniform-weathering-coarse", 1, 250.0);
+        scene.materials[0].elastic.young *= factor;
+        let s = run_quiet(&scene, &format!("young-{factor}"), false);
+        cohesions.push(failures(&s)[0].cohesion_ratio);
+    }
+    println!("first failure c/(γH) at E/2, E, 2E: {cohesions:?}");
+    for c in [cohesions[0], cohesions[2]] {
+        let change = (c - cohesions[1]).abs() / cohesions[1];
+        assert!(change < 0.02, "{cohesions:?}");
+    }
+}
+
+/// The coarse cliff at a larger spacing (2.5 m, about 700 particles) for the hard cases.
+fn small(failures: usize) -> Scene {
+    let mut s = scene("uniform-weathering-coarse", failures, 500.0);
+    s.bodies[0].spacing = 2.5;
+    s
+}
+
+#[test]
+fn a_tresca_cliff_fails_near_the_classical_stability_number() {
+    let mut scene = small(1);
+    let mc = scene.materials[0].mohr_coulomb.as_mut().unwrap();
+    mc.friction_deg = 0.0;
+    mc.dilation_deg = 0.0;
+    let s = run_quiet(&scene, "tresca", false);
+    let f = &failures(&s)[0];
+    // γH/c = 3.83 for φ = 0: c/(γH) = 0.261; the reference is computed for φ = 0 too.
+    let r = f.reference.as_ref().unwrap();
+    assert!((r.cohesion_ratio - 1.0 / 3.83).abs() < 0.002);
+    assert!(
+        r.cohesion_ratio_error.abs() < 0.1,
+        "{} vs {}",
+        f.cohesion_ratio,
+        r.cohesion_ratio
+    );
+    assert!(f.cohesion_ratio.is_finite() && f.removed_area > 0.0);
+}
+
+#[test]
+fn a_cohesionless_cliff_fails_at_once_and_says_so() {
+    let mut scene = small(2);
+    scene.materials[0].mohr_coulomb.as_mut().unwrap().cohesion = 0.0;
+    let s = run_quiet(&scene, "cohesionless", false);
+    assert_eq!(s.status, "completed");
+    let rec = s.recession.as_ref().unwrap();
+    assert!(rec.failed_at_once, "{rec:?}");
+    let f = failures(&s);
+    assert!(!f.is_empty());
+    assert_eq!(f[0].cohesion, 0.0);
+    assert!(f[0].removed_area > 0.0);
+}
+
+#[test]
+fn a_steep_friction_angle_gives_a_finite_sequence() {
+    let mut scene = small(2);
+    let mc = scene.materials[0].mohr_coulomb.as_mut().unwrap();
+    mc.friction_deg = 45.0;
+    mc.dilation_deg = 45.0;
+    let s = run_quiet(&scene, "phi45", false);
+    let f = failures(&s);
+    assert_eq!(f.len(), 2);
+    for f in f {
+        assert!(f.cohesion_ratio.is_finite() && f.cohesion_ratio > 0.0);
+        assert!(f.crest_retreat_ratio.unwrap() > 0.0);
+    }
+    // A stronger material fails at a lower cohesion than φ = 34° (c/(γH) ≈ 0.13).
+    assert!(f[0].cohesion_ratio < 0.13);
+}
+
+#[test]
+fn a_resolution_far_below_the_solver_s_still_ends_cleanly() {
+    // Bisection to 0.01 Pa: about 1e-8 of γH, the solver's own tolerance. The bracket
+    // still closes, and the failure lies where the 500 Pa one does.
+    let fine = run_quiet(&small(1), "res-500", false);
+    let mut scene = small(1);
+    scene.weathering = Some(WeatheringSpec::Uniform {
+        decrement: 0.01,
+        search: SearchMethod::Bisection,
+        min_cohesion: 0.0,
+    });
+    let s = run_quiet(&scene, "res-0.01", false);
+    let (a, b) = (failures(&fine)[0].cohesion, failures(&s)[0].cohesion);
+    assert!((a - b).abs() <= 500.0 + 1e-6, "{a} vs {b}");
+    assert!(s.recession.as_ref().unwrap().states < 60);
+
+    // Stepping by 20 Pa from just above the failure: every state is solved, none skipped
+    // blindly, and the failure is found within a decrement of the bisection's.
+    let mut scene = small(1);
+    scene.materials[0].mohr_coulomb.as_mut().unwrap().cohesion = a + 1000.0;
+    scene.weathering = Some(WeatheringSpec::Uniform {
+        decrement: 20.0,
+        search: SearchMethod::Stepping,
+        min_cohesion: 0.0,
+    });
+    let s = run_quiet(&scene, "res-step", false);
+    let c = failures(&s)[0].cohesion;
+    println!("bisection 500 Pa: {a}, 0.01 Pa: {b}; stepping 20 Pa: {c}");
+    assert!((c - b).abs() <= 1000.0, "{c} vs {b}");
+}
+
+#[test]
+#[ignore = "minutes: the fine mesh's four failures; run by the bench suite"]
+fn fine_cliff_four_failures_against_limit_analysis() {
+    let s = run_quiet(&scene("uniform-weathering-fine", 4, 500.0), "fine", true);
+    check_against_limit_analysis("fine", &s);
+    println!(
+        "fine: wall {:.1} s, solver {:.1} s",
+        s.wall_time, s.solve_time
+    );
+}
+
+#[test]
+#[ignore = "tens of minutes: fine and very fine meshes; run by the bench suite"]
+fn fine_and_very_fine_meshes_agree_on_four_failures() {
+    let fine = run_quiet(&scene("uniform-weathering-fine", 4, 500.0), "fine-m", false);
+    let very = run_quiet(
+        &scene("uniform-weathering-very-fine", 4, 500.0),
+        "very-fine-m",
+        false,
+    );
+    check_against_limit_analysis("very fine", &very);
+    for (a, b) in failures(&fine).iter().zip(failures(&very)) {
+        let dc = (a.cohesion_ratio - b.cohesion_ratio).abs() / b.cohesion_ratio;
+        let dcr = (a.crest_retreat_ratio.unwrap() - b.crest_retreat_ratio.unwrap()).abs();
+        println!(
+            "failure {}: fine {:.4}/{:.3}, very fine {:.4}/{:.3}: Δc {:.2}%, ΔCR/H {:.3}",
+            a.index,
+            a.cohesion_ratio,
+            a.crest_retreat_ratio.unwrap(),
+            b.cohesion_ratio,
+            b.crest_retreat_ratio.unwrap(),
+            100.0 * dc,
+            dcr
+        );
+        assert!(dc <= 0.02 && dcr <= 0.02, "failure {}", a.index);
+    }
+    println!(
+        "fine: wall {:.1} s; very fine: wall {:.1} s",
+        fine.wall_time, very.wall_time
+    );
+}
