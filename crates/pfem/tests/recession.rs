@@ -1,0 +1,294 @@
+//! The recession driver on a vertical Tresca cut (H = 10 m, γ = 20 kN/m³, rough base, smooth
+//! back wall 3H behind, h = 1 m; its static program collapses at γH/c = 3.933 on this mesh,
+//! tests/collapse.rs): stepping and bisection agree, the skipped elastic states are exactly
+//! those that change nothing, the failed mass follows the block's rigid motion, and bad
+//! parameters are refused by name.
+
+mod common;
+
+use common::*;
+use talus_pfem::Simulation;
+use talus_pfem::recession::{
+    RecessionEnd, RecessionEvent, RecessionParams, Search, recession, yield_onset_cohesion,
+};
+use talus_pfem::reduction::failed_mass;
+
+const H: f64 = 10.0;
+const GAMMA_H: f64 = 2000.0 * G * H;
+
+fn params(search: Search, start: f64) -> RecessionParams {
+    RecessionParams {
+        search,
+        failure_index: 3.5e-3,
+        height: H,
+        top_level: H,
+        level_tolerance: 0.25,
+        start_cohesion: start,
+        min_cohesion: 0.0,
+        max_failures: 1,
+    }
+}
+
+#[test]
+fn stepping_and_bisection_find_the_same_failure() {
+    // Well above the first yield (γH/c ≈ 2 at the toe), so that stepping skips states.
+    let start = 2.0 * GAMMA_H;
+    let decrement = 0.005 * GAMMA_H;
+    let mut stepping = vertical_cut(H, start, 1.0, 0.0);
+    let s = recession(
+        &mut stepping,
+        &params(Search::Stepping { decrement }, start),
+        |_| {},
+    )
+    .unwrap();
+    let mut bisection = vertical_cut(H, start, 1.0, 0.0);
+    let b = recession(
+        &mut bisection,
+        &params(
+            Search::Bisection {
+                tolerance: decrement,
+            },
+            start,
+        ),
+        |_| {},
+    )
+    .unwrap();
+    assert_eq!(s.end, RecessionEnd::MaxFailures);
+    assert_eq!(b.end, RecessionEnd::MaxFailures);
+    let (cs, cb) = (s.failures[0].cohesion, b.failures[0].cohesion);
+    println!(
+        "stepping: γH/c = {:.4} ({} states, {} skipped); bisection: {:.4} ({} states)",
+        GAMMA_H / cs,
+        s.states,
+        s.skipped_states,
+        GAMMA_H / cb,
+        b.states
+    );
+    // Near the mesh's stability number 3.933 (the bisection to its tolerance), and the
+    // stepping's failing state and the last one that stood bracket the bisection's failure.
+    let n = GAMMA_H / cb;
+    assert!((n - 3.933).abs() < 0.03, "γH/c = {n}");
+    assert!(
+        cs <= cb + decrement && cs + decrement >= cb - decrement,
+        "stepping failed at {cs}, stood at {}; bisection {cb}",
+        cs + decrement
+    );
+    // Stepping skipped the elastic range: from γH/2 down to the first yield.
+    assert!(s.skipped_states > 10, "{} skipped", s.skipped_states);
+    assert!(b.states < s.states);
+    // The failure removed a wedge and moved the crest back.
+    for r in [&s, &b] {
+        let f = &r.failures[0];
+        assert!(f.removed_area > 0.05 * H * H && f.removed_area < H * H);
+        assert!(f.crest_after.unwrap()[0] > 0.2 * H);
+        assert!(f.onset.failed.iter().filter(|&&x| x).count() == f.failed_particles);
+    }
+}
+
+#[test]
+fn skipped_states_change_nothing_and_the_first_below_yields() {
+    let start = 2.0 * GAMMA_H;
+    let mut sim = vertical_cut(H, start, 1.0, 0.0);
+    sim.step().unwrap();
+    let onset = yield_onset_cohesion(&sim);
+    assert!(onset > 0.0 && onset < start, "onset {onset}");
+    // Above the onset every particle stays elastic: the step moves nothing.
+    let mut above = sim.clone();
+    for c in above.particles_mut().cohesion.iter_mut() {
+        *c = onset * 1.02;
+    }
+    above.step().unwrap();
+    let moved = above
+        .particles()
+        .position
+        .iter()
+        .zip(&sim.particles().position)
+        .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+        .fold(0.0, f64::max);
+    // Nothing but the solver's accuracy on a repeated solve (the geostatic state itself
+    // moved the crest by millimetres).
+    let geostatic = sim
+        .particles()
+        .displacement
+        .iter()
+        .map(|d| d[0].hypot(d[1]))
+        .fold(0.0, f64::max);
+    assert!(moved < 1e-3 * geostatic, "moved {moved} m of {geostatic} m");
+    // The elastic strains are of order γH/E = 2e-4; above the onset the plastic strain is
+    // the interior-point solver's residue, a thousandth of that at most.
+    let scale = GAMMA_H / 1e9;
+    let plastic = above
+        .particles()
+        .plastic_strain
+        .iter()
+        .fold(0.0, |a: f64, &b| a.max(b));
+    println!("plastic strain above the onset: {plastic:e} (largest)");
+    assert!(plastic < 1e-3 * scale);
+    // Below it some particle yields.
+    let mut below = sim.clone();
+    for c in below.particles_mut().cohesion.iter_mut() {
+        *c = onset * 0.9;
+    }
+    below.step().unwrap();
+    let plastic = below
+        .particles()
+        .plastic_strain
+        .iter()
+        .fold(0.0, |a: f64, &b| a.max(b));
+    println!("plastic strain below the onset: {plastic:e} (largest)");
+    assert!(plastic > 1e-2 * scale, "no particle yielded: {plastic}");
+}
+
+#[test]
+fn the_onset_cohesion_is_where_the_stress_meets_the_surface() {
+    let mut sim = vertical_cut(H, 1e5, 1.0, 30.0);
+    let n = sim.particles().len();
+    for k in 0..n {
+        sim.particles_mut().stress[k] = [-1e5, -3e5, 0.0];
+    }
+    sim.particles_mut().stress[7] = [-2e5, -6e5, 5e4];
+    let (s, c) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
+    let r = (0.25 * (4e5f64).powi(2) + 5e4f64.powi(2)).sqrt();
+    let expected = (r - 4e5 * s) / c;
+    let expected = expected.max((1e5 - 2e5 * s) / c);
+    assert!((yield_onset_cohesion(&sim) - expected).abs() < 1e-6 * expected.abs());
+}
+
+/// A 20 × 20 grid whose particles above the line y = 12 − 0.6 x form a block rotating
+/// rigidly about (−4, 24), the ground below standing still, over a band one spacing wide
+/// where the motion blends linearly.
+fn rotating_block() -> (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<bool>) {
+    let mut x = Vec::new();
+    let mut u = Vec::new();
+    let mut block = Vec::new();
+    let (cx, cy, omega) = (-4.0, 24.0, 0.01);
+    let norm = (1.0f64 + 0.36).sqrt();
+    for i in 0..20 {
+        for j in 0..20 {
+            let p = [i as f64, j as f64];
+            // Signed distance above the line 0.6 x + y − 12 = 0.
+            let d = (0.6 * p[0] + p[1] - 12.0) / norm;
+            let w = ((d + 0.5) / 1.0).clamp(0.0, 1.0);
+            let rigid = [-omega * (p[1] - cy), omega * (p[0] - cx)];
+            x.push(p);
+            u.push([w * rigid[0] + 1e-7 * (j as f64), w * rigid[1]]);
+            block.push(d);
+        }
+    }
+    let inside: Vec<bool> = block.iter().map(|&d| d > 0.0).collect();
+    (x, u, inside)
+}
+
+#[test]
+fn the_failed_mass_is_the_rigid_block_cut_along_the_band() {
+    let (x, u, inside) = rotating_block();
+    let failed = failed_mass(&x, &u);
+    let mut is_failed = vec![false; x.len()];
+    for &k in &failed {
+        is_failed[k] = true;
+    }
+    let norm = (1.0f64 + 0.36).sqrt();
+    for k in 0..x.len() {
+        let d = (0.6 * x[k][0] + x[k][1] - 12.0) / norm;
+        // Away from the band's middle every particle is classified as it moves.
+        if d.abs() > 0.3 {
+            assert_eq!(
+                is_failed[k], inside[k],
+                "particle at {:?} (d = {d:.2})",
+                x[k]
+            );
+        }
+    }
+    // A still field has no failed mass.
+    assert!(failed_mass(&x, &vec![[0.0; 2]; x.len()]).is_empty());
+}
+
+#[test]
+fn bad_parameters_are_refused_by_name() {
+    let mut sim: Simulation = vertical_cut(H, GAMMA_H / 2.0, 1.0, 0.0);
+    let good = params(Search::Stepping { decrement: 1e3 }, GAMMA_H / 2.0);
+    let cases = [
+        (
+            RecessionParams {
+                search: Search::Stepping { decrement: 0.0 },
+                ..good
+            },
+            "search.decrement",
+        ),
+        (
+            RecessionParams {
+                search: Search::Bisection {
+                    tolerance: f64::NAN,
+                },
+                ..good
+            },
+            "search.tolerance",
+        ),
+        (
+            RecessionParams {
+                failure_index: -1.0,
+                ..good
+            },
+            "failure_index",
+        ),
+        (
+            RecessionParams {
+                height: 0.0,
+                ..good
+            },
+            "height",
+        ),
+        (
+            RecessionParams {
+                min_cohesion: GAMMA_H,
+                ..good
+            },
+            "min_cohesion",
+        ),
+        (
+            RecessionParams {
+                max_failures: 0,
+                ..good
+            },
+            "max_failures",
+        ),
+        (
+            RecessionParams {
+                level_tolerance: 0.0,
+                ..good
+            },
+            "level_tolerance",
+        ),
+    ];
+    for (bad, field) in cases {
+        let e = recession(&mut sim, &bad, |_| {}).unwrap_err().to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
+}
+
+#[test]
+fn events_come_in_order() {
+    let start = GAMMA_H / 3.0;
+    let mut sim = vertical_cut(H, start, 1.0, 0.0);
+    let mut log = Vec::new();
+    let r = recession(
+        &mut sim,
+        &params(
+            Search::Bisection {
+                tolerance: 0.01 * GAMMA_H,
+            },
+            start,
+        ),
+        |e| {
+            log.push(match e {
+                RecessionEvent::State { .. } => 's',
+                RecessionEvent::Onset { .. } => 'o',
+                RecessionEvent::Removed { .. } => 'r',
+            })
+        },
+    )
+    .unwrap();
+    let text: String = log.iter().collect();
+    assert!(text.ends_with("or"), "{text}");
+    assert_eq!(text.matches('s').count() as u64, r.states);
+}
