@@ -32,7 +32,15 @@ fn broken(dir: &Path, from: &str, to: &str) -> PathBuf {
 
 #[test]
 fn check_accepts_the_fixtures() {
-    for name in ["sliding-block-45-c0", "sliding-block-60-c10", "default"] {
+    for name in [
+        "sliding-block-45-c0",
+        "sliding-block-60-c10",
+        "default",
+        "block-runout",
+        "uniform-weathering-coarse",
+        "uniform-weathering-fine",
+        "uniform-weathering-very-fine",
+    ] {
         let out = talus().arg("check").arg(fixture(name)).output().unwrap();
         assert!(
             out.status.success(),

@@ -453,24 +453,17 @@ fn a_finer_spiral_polyline_changes_the_cohesions_by_less_than_1e_4() {
 }
 
 #[test]
-fn one_search_is_fast() {
-    let t = std::time::Instant::now();
+fn the_searches_of_a_sequence_succeed_with_either_lower_end() {
+    // (Their cost is measured by the bench suite, not asserted here.)
     let m = critical_cohesion(&paper_cliff(), PHI, GAMMA, &SearchOptions::default()).unwrap();
-    let second = critical_cohesion(&m.remaining_profile, PHI, GAMMA, &SearchOptions::default());
-    let elapsed = t.elapsed();
-    eprintln!("first and second failure, lower end through the toe: {elapsed:?}");
-    assert!(second.is_ok());
-    assert!(elapsed.as_secs_f64() < 2.0, "{elapsed:?}");
+    let second =
+        critical_cohesion(&m.remaining_profile, PHI, GAMMA, &SearchOptions::default()).unwrap();
     let face = SearchOptions {
         lower_end: LowerEnd::Face,
         ..SearchOptions::default()
     };
-    let t = std::time::Instant::now();
-    let third = critical_cohesion(&second.unwrap().remaining_profile, PHI, GAMMA, &face);
-    let elapsed = t.elapsed();
-    eprintln!("third failure, lower end free on the face: {elapsed:?}");
-    assert!(third.is_ok());
-    assert!(elapsed.as_secs_f64() < 4.0, "{elapsed:?}");
+    let third = critical_cohesion(&second.remaining_profile, PHI, GAMMA, &face).unwrap();
+    assert!(third.cohesion > 0.0 && third.cohesion < second.cohesion);
 }
 
 // ---------------------------------------------------------------------------------------

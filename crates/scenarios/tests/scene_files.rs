@@ -2,7 +2,6 @@
 //! with a message naming the field; what a scene switches on reaches the simulation.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use talus_scenarios::pfem::conic::KktSolver;
 use talus_scenarios::pfem::{Inertia, Remeshing, Scaling, SimulationParams, StepParams};
@@ -97,8 +96,8 @@ fn every_fixture_parses_and_builds() {
     let files = fixture_files();
     assert_eq!(
         files.len(),
-        7,
-        "six sliding blocks and the default: {files:?}"
+        11,
+        "six sliding blocks, three cliffs, the block run-out and the default: {files:?}"
     );
     for path in files {
         let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -135,7 +134,7 @@ fn sliding_block_headers_state_their_reference() {
     for path in fixture_files() {
         let text = std::fs::read_to_string(&path).unwrap();
         let scene = Scene::from_toml_str(&text).unwrap();
-        let Some(benchmark) = &scene.benchmark else {
+        let Some(benchmark @ Benchmark::SlidingBlock { .. }) = &scene.benchmark else {
             continue;
         };
         let s = reference_slide(benchmark, 10.0, 2.0);
@@ -163,12 +162,10 @@ fn sliding_block_headers_state_their_reference() {
 fn sliding_block_fixtures_match_the_reference() {
     for path in fixture_files() {
         let scene = Scene::from_file(&path).unwrap();
-        let Some(benchmark) = &scene.benchmark else {
+        let Some(benchmark @ Benchmark::SlidingBlock { slope_deg, .. }) = &scene.benchmark else {
             continue;
         };
-        let Benchmark::SlidingBlock { slope_deg, .. } = *benchmark else {
-            unreachable!()
-        };
+        let slope_deg = *slope_deg;
         let mut sim = scene.build().unwrap();
         let start = sim.particles().centre_of_mass();
         for _ in 0..scene.time.steps() {
@@ -190,24 +187,20 @@ fn sliding_block_fixtures_match_the_reference() {
     }
 }
 
-/// The default scene runs to its end, the block reaching the flat ground, in well under the
-/// budget of the built-in demo.
+/// The block run-out scene runs to its end, the block reaching the flat ground.
 #[test]
-fn the_default_scene_runs() {
-    let scene = Scene::from_file(fixtures().join("default.toml")).unwrap();
+fn the_block_runout_scene_runs() {
+    let scene = Scene::from_file(fixtures().join("block-runout.toml")).unwrap();
     let mut sim = scene.build().unwrap();
     let n = sim.particles().len();
     assert!((200..=500).contains(&n), "{n} particles");
     let e = *sim.effects();
     assert!(e.gravity && e.contact && e.plasticity);
     assert_eq!(e.remeshing, Remeshing::EveryStep);
-    let start = Instant::now();
     let mass = sim.particles().total_mass();
     for _ in 0..scene.time.steps() {
         sim.step().unwrap();
     }
-    let seconds = start.elapsed().as_secs_f64();
-    assert!(seconds < 120.0, "the default scene took {seconds} s");
     // The block's front has run out past the toe (x = 0) onto the flat ground.
     let front = sim
         .particles()
@@ -218,6 +211,31 @@ fn the_default_scene_runs() {
     assert!(front > 0.5, "front at x = {front}");
     assert_eq!(sim.particles().total_mass(), mass);
     assert_eq!(sim.stats().remeshes, scene.time.steps());
+}
+
+/// The default scene (built into `talus`) is the paper's cliff on a 2 m mesh: it runs its
+/// four failures by bisection, each at a lower cohesion and a larger retreat than the last.
+#[test]
+fn the_default_scene_runs_four_failures() {
+    use talus_scenarios::run::{RunOptions, run};
+    let scene = Scene::from_file(fixtures().join("default.toml")).unwrap();
+    let dir = std::env::temp_dir().join(format!("talus-default-{}", std::process::id()));
+    let mut options = RunOptions::new(&dir);
+    options.progress = false;
+    options.frames = false;
+    let s = run(&scene, &options).unwrap();
+    let f = s.failures.as_deref().unwrap();
+    assert_eq!(f.len(), 4);
+    for w in f.windows(2) {
+        assert!(w[1].cohesion < w[0].cohesion);
+        assert!(w[1].crest_retreat.unwrap() > w[0].crest_retreat.unwrap());
+    }
+    // The first failure near the limit-analysis value even on this coarse mesh.
+    let r = f[0].reference.as_ref().unwrap();
+    assert!(r.cohesion_ratio_error.abs() < 0.1, "{r:?}");
+    for file in ["retreat.svg", "profile.svg", "onset-1.svg", "summary.json"] {
+        assert!(dir.join(file).is_file(), "{file}");
+    }
 }
 
 #[test]

@@ -262,7 +262,7 @@ fn a_resolution_far_below_the_solver_s_still_ends_cleanly() {
 #[test]
 #[ignore = "minutes: the fine mesh's four failures; run by the bench suite"]
 fn fine_cliff_four_failures_against_limit_analysis() {
-    let s = run_quiet(&scene("uniform-weathering-fine", 4, 500.0), "fine", true);
+    let s = run_quiet(&scene("uniform-weathering-fine", 4, 100.0), "fine", true);
     check_against_limit_analysis("fine", &s);
     println!(
         "fine: wall {:.1} s, solver {:.1} s",
@@ -273,9 +273,11 @@ fn fine_cliff_four_failures_against_limit_analysis() {
 #[test]
 #[ignore = "tens of minutes: fine and very fine meshes; run by the bench suite"]
 fn fine_and_very_fine_meshes_agree_on_four_failures() {
-    let fine = run_quiet(&scene("uniform-weathering-fine", 4, 500.0), "fine-m", false);
+    // Bisection to 100 Pa: 0.5% of the fourth failure's cohesion, well inside the 2% bar.
+    let fine = run_quiet(&scene("uniform-weathering-fine", 4, 100.0), "fine-m", false);
+    check_against_limit_analysis("fine", &fine);
     let very = run_quiet(
-        &scene("uniform-weathering-very-fine", 4, 500.0),
+        &scene("uniform-weathering-very-fine", 4, 100.0),
         "very-fine-m",
         false,
     );
