@@ -3,7 +3,13 @@
 //!
 //! Writes `target/bench-suite/report.md`, `results.json` and SVG plots. Wall times are the
 //! median of `--repeat` runs (default 3), one case at a time so that cases do not compete for
-//! the two cores.
+//! the two cores. The uniformly weathering cliff ([`crate::cliff`]) runs each case once (the
+//! coarse bisection `--repeat` times).
+//!
+//! Options: `--repeat N`; `--quick` (fewer sliding-block spacings, one run each, the cliff's
+//! coarse mesh only); `--skip-cliff`; `--cliff-very-fine-stepping` (adds the very fine
+//! stepping cases of the cliff, hours); `--skip-ignored` (leaves out the `#[ignore]`d tests,
+//! ~20 minutes).
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +18,8 @@ use serde::Serialize;
 use talus_scenarios::output::{LinePlot, Series, Style, read_csv, write_svg};
 use talus_scenarios::run::{BenchmarkSummary, RunOptions, Summary, run};
 use talus_scenarios::scene::Scene;
+
+use crate::cliff::{self, CliffOptions, CliffResults};
 
 /// One measured case.
 #[derive(Debug, Clone, Serialize)]
@@ -57,12 +65,21 @@ pub struct CaseResult {
 struct Options {
     repeat: usize,
     quick: bool,
+    skip_cliff: bool,
+    cliff_very_fine_stepping: bool,
+    skip_ignored: bool,
 }
+
+/// The options, for the usage line.
+pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored]";
 
 fn parse(args: &[String]) -> Result<Options> {
     let mut o = Options {
         repeat: 3,
         quick: false,
+        skip_cliff: false,
+        cliff_very_fine_stepping: false,
+        skip_ignored: false,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -78,7 +95,10 @@ fn parse(args: &[String]) -> Result<Options> {
                 }
             }
             "--quick" => o.quick = true,
-            other => bail!("bench-suite: unknown option {other} (use --repeat N, --quick)"),
+            "--skip-cliff" => o.skip_cliff = true,
+            "--cliff-very-fine-stepping" => o.cliff_very_fine_stepping = true,
+            "--skip-ignored" => o.skip_ignored = true,
+            other => bail!("bench-suite: unknown option {other} (usage: {USAGE})"),
         }
     }
     Ok(o)
@@ -225,21 +245,64 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
         )?);
     }
 
-    // 4. The long tests kept out of the default suite (`#[ignore]`), in release.
-    eprintln!("the ignored (long) tests");
-    let ignored = run_ignored_tests(root)?;
+    // 4. The uniformly weathering cliff (paper section 5): mesh × search, four failures.
+    let cliff = if options.skip_cliff {
+        eprintln!("uniform-weathering cliff: skipped (--skip-cliff)");
+        None
+    } else {
+        Some(cliff::run_cliff(
+            root,
+            &out,
+            &CliffOptions {
+                repeat,
+                quick: options.quick,
+                very_fine_stepping: options.cliff_very_fine_stepping,
+            },
+        )?)
+    };
 
-    write_results(&out, &results)?;
+    // 5. The long tests kept out of the default suite (`#[ignore]`), in release.
+    let ignored = if options.skip_ignored {
+        eprintln!("the ignored (long) tests: skipped (--skip-ignored)");
+        None
+    } else {
+        eprintln!("the ignored (long) tests");
+        Some(run_ignored_tests(root)?)
+    };
+
+    write_results(&out, &results, cliff.as_ref())?;
     write_report(&out, &results, repeat)?;
-    append_ignored(&out, &ignored)?;
+    if let Some(cliff) = &cliff {
+        append(&out, &cliff::report_section(cliff, repeat))?;
+    }
+    match &ignored {
+        Some(text) => append_ignored(&out, text)?,
+        None => append(
+            &out,
+            "\n## Long tests (`#[ignore]`, release)\n\nNot run (`--skip-ignored`).\n",
+        )?,
+    }
     write_plots(&out, &results, &six, spacings)?;
+    if let Some(cliff) = &cliff {
+        cliff::write_plots(root, &out, cliff)?;
+    }
     println!("bench suite written to {}", out.display());
     Ok(())
 }
 
-fn write_results(out: &Path, results: &[CaseResult]) -> Result<()> {
+/// `results.json`: the sliding-block cases and the cliff's.
+#[derive(Serialize)]
+struct Results<'a> {
+    sliding_block: &'a [CaseResult],
+    cliff: Option<&'a CliffResults>,
+}
+
+fn write_results(out: &Path, results: &[CaseResult], cliff: Option<&CliffResults>) -> Result<()> {
     let path = out.join("results.json");
-    let text = serde_json::to_string_pretty(results)?;
+    let text = serde_json::to_string_pretty(&Results {
+        sliding_block: results,
+        cliff,
+    })?;
     std::fs::write(&path, text + "\n").with_context(|| format!("writing {}", path.display()))
 }
 
@@ -416,6 +479,14 @@ fn run_ignored_tests(root: &Path) -> Result<String> {
         bail!("an ignored test failed");
     }
     Ok(text)
+}
+
+/// Appends `text` to the report.
+fn append(out: &Path, text: &str) -> Result<()> {
+    let path = out.join("report.md");
+    let mut md = std::fs::read_to_string(&path)?;
+    md.push_str(text);
+    std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))
 }
 
 /// Appends what the ignored tests measured (their `eprintln!` lines and results) to the

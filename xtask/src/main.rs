@@ -2,8 +2,10 @@
 //!
 //! - `ci`: the same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
-//! - `bench-suite [--repeat N] [--quick]`: every benchmark at several accuracy levels; writes
-//!   `target/bench-suite/report.md`, `results.json` and plots of error against wall time.
+//! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
+//!   [--skip-ignored]`: every benchmark at several accuracy levels, the uniformly weathering
+//!   cliff included; writes `target/bench-suite/report.md`, `results.json` and plots of error
+//!   against wall time.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -11,6 +13,7 @@ use std::process::Command;
 use anyhow::{Context, Result, bail};
 
 mod bench;
+mod cliff;
 mod layers;
 
 fn main() -> Result<()> {
@@ -25,7 +28,7 @@ fn main() -> Result<()> {
             Ok(())
         }
         _ => {
-            eprintln!("usage: cargo xtask <ci | layers | bench-suite [--repeat N] [--quick]>");
+            eprintln!("usage: cargo xtask <ci | layers | {}>", bench::USAGE);
             bail!("unknown or missing command")
         }
     }
