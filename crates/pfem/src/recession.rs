@@ -382,6 +382,8 @@ struct Found {
     criterion: FailureCriterion,
     mechanism: Vec<[f64; 2]>,
     plastic_increment: Vec<f64>,
+    /// The work of solving for a collapse's mechanism (on `sim`, after the search).
+    mechanism_work: crate::simulation::RunStats,
 }
 
 /// The failing state as a [`Found`]: `stood` holds the state the failing step started from
@@ -414,10 +416,13 @@ fn found(
                 criterion,
                 mechanism,
                 plastic_increment,
+                mechanism_work: Default::default(),
             })
         }
         None => {
+            let before = *stood.stats();
             let mechanism = collapse_mechanism(&mut stood, cohesion)?;
+            let mechanism_work = stood.stats().since(&before);
             let n = mechanism.len();
             Ok(Found {
                 sim: stood,
@@ -425,6 +430,7 @@ fn found(
                 criterion,
                 mechanism,
                 plastic_increment: vec![0.0; n],
+                mechanism_work,
             })
         }
     }
@@ -653,6 +659,9 @@ pub fn recession(
         };
         counts_total.0 += counts.0;
         counts_total.1 += counts.1;
+        // The search's simulation has counted all its work, dropped trials included; the
+        // onset it gives may be a clone that has not.
+        let search_stats = *sim.stats();
         let found = match outcome {
             SearchOutcome::Stable => {
                 c = params.min_cohesion;
@@ -661,12 +670,15 @@ pub fn recession(
             SearchOutcome::Failed(f) => *f,
         };
         let Found {
-            sim: onset_sim,
+            sim: mut onset_sim,
             cohesion,
             criterion,
             mechanism,
             plastic_increment,
+            mechanism_work,
         } = found;
+        onset_sim.set_stats(search_stats);
+        onset_sim.add_work(&mechanism_work);
         let failed = failed_mass(&onset_sim.particles().position, &mechanism);
         let n = mechanism.len();
         if failed.is_empty() || failed.len() == n {

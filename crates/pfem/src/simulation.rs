@@ -212,6 +212,12 @@ impl Simulation {
         s.remesh_time += extra.remesh_time;
     }
 
+    /// Replaces the run's counters and timers: for a driver that solves trials on clones and
+    /// carries on from one of them, so that the counters it keeps are those of all the work.
+    pub fn set_stats(&mut self, stats: RunStats) {
+        self.stats = stats;
+    }
+
     /// The particles.
     pub fn particles(&self) -> &Particles {
         &self.particles

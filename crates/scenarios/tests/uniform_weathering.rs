@@ -125,6 +125,14 @@ fn coarse_cliff_first_two_failures_by_bisection() {
         );
     }
     assert!(s.solve_time > 0.0 && s.solve_time <= s.wall_time);
+    // Every trial's solve is counted, the dropped ones' too (one more per collapse: its
+    // mechanism).
+    assert!(
+        s.solves >= rec.states,
+        "{} solves, {} states",
+        s.solves,
+        rec.states
+    );
     let dir = tmp("coarse");
     for file in [
         "summary.json",
