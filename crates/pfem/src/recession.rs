@@ -442,8 +442,9 @@ enum SearchOutcome {
     Stable,
 }
 
-/// Stepping from the current state (which stood at `c`, or `None` before the first state)
-/// down by Δc until a failure or the floor.
+/// Stepping from the current state down by Δc until a failure or the floor; the first state
+/// is at `c_next` itself (it has not been solved: after a removal the cliff must first find
+/// its new equilibrium).
 fn search_stepping(
     sim: &mut Simulation,
     mut c_next: f64,
@@ -459,15 +460,15 @@ fn search_stepping(
         // Skip the decrements through which every particle stays elastic.
         if !first {
             let onset = yield_onset_cohesion(sim);
-            if c_next > onset && c_next > params.min_cohesion {
-                // The first c_next − k Δc ≤ max(onset, floor) is the next state that can
-                // differ from the current one.
-                let target = onset.max(params.min_cohesion);
-                let k = ((c_next - target) / decrement).floor();
-                if k >= 1.0 {
-                    let k = k as u64;
-                    c_next -= k as f64 * decrement;
-                    counts.1 += k;
+            let target = onset.max(params.min_cohesion);
+            if c_next > target {
+                // The states c_next, c_next − Δc, … above the target are all the current
+                // state; the first at or below it, c_next − k Δc with
+                // k = ⌈(c_next − target) / Δc⌉, is the next one that can differ.
+                let k = ((c_next - target) / decrement).ceil();
+                if k >= 1.0 && k.is_finite() {
+                    c_next -= k * decrement;
+                    counts.1 += k as u64;
                 }
             }
         }

@@ -193,6 +193,12 @@ fn a_tresca_cliff_fails_near_the_classical_stability_number() {
     mc.dilation_deg = 0.0;
     let s = run_quiet(&scene, "tresca", false);
     let f = &failures(&s)[0];
+    println!(
+        "Tresca: c/(γH) = {:.4} ({}), reference {:.4}",
+        f.cohesion_ratio,
+        f.criterion,
+        f.reference.as_ref().unwrap().cohesion_ratio
+    );
     // γH/c = 3.83 for φ = 0: c/(γH) = 0.261; the reference is computed for φ = 0 too.
     let r = f.reference.as_ref().unwrap();
     assert!((r.cohesion_ratio - 1.0 / 3.83).abs() < 0.002);
@@ -210,6 +216,12 @@ fn a_cohesionless_cliff_fails_at_once_and_says_so() {
     let mut scene = small(2);
     scene.materials[0].mohr_coulomb.as_mut().unwrap().cohesion = 0.0;
     let s = run_quiet(&scene, "cohesionless", false);
+    for f in failures(&s) {
+        println!(
+            "c0 = 0: failure {}: c = {} Pa, removed {:.0} m², CR/H = {:?} ({})",
+            f.index, f.cohesion, f.removed_area, f.crest_retreat_ratio, f.criterion
+        );
+    }
     assert_eq!(s.status, "completed");
     let rec = s.recession.as_ref().unwrap();
     assert!(rec.failed_at_once, "{rec:?}");
@@ -227,6 +239,15 @@ fn a_steep_friction_angle_gives_a_finite_sequence() {
     mc.dilation_deg = 45.0;
     let s = run_quiet(&scene, "phi45", false);
     let f = failures(&s);
+    for f in f {
+        println!(
+            "φ = 45°: failure {}: c/(γH) = {:.4}, CR/H = {:.3} ({})",
+            f.index,
+            f.cohesion_ratio,
+            f.crest_retreat_ratio.unwrap_or(f64::NAN),
+            f.criterion
+        );
+    }
     assert_eq!(f.len(), 2);
     for f in f {
         assert!(f.cohesion_ratio.is_finite() && f.cohesion_ratio > 0.0);
