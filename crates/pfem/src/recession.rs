@@ -39,7 +39,7 @@ use talus_geometry::connected_components;
 
 use crate::effects::Inertia;
 use crate::error::{PfemError, StepFailure, invalid};
-use crate::reduction::{FailureCriterion, failed_mass};
+use crate::reduction::{FailureCriterion, collapse_mechanism, failed_mass, set_cohesion};
 use crate::simulation::Simulation;
 
 /// How each failure's cohesion is found.
@@ -261,21 +261,6 @@ fn crest_particle(sim: &Simulation, params: &RecessionParams) -> Option<usize> {
         .map(|(k, _)| k)
 }
 
-/// Sets every particle whose material has a strength to cohesion `c` (Pa).
-fn set_cohesion(sim: &mut Simulation, c: f64) {
-    let strong: Vec<bool> = sim
-        .particles()
-        .material
-        .iter()
-        .map(|&m| sim.materials()[m].mohr_coulomb().is_some())
-        .collect();
-    for (ck, s) in sim.particles_mut().cohesion.iter_mut().zip(strong) {
-        if s {
-            *ck = c;
-        }
-    }
-}
-
 /// The highest cohesion at which some particle's current stress reaches its Mohr-Coulomb
 /// surface (associated or not, the yield surface is that of φ): below it some particle
 /// yields, above it every particle is elastic. −∞ when no particle has a strength.
@@ -350,29 +335,6 @@ fn shear_strain(sim: &Simulation, field: &[[f64; 2]]) -> Vec<f64> {
             }
         })
         .collect()
-}
-
-/// The mechanism of a failing step that leaves no state, at cohesion `c` from the current
-/// state, scaled to a largest entry of 1: the displacement field of the infeasible program's
-/// certificate (no admissible state), or the step's own displacement (one that would invert
-/// the mesh).
-fn collapse_mechanism(sim: &mut Simulation, c: f64) -> Result<Vec<[f64; 2]>, PfemError> {
-    set_cohesion(sim, c);
-    let r = sim.solve_next()?;
-    sim.add_work(&crate::simulation::RunStats {
-        solves: 1,
-        solver_iterations: u64::from(r.iterations),
-        assembly_time: r.assembly_time,
-        solve_time: r.solve_time,
-        ..Default::default()
-    });
-    let max = r
-        .delta_u
-        .iter()
-        .map(|u| u[0].hypot(u[1]))
-        .fold(0.0, f64::max);
-    let s = if max > 0.0 { 1.0 / max } else { 0.0 };
-    Ok(r.delta_u.iter().map(|u| [u[0] * s, u[1] * s]).collect())
 }
 
 /// A failure found, before removal: the simulation at the onset and what failed.

@@ -202,7 +202,7 @@ fn fit_rigid(positions: &[[f64; 2]], u: &[[f64; 2]], set: &[usize]) -> [[f64; 2]
 }
 
 /// Sets every particle whose material has a strength to cohesion `c` (Pa).
-fn set_cohesion(sim: &mut Simulation, c: f64) {
+pub(crate) fn set_cohesion(sim: &mut Simulation, c: f64) {
     let strong: Vec<bool> = sim
         .particles()
         .material
@@ -230,11 +230,20 @@ fn state_at(sim: &mut Simulation, c: f64) -> Result<Option<SolveStatus>, PfemErr
     }
 }
 
-/// The collapse mechanism of the current state at cohesion `c`: the displacement field of
-/// the infeasible program's certificate, scaled to a largest entry of 1.
-fn collapse_mechanism(sim: &mut Simulation, c: f64) -> Result<Vec<[f64; 2]>, PfemError> {
+/// The mechanism of a failing step that leaves no state, at cohesion `c` from the current
+/// state, scaled to a largest entry of 1: the displacement field of the infeasible program's
+/// certificate (no admissible state), or the step's own displacement (one that would invert
+/// the mesh).
+pub(crate) fn collapse_mechanism(sim: &mut Simulation, c: f64) -> Result<Vec<[f64; 2]>, PfemError> {
     set_cohesion(sim, c);
     let r = sim.solve_next()?;
+    sim.add_work(&crate::simulation::RunStats {
+        solves: 1,
+        solver_iterations: u64::from(r.iterations),
+        assembly_time: r.assembly_time,
+        solve_time: r.solve_time,
+        ..Default::default()
+    });
     let max = r
         .delta_u
         .iter()

@@ -66,6 +66,9 @@ fn reduction_finds_the_cut_failure_and_its_wedge() {
     match failure.criterion {
         FailureCriterion::NoAdmissibleState { status } => assert!(status.is_infeasible()),
         FailureCriterion::Displacement { index } => assert!(index >= 3.5e-3),
+        FailureCriterion::MeshInverted { .. } => {
+            panic!("reduce_until_failure reports no inversion")
+        }
     }
     // The failed mass: the crest and the face's top move; the ground far behind does not.
     let failed = &failure.failed;
