@@ -269,6 +269,7 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
         eprintln!("the ignored (long) tests");
         Some(run_ignored_tests(root)?)
     };
+    let ignored_failed = ignored.as_ref().is_some_and(|(_, ok)| !ok);
 
     write_results(&out, &results, cliff.as_ref())?;
     write_report(&out, &results, repeat)?;
@@ -276,7 +277,7 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
         append(&out, &cliff::report_section(cliff, repeat))?;
     }
     match &ignored {
-        Some(text) => append_ignored(&out, text)?,
+        Some((text, ok)) => append_ignored(&out, text, *ok)?,
         None => append(
             &out,
             "\n## Long tests (`#[ignore]`, release)\n\nNot run (`--skip-ignored`).\n",
@@ -287,6 +288,9 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
         cliff::write_plots(root, &out, cliff)?;
     }
     println!("bench suite written to {}", out.display());
+    if ignored_failed {
+        bail!("an ignored test failed: see the report's last section");
+    }
     Ok(())
 }
 
@@ -454,7 +458,9 @@ fn zip(x: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
 }
 
 /// Runs the workspace's ignored tests in release and gives their output.
-fn run_ignored_tests(root: &Path) -> Result<String> {
+/// Runs the `#[ignore]`d tests in release: their output and whether they all passed (a
+/// failure is reported, after the rest of the suite has been written).
+fn run_ignored_tests(root: &Path) -> Result<(String, bool)> {
     let output = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
         .args([
             "test",
@@ -476,9 +482,8 @@ fn run_ignored_tests(root: &Path) -> Result<String> {
     );
     if !output.status.success() {
         eprintln!("{text}");
-        bail!("an ignored test failed");
     }
-    Ok(text)
+    Ok((text, output.status.success()))
 }
 
 /// Appends `text` to the report.
@@ -491,14 +496,23 @@ fn append(out: &Path, text: &str) -> Result<()> {
 
 /// Appends what the ignored tests measured (their `eprintln!` lines and results) to the
 /// report.
-fn append_ignored(out: &Path, text: &str) -> Result<()> {
+fn append_ignored(out: &Path, text: &str, ok: bool) -> Result<()> {
     let path = out.join("report.md");
     let mut md = std::fs::read_to_string(&path)?;
-    md.push_str("\n## Long tests (`#[ignore]`, release)\n\n```text\n");
+    md.push_str("\n## Long tests (`#[ignore]`, release)\n\n");
+    if !ok {
+        md.push_str(
+            "**Some of these tests FAILED** (see `test ... FAILED` and the panics below).\n\n",
+        );
+    }
+    md.push_str("```text\n");
     for line in text.lines() {
         let keep = line.starts_with("test ") && !line.contains("... ignored")
             || line.starts_with("h = ")
-            || line.contains("γH/c");
+            || line.contains("γH/c")
+            || line.contains("c/(γH)")
+            || line.contains("panicked")
+            || line.contains("wall");
         if keep {
             md.push_str(line);
             md.push('\n');
