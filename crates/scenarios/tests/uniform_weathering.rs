@@ -331,3 +331,54 @@ fn fine_and_very_fine_meshes_agree_on_four_failures() {
         fine.wall_time, very.wall_time
     );
 }
+
+/// The N-PFEM on the limit analysis's own profiles: the cliff left by the first two (then
+/// three) log-spiral failures through the toe, meshed at the fine spacing, fails at the
+/// cohesion of the critical log-spiral with its lower end free on the face, within 3%. This
+/// separates the N-PFEM's agreement with the upper bound from the toe constraint of the
+/// reference sequence and from the roughness its own removals leave.
+#[test]
+#[ignore = "a minute: two fine-mesh cliffs; run by the bench suite"]
+fn on_the_limit_analysis_profiles_the_next_failure_matches_the_free_log_spiral() {
+    use talus_scenarios::limit_analysis::{
+        LowerEnd, Profile, SearchOptions, critical_cohesion, failure_sequence,
+    };
+    let gamma = 20e3;
+    let profile = Profile::vertical_cliff(40.0, 100.0, 80.0).unwrap();
+    let seq = failure_sequence(&profile, 34.0, gamma, 4, &SearchOptions::default()).unwrap();
+    for k in [2, 3] {
+        let p = &seq[k - 1].profile;
+        let face = SearchOptions {
+            lower_end: LowerEnd::Face,
+            ..SearchOptions::default()
+        };
+        let free = critical_cohesion(p, 34.0, gamma, &face).unwrap().cohesion / (gamma * 40.0);
+        // The body: the profile from the crest down to the toe, mirrored into the scene's
+        // frame (the cliff faces −x), closed along the base and the back wall.
+        let v = p.vertices();
+        let mut polygon: Vec<[f64; 2]> = vec![[100.0, 0.0], [100.0, 40.0]];
+        for q in &v[p.crest_index()..=p.toe_index()] {
+            let q = [-q[0], q[1]];
+            if polygon
+                .last()
+                .is_none_or(|l| (l[0] - q[0]).hypot(l[1] - q[1]) > 1e-6)
+            {
+                polygon.push(q);
+            }
+        }
+        let mut scene = scene("uniform-weathering-fine", 1, 100.0);
+        scene.bodies[0].polygon = polygon;
+        scene.failure.as_mut().unwrap().height = Some(40.0);
+        scene.benchmark = None;
+        // Start where the reference's previous failure left the cohesion.
+        scene.materials[0].mohr_coulomb.as_mut().unwrap().cohesion = seq[k - 1].cohesion;
+        let s = run_quiet(&scene, &format!("la-profile-{k}"), false);
+        let c = failures(&s)[0].cohesion_ratio;
+        println!(
+            "after {k} limit-analysis failures: N-PFEM c/(γH) = {c:.4}, free log-spiral {free:.4} ({:+.1}%), through the toe {:.4}",
+            100.0 * (c - free) / free,
+            seq[k].cohesion_ratio
+        );
+        assert!((c - free).abs() < 0.03 * free, "{c} vs {free}");
+    }
+}
