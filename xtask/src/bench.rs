@@ -109,7 +109,8 @@ fn load(root: &Path, name: &str) -> Result<Scene> {
     Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))
 }
 
-fn median(v: &[f64]) -> f64 {
+/// The median of `v` (the mean of the middle two for an even count).
+pub(crate) fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let n = s.len();

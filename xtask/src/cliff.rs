@@ -7,6 +7,7 @@
 //! each case runs once, except the coarse bisection, which follows `--repeat`. The very fine
 //! stepping cases (hours) run only with `--cliff-very-fine-stepping`.
 
+use crate::bench::median;
 use std::path::Path;
 use std::time::Instant;
 
@@ -204,17 +205,6 @@ fn search_name(s: SearchMethod) -> &'static str {
 
 fn case_id(mesh: &str, search: SearchMethod, decrement: f64) -> String {
     format!("cliff-{mesh}-{}-{decrement}", search_name(search))
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
 }
 
 /// max |f| over the first `n` failures, absent if there are fewer or one is missing.

@@ -125,6 +125,47 @@ pub struct Summary {
     pub recession: Option<RecessionSummary>,
 }
 
+impl Summary {
+    /// The headline numbers every run has, from the simulation's state and counters; the
+    /// benchmark and the recession parts are left empty.
+    fn of_run(
+        scene: &Scene,
+        sim: &Simulation,
+        stopped: Option<&PfemError>,
+        dt: f64,
+        wall_time: f64,
+        area0: f64,
+    ) -> Self {
+        let stats = *sim.stats();
+        Summary {
+            scene: scene.info.name.clone(),
+            description: scene.info.description.clone(),
+            status: if stopped.is_some() {
+                "stopped".into()
+            } else {
+                "completed".into()
+            },
+            failure: stopped.map(|e| e.to_string()),
+            particles: sim.particles().len(),
+            triangles: sim.triangles().len(),
+            dt,
+            simulated_time: sim.time(),
+            steps: stats.steps,
+            solves: stats.solves,
+            retried_steps: stats.retried_steps,
+            solver_iterations: stats.solver_iterations,
+            wall_time,
+            assembly_time: stats.assembly_time,
+            solve_time: stats.solve_time,
+            remesh_time: stats.remesh_time,
+            area: [area0, sim.area()],
+            benchmark: None,
+            failures: None,
+            recession: None,
+        }
+    }
+}
+
 /// A run compared with its benchmark's reference.
 #[derive(Debug, Clone, Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
@@ -438,33 +479,15 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
         w.add_frame(sim.time(), &frame(&sim))?;
     }
 
-    let stats = *sim.stats();
-    let summary = Summary {
-        scene: scene.info.name.clone(),
-        description: scene.info.description.clone(),
-        status: if failure.is_some() {
-            "stopped".into()
-        } else {
-            "completed".into()
-        },
-        failure: failure.as_ref().map(|e| e.to_string()),
-        particles: sim.particles().len(),
-        triangles: sim.triangles().len(),
+    let mut summary = Summary::of_run(
+        scene,
+        &sim,
+        failure.as_ref(),
         dt,
-        simulated_time: sim.time(),
-        steps: stats.steps,
-        solves: stats.solves,
-        retried_steps: stats.retried_steps,
-        solver_iterations: stats.solver_iterations,
-        wall_time: wall.elapsed().as_secs_f64(),
-        assembly_time: stats.assembly_time,
-        solve_time: stats.solve_time,
-        remesh_time: stats.remesh_time,
-        area: [area0, sim.area()],
-        benchmark: probe.summary(&sim, area0),
-        failures: None,
-        recession: None,
-    };
+        wall.elapsed().as_secs_f64(),
+        area0,
+    );
+    summary.benchmark = probe.summary(&sim, area0);
     if options.plots {
         write_plots(out, &summary, &columns)?;
     }

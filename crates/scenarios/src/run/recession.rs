@@ -380,56 +380,39 @@ pub(super) fn run_recession(
         talus_pfem::recession::Search::Stepping { decrement } => ("stepping", decrement),
         talus_pfem::recession::Search::Bisection { tolerance } => ("bisection", tolerance),
     };
-    let stats = *sim.stats();
-    let summary = Summary {
-        scene: scene.info.name.clone(),
-        description: scene.info.description.clone(),
-        status: if stopped.is_some() {
-            "stopped".into()
-        } else {
-            "completed".into()
-        },
-        failure: stopped.as_ref().map(|e| e.to_string()),
-        particles: sim.particles().len(),
-        triangles: sim.triangles().len(),
-        dt: scene.time.dt,
-        simulated_time: sim.time(),
-        steps: stats.steps,
-        solves: stats.solves,
-        retried_steps: stats.retried_steps,
-        solver_iterations: stats.solver_iterations,
-        wall_time: wall.elapsed().as_secs_f64(),
-        assembly_time: stats.assembly_time,
-        solve_time: stats.solve_time,
-        remesh_time: stats.remesh_time,
-        area: [area0, sim.area()],
-        benchmark: None,
-        failures: Some(failures.clone()),
-        recession: Some(RecessionSummary {
-            search: search.into(),
-            decrement,
-            height: params.height,
-            unit_weight,
-            initial_cohesion: params.start_cohesion,
-            end: match recession.as_ref().map(|r| r.end) {
-                Some(RecessionEnd::MaxFailures) => "max-failures",
-                Some(RecessionEnd::Stable) => "stable",
-                Some(RecessionEnd::Exhausted) => "exhausted",
-                None => "stopped",
-            }
-            .into(),
-            final_cohesion: recession.as_ref().map_or(f64::NAN, |r| r.final_cohesion),
-            states: recession.as_ref().map_or(0, |r| r.states),
-            skipped_states: recession.as_ref().map_or(0, |r| r.skipped_states),
-            failed_at_once: first_state_failed.unwrap_or(false),
-            reference: reference.as_ref().map(|(seq, _)| {
-                seq.iter()
-                    .map(|s| [s.cohesion_ratio, s.crest_retreat_ratio])
-                    .collect()
-            }),
-            reference_wall_time: reference.as_ref().map(|r| r.1),
+    let mut summary = Summary::of_run(
+        scene,
+        &sim,
+        stopped.as_ref(),
+        scene.time.dt,
+        wall.elapsed().as_secs_f64(),
+        area0,
+    );
+    summary.failures = Some(failures);
+    summary.recession = Some(RecessionSummary {
+        search: search.into(),
+        decrement,
+        height: params.height,
+        unit_weight,
+        initial_cohesion: params.start_cohesion,
+        end: match recession.as_ref().map(|r| r.end) {
+            Some(RecessionEnd::MaxFailures) => "max-failures",
+            Some(RecessionEnd::Stable) => "stable",
+            Some(RecessionEnd::Exhausted) => "exhausted",
+            None => "stopped",
+        }
+        .into(),
+        final_cohesion: recession.as_ref().map_or(f64::NAN, |r| r.final_cohesion),
+        states: recession.as_ref().map_or(0, |r| r.states),
+        skipped_states: recession.as_ref().map_or(0, |r| r.skipped_states),
+        failed_at_once: first_state_failed.unwrap_or(false),
+        reference: reference.as_ref().map(|(seq, _)| {
+            seq.iter()
+                .map(|s| [s.cohesion_ratio, s.crest_retreat_ratio])
+                .collect()
         }),
-    };
+        reference_wall_time: reference.as_ref().map(|r| r.1),
+    });
     if options.plots {
         super::plots::recession_plots(
             out,
