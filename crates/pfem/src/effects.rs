@@ -27,6 +27,11 @@ pub enum Remeshing {
     EveryStep,
     /// Before every `n`-th step.
     Every(u32),
+    /// Before a step when some particle has moved more than
+    /// [`SimulationParams::remesh_distance`](crate::SimulationParams::remesh_distance) times
+    /// its spacing since the last remesh: every step while anything moves, never while the
+    /// body stands still (DESIGN.md §3).
+    WhenMoved,
 }
 
 /// The effects a scene switches on.
@@ -50,12 +55,15 @@ pub struct Effects {
 }
 
 impl Effects {
-    /// Whether the mesh is rebuilt before step number `step` (counting from 0).
-    pub fn remesh_before(&self, step: u64) -> bool {
+    /// Whether the mesh is rebuilt before step number `step` (counting from 0), given
+    /// whether some particle has `moved` beyond the remeshing distance since the last remesh
+    /// (only [`Remeshing::WhenMoved`] looks at it).
+    pub fn remesh_before(&self, step: u64, moved: bool) -> bool {
         match self.remeshing {
             Remeshing::Never => false,
             Remeshing::EveryStep => true,
             Remeshing::Every(n) => n > 0 && step.is_multiple_of(u64::from(n)),
+            Remeshing::WhenMoved => moved,
         }
     }
 }

@@ -14,12 +14,14 @@
 //! - [`scaling`]: the internal scaling of the cone program.
 //! - [`step`]: one time step as a cone program (eqs. 19, A5).
 //! - [`simulation`]: the PFEM cycle with retries on non-convergence.
+//! - [`front`]: weathering under a moving front with the time scaling κ (paper section 6).
 //! - [`reduction`]: strength reduction between quasi-static states, failure criteria and
 //!   the failed mass (paper section 5).
 
 pub mod boundary;
 pub mod effects;
 pub mod error;
+pub mod front;
 pub mod particles;
 pub mod recession;
 pub mod reduction;

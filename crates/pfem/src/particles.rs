@@ -33,6 +33,9 @@ pub struct Particles {
     pub cohesion: Vec<f64>,
     /// Prescribed zero displacement per degree of freedom (x, y): a fixed support.
     pub fixed: Vec<[bool; 2]>,
+    /// The weathering damage D ∈ [0, 1] of each particle (paper eq. 21: c = c0 (1 − D)); zero
+    /// unless a weathering front acts (`crate::front`).
+    pub damage: Vec<f64>,
 }
 
 impl Particles {
@@ -90,6 +93,7 @@ impl Particles {
             material,
             cohesion,
             fixed: vec![[false; 2]; n],
+            damage: vec![0.0; n],
         })
     }
 
@@ -159,5 +163,6 @@ impl Particles {
         filter(&mut self.material, &mask);
         filter(&mut self.cohesion, &mask);
         filter(&mut self.fixed, &mask);
+        filter(&mut self.damage, &mask);
     }
 }

@@ -623,6 +623,8 @@ fn add(
         assembly_time: a.assembly_time + b.assembly_time,
         solve_time: a.solve_time + b.solve_time,
         remesh_time: a.remesh_time + b.remesh_time,
+        remesh_area_change: a.remesh_area_change + b.remesh_area_change,
+        remesh_area_variation: a.remesh_area_variation + b.remesh_area_variation,
     }
 }
 

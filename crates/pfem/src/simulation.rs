@@ -29,6 +29,10 @@ pub struct SimulationParams {
     /// The friction fixed point stops when μ |slip − estimate| ≤ this fraction of the
     /// particle spacing at every frictional contact. Default 10⁻³.
     pub slip_tolerance: f64,
+    /// Under [`Remeshing::WhenMoved`](crate::Remeshing::WhenMoved), a step remeshes first
+    /// when some particle has moved more than this fraction of its spacing since the last
+    /// remesh. Default 0.1.
+    pub remesh_distance: f64,
 }
 
 impl SimulationParams {
@@ -40,6 +44,7 @@ impl SimulationParams {
             max_halvings: 4,
             friction_iterations: 10,
             slip_tolerance: 1e-3,
+            remesh_distance: 0.1,
         }
     }
 }
@@ -63,6 +68,12 @@ pub struct RunStats {
     pub solve_time: f64,
     /// Wall time remeshing and building smoothing cells (s).
     pub remesh_time: f64,
+    /// The sum over remeshes of the mesh area after minus before (m² per metre): how much
+    /// area the alpha shape added (positive) or dropped (negative) in all. Masses are fixed,
+    /// so this is the drift of the body's area that remeshing alone caused.
+    pub remesh_area_change: f64,
+    /// The sum over remeshes of |area after − area before| (m² per metre).
+    pub remesh_area_variation: f64,
 }
 
 impl RunStats {
@@ -78,6 +89,8 @@ impl RunStats {
             assembly_time: self.assembly_time - earlier.assembly_time,
             solve_time: self.solve_time - earlier.solve_time,
             remesh_time: self.remesh_time - earlier.remesh_time,
+            remesh_area_change: self.remesh_area_change - earlier.remesh_area_change,
+            remesh_area_variation: self.remesh_area_variation - earlier.remesh_area_variation,
         }
     }
 }
@@ -97,6 +110,11 @@ pub struct StepReport {
     pub boundary_forces: Vec<[f64; 2]>,
     /// The number of potential contacts in the last sub-step.
     pub contacts: usize,
+    /// The remeshes this step did (before it, or because a triangle turned inside out).
+    pub remeshes: u64,
+    /// The mesh area just before and just after this step's last remesh (m² per metre), if
+    /// it remeshed.
+    pub remesh_area: Option<[f64; 2]>,
 }
 
 /// A running simulation: the particles, what acts on them, and the current mesh.
@@ -113,6 +131,12 @@ pub struct Simulation {
     time: f64,
     stats: RunStats,
     boundary_forces: Vec<[f64; 2]>,
+    /// The particles' positions at the last remesh (for [`Remeshing::WhenMoved`]).
+    ///
+    /// [`Remeshing::WhenMoved`]: crate::Remeshing::WhenMoved
+    meshed_at: Vec<[f64; 2]>,
+    /// The mesh area before and after the last remesh.
+    last_remesh_area: Option<[f64; 2]>,
 }
 
 impl Simulation {
@@ -165,6 +189,15 @@ impl Simulation {
                 format!("must be positive, got {}", params.alpha),
             ));
         }
+        if !(params.remesh_distance > 0.0 && params.remesh_distance.is_finite()) {
+            return Err(invalid(
+                "remesh_distance",
+                format!(
+                    "must be positive and finite, got {}",
+                    params.remesh_distance
+                ),
+            ));
+        }
         let mesh = alpha_shape_with(
             &particles.position,
             &AlphaShapeParams::new(params.alpha, Spacing::PerPoint(&particles.spacing))
@@ -183,6 +216,8 @@ impl Simulation {
         }
         let n_boundaries = boundaries.len();
         Ok(Self {
+            meshed_at: particles.position.clone(),
+            last_remesh_area: None,
             particles,
             materials,
             boundaries,
@@ -210,6 +245,8 @@ impl Simulation {
         s.assembly_time += extra.assembly_time;
         s.solve_time += extra.solve_time;
         s.remesh_time += extra.remesh_time;
+        s.remesh_area_change += extra.remesh_area_change;
+        s.remesh_area_variation += extra.remesh_area_variation;
     }
 
     /// Replaces the run's counters and timers: for a driver that solves trials on clones and
@@ -237,6 +274,23 @@ impl Simulation {
     /// The rigid boundaries.
     pub fn boundaries(&self) -> &[RigidBoundary] {
         &self.boundaries
+    }
+
+    /// Switches between dynamic and quasi-static steps from the next step on, e.g. a
+    /// geostatic (quasi-static) first state followed by a dynamic run. The particles'
+    /// velocities are kept; a caller starting a dynamic run from rest after a quasi-static
+    /// state sets them to zero (see [`Simulation::set_at_rest`]).
+    pub fn set_inertia(&mut self, inertia: crate::effects::Inertia) {
+        self.effects.inertia = inertia;
+    }
+
+    /// Sets every particle's velocity to zero: the state of a body at rest, e.g. after the
+    /// quasi-static geostatic state that starts a dynamic run (the velocity that state's
+    /// elastic settling leaves, Δu/Δt with a Δt that only labels the state, is not a motion).
+    pub fn set_at_rest(&mut self) {
+        for v in &mut self.particles.velocity {
+            *v = [0.0; 2];
+        }
     }
 
     /// The effects switched on.
@@ -291,7 +345,8 @@ impl Simulation {
     /// `PrimalInfeasible` when no statically admissible stress field exists.
     pub fn step(&mut self) -> Result<StepReport, PfemError> {
         // Phase 1: remesh when the scene asks for it.
-        if self.effects.remesh_before(self.stats.steps) && self.stats.steps > 0 {
+        let remeshes = self.stats.remeshes;
+        if self.stats.steps > 0 && self.effects.remesh_before(self.stats.steps, self.moved()) {
             self.remesh()?;
         }
         let dt = self.params.step.dt;
@@ -302,8 +357,14 @@ impl Simulation {
             iterations: 0,
             boundary_forces: Vec::new(),
             contacts: 0,
+            remeshes: 0,
+            remesh_area: None,
         };
         self.advance(dt, 0, &mut report)?;
+        report.remeshes = self.stats.remeshes - remeshes;
+        if report.remeshes > 0 {
+            report.remesh_area = self.last_remesh_area;
+        }
         if report.substeps > 1 {
             self.stats.retried_steps += 1;
         }
@@ -370,6 +431,7 @@ impl Simulation {
             particles.plastic_strain[k] = old.plastic_strain[j];
             particles.displacement[k] = old.displacement[j];
             particles.fixed[k] = old.fixed[j];
+            particles.damage[k] = old.damage[j];
         }
         let start = Instant::now();
         let mut sim = Simulation::with_known_boundary(
@@ -388,7 +450,8 @@ impl Simulation {
         Ok(sim)
     }
 
-    /// Rebuilds the mesh from the particles (Delaunay + alpha shape) and its cells.
+    /// Rebuilds the mesh from the particles (Delaunay + alpha shape) and its cells, and
+    /// records the area before and after ([`RunStats::remesh_area_change`]).
     pub fn remesh(&mut self) -> Result<(), PfemError> {
         let start = Instant::now();
         let mesh = alpha_shape(
@@ -396,11 +459,41 @@ impl Simulation {
             &self.particles.spacing,
             self.params.alpha,
         )?;
+        let before = self.cells.total_area();
         self.cells = SmoothingCells::new(&mesh)?;
         self.triangles = mesh.triangles().to_vec();
+        let after = self.cells.total_area();
+        self.last_remesh_area = Some([before, after]);
+        self.stats.remesh_area_change += after - before;
+        self.stats.remesh_area_variation += (after - before).abs();
+        self.meshed_at.clone_from(&self.particles.position);
         self.stats.remeshes += 1;
         self.stats.remesh_time += start.elapsed().as_secs_f64();
         Ok(())
+    }
+
+    /// Whether some particle has moved more than `remesh_distance` times its spacing since
+    /// the last remesh.
+    pub fn moved(&self) -> bool {
+        let f = self.params.remesh_distance;
+        let p = &self.particles;
+        if self.meshed_at.len() != p.len() {
+            return true;
+        }
+        p.position
+            .iter()
+            .zip(&self.meshed_at)
+            .zip(&p.spacing)
+            .any(|((x, x0), h)| {
+                let d = [x[0] - x0[0], x[1] - x0[1]];
+                d[0] * d[0] + d[1] * d[1] > (f * h) * (f * h)
+            })
+    }
+
+    /// The mesh area (m² per metre) just before and just after the last remesh, if the
+    /// simulation has remeshed since it was set up.
+    pub fn last_remesh_area(&self) -> Option<[f64; 2]> {
+        self.last_remesh_area
     }
 
     /// One attempt at a sub-step of size `dt`, halving on failure.

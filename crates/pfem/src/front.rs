@@ -1,0 +1,414 @@
+//! Weathering under a moving front, with the time scaling of the paper's section 6
+//! (DESIGN.md §5).
+//!
+//! A weathering front parallel to the initially exposed surfaces moves inwards,
+//! W_front = v_front · t_real. A particle at depth d below those surfaces, measured at its
+//! initial (material) position, has damage D = clamp((W_front − d) / W_D, 0, 1) and cohesion
+//! c = c0 (1 − D) (eqs. 21-22; [`talus_material::WeatheringFront`]).
+//!
+//! Weathering is far slower than a landslide, so the simulation speeds it up: while the
+//! cliff is quasi-static, real time runs κ times faster than simulated time,
+//! t_real = κ t_sim (eq. 23). As soon as any particle moves dynamically, weathering stops and
+//! κ = 1 until the motion has died out; then κ is restored. [`FrontClock`] keeps the two
+//! times and the phase; "moving" and "at rest again" are decided by [`MotionThresholds`]:
+//! the motion starts when the fastest particle exceeds `start_speed`, and ends when every
+//! particle has stayed below `stop_speed` for `quiet_time` of simulated time. The gap
+//! between the two speeds keeps the phase from flickering.
+//!
+//! [`FrontWeathering`] holds each particle's depth and intact cohesion and writes D and c
+//! onto the particles for a given real time.
+
+use serde::{Deserialize, Serialize};
+use talus_geometry::Polyline;
+use talus_material::WeatheringFront;
+
+use crate::error::{PfemError, invalid};
+use crate::simulation::Simulation;
+
+/// When the cliff counts as moving dynamically, and when as at rest again.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MotionThresholds {
+    /// A dynamic phase starts when some particle is faster than this (m/s). Default 0.2 m/s:
+    /// the speed a free fall reaches in two steps of 0.01 s at g = 10 m/s².
+    pub start_speed: f64,
+    /// A dynamic phase ends when every particle has been slower than this (m/s) for
+    /// `quiet_time`. Default 0.02 m/s, a tenth of the start speed.
+    pub stop_speed: f64,
+    /// How long (s of simulated time) every particle must stay below `stop_speed` for the
+    /// motion to count as over. Default 0.2 s (20 steps of 0.01 s).
+    pub quiet_time: f64,
+}
+
+impl Default for MotionThresholds {
+    fn default() -> Self {
+        Self {
+            start_speed: 0.2,
+            stop_speed: 0.02,
+            quiet_time: 0.2,
+        }
+    }
+}
+
+impl MotionThresholds {
+    /// Checks `0 < stop_speed ≤ start_speed < ∞` and `0 ≤ quiet_time < ∞`; the error names
+    /// the field under `prefix` (e.g. `weathering.start_speed`).
+    pub fn validate(&self, prefix: &str) -> Result<(), PfemError> {
+        let name = |f: &str| {
+            if prefix.is_empty() {
+                f.to_string()
+            } else {
+                format!("{prefix}.{f}")
+            }
+        };
+        if !(self.start_speed > 0.0 && self.start_speed.is_finite()) {
+            return Err(invalid(
+                name("start_speed"),
+                format!(
+                    "must be positive and finite (m/s), got {}",
+                    self.start_speed
+                ),
+            ));
+        }
+        if !(self.stop_speed > 0.0 && self.stop_speed <= self.start_speed) {
+            return Err(invalid(
+                name("stop_speed"),
+                format!(
+                    "must be positive and at most start_speed = {} (m/s), got {}",
+                    self.start_speed, self.stop_speed
+                ),
+            ));
+        }
+        if !(self.quiet_time >= 0.0 && self.quiet_time.is_finite()) {
+            return Err(invalid(
+                name("quiet_time"),
+                format!(
+                    "must be non-negative and finite (s), got {}",
+                    self.quiet_time
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The phase of a run under time scaling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// Quasi-static: the front advances, t_real = κ t_sim.
+    Weathering,
+    /// Something moves dynamically: the front stops, t_real advances with t_sim (κ = 1).
+    Dynamic,
+}
+
+/// The parameters of front weathering with time scaling.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrontParams {
+    /// v_front and W_D (eqs. 21-22).
+    pub front: WeatheringFront,
+    /// The speed-up ratio κ = t_real / t_sim of the weathering phases (eq. 23), ≥ 1.
+    pub time_scale: f64,
+    /// What counts as moving.
+    pub motion: MotionThresholds,
+}
+
+impl FrontParams {
+    /// Checks κ ≥ 1 (finite) and the thresholds; the error names the field under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<(), PfemError> {
+        if !(self.time_scale >= 1.0 && self.time_scale.is_finite()) {
+            let name = if prefix.is_empty() {
+                "time_scale".to_string()
+            } else {
+                format!("{prefix}.time_scale")
+            };
+            return Err(invalid(
+                name,
+                format!(
+                    "the speed-up ratio κ must be at least 1 and finite, got {}",
+                    self.time_scale
+                ),
+            ));
+        }
+        self.motion.validate(prefix)
+    }
+}
+
+/// A change of phase seen by [`FrontClock::observe`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PhaseChange {
+    /// A dynamic phase began (weathering stopped).
+    MotionStarted,
+    /// The motion died out (weathering resumed).
+    MotionEnded,
+}
+
+/// The two clocks of a time-scaled run and its phase (eq. 23).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontClock {
+    params: FrontParams,
+    t_real: f64,
+    phase: Phase,
+    /// Simulated time every particle has been below the stop speed in this dynamic phase.
+    quiet_for: f64,
+    /// Simulated time spent in weathering phases (s).
+    weathering_time: f64,
+    /// Dynamic phases begun.
+    motions: u32,
+}
+
+impl FrontClock {
+    /// A clock at t_real = 0, in the weathering phase.
+    pub fn new(params: FrontParams) -> Result<Self, PfemError> {
+        params.validate("")?;
+        Ok(Self {
+            params,
+            t_real: 0.0,
+            phase: Phase::Weathering,
+            quiet_for: 0.0,
+            weathering_time: 0.0,
+            motions: 0,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &FrontParams {
+        &self.params
+    }
+
+    /// The real (physical) time t_real (s).
+    pub fn real_time(&self) -> f64 {
+        self.t_real
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The simulated time spent in weathering phases so far (s).
+    pub fn weathering_time(&self) -> f64 {
+        self.weathering_time
+    }
+
+    /// The number of dynamic phases begun so far.
+    pub fn motions(&self) -> u32 {
+        self.motions
+    }
+
+    /// The front's depth W_front = v_front t_real (m).
+    pub fn front_depth(&self) -> f64 {
+        self.params.front.front_depth(self.t_real)
+    }
+
+    /// Advances the real time over a step of simulated time `dt` (s): by κ dt while
+    /// weathering (eq. 23), by dt during a dynamic phase.
+    pub fn advance(&mut self, dt: f64) {
+        match self.phase {
+            Phase::Weathering => {
+                self.t_real += self.params.time_scale * dt;
+                self.weathering_time += dt;
+            }
+            Phase::Dynamic => self.t_real += dt,
+        }
+    }
+
+    /// Looks at the state after a step of simulated time `dt` whose fastest particle moves
+    /// at `max_speed` (m/s), and switches phase if the thresholds say so.
+    pub fn observe(&mut self, max_speed: f64, dt: f64) -> Option<PhaseChange> {
+        let m = &self.params.motion;
+        match self.phase {
+            Phase::Weathering => {
+                if max_speed > m.start_speed {
+                    self.phase = Phase::Dynamic;
+                    self.quiet_for = 0.0;
+                    self.motions += 1;
+                    return Some(PhaseChange::MotionStarted);
+                }
+                None
+            }
+            Phase::Dynamic => {
+                if max_speed < m.stop_speed {
+                    self.quiet_for += dt;
+                } else {
+                    self.quiet_for = 0.0;
+                }
+                // The quiet time is reached to within a part in 10⁹ of the step.
+                if self.quiet_for + 1e-9 * dt >= m.quiet_time {
+                    self.phase = Phase::Weathering;
+                    self.quiet_for = 0.0;
+                    return Some(PhaseChange::MotionEnded);
+                }
+                None
+            }
+        }
+    }
+}
+
+/// The depth of each particle below the initially exposed surfaces, and its intact
+/// cohesion: what a weathering front needs to damage the particles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontWeathering {
+    /// Depth d_k (m) of each particle's initial position below the nearest exposed surface.
+    depth: Vec<f64>,
+    /// Intact cohesion c0 of each particle (Pa).
+    intact: Vec<f64>,
+}
+
+impl FrontWeathering {
+    /// The depths of `sim`'s particles below `exposed` (surface polylines with the material
+    /// on their right, e.g. a face going up then the top going inland), taken at each
+    /// particle's initial position: the smallest [`Polyline::depth`] over the polylines.
+    /// Each particle's current cohesion is taken as its intact cohesion c0.
+    pub fn new(sim: &Simulation, exposed: &[Polyline]) -> Result<Self, PfemError> {
+        if exposed.is_empty() {
+            return Err(invalid(
+                "exposed",
+                "at least one exposed surface polyline is needed",
+            ));
+        }
+        let p = sim.particles();
+        let depth = p
+            .initial_position
+            .iter()
+            .map(|&x| {
+                exposed
+                    .iter()
+                    .map(|s| s.depth(x))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        Ok(Self {
+            depth,
+            intact: p.cohesion.clone(),
+        })
+    }
+
+    /// The depth of each particle (m).
+    pub fn depths(&self) -> &[f64] {
+        &self.depth
+    }
+
+    /// The intact cohesion of each particle (Pa).
+    pub fn intact_cohesion(&self) -> &[f64] {
+        &self.intact
+    }
+
+    /// Writes the damage D and the cohesion c0 (1 − D) at real time `t_real` (s) onto the
+    /// particles (eqs. 21-22). The particle count must be the one the depths were taken
+    /// for: under transport-limited conditions no particle is created or removed.
+    pub fn apply(
+        &self,
+        sim: &mut Simulation,
+        front: &WeatheringFront,
+        t_real: f64,
+    ) -> Result<(), PfemError> {
+        let p = sim.particles_mut();
+        if p.len() != self.depth.len() {
+            return Err(invalid(
+                "particles",
+                format!(
+                    "the front's depths are for {} particles, the body has {}",
+                    self.depth.len(),
+                    p.len()
+                ),
+            ));
+        }
+        for k in 0..p.len() {
+            let d = front.damage(self.depth[k], t_real);
+            p.damage[k] = d;
+            p.cohesion[k] = self.intact[k] * (1.0 - d);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn clock(kappa: f64) -> FrontClock {
+        FrontClock::new(FrontParams {
+            front: WeatheringFront::new(1e-3, 2.0).unwrap(),
+            time_scale: kappa,
+            motion: MotionThresholds::default(),
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn real_time_runs_kappa_times_faster_only_while_weathering() {
+        let mut c = clock(1e4);
+        c.advance(0.01);
+        assert_eq!(c.real_time(), 100.0);
+        assert!((c.front_depth() - 0.1).abs() < 1e-15);
+        assert_eq!(c.observe(0.5, 0.01), Some(PhaseChange::MotionStarted));
+        c.advance(0.01);
+        assert_eq!(c.real_time(), 100.01);
+        assert_eq!(c.phase(), Phase::Dynamic);
+        assert_eq!(c.weathering_time(), 0.01);
+    }
+
+    #[test]
+    fn motion_ends_after_the_quiet_time_below_the_stop_speed() {
+        let mut c = clock(10.0);
+        assert_eq!(c.observe(0.1, 0.01), None, "below the start speed");
+        assert_eq!(c.observe(0.3, 0.01), Some(PhaseChange::MotionStarted));
+        // Between the two speeds: still moving, and the quiet time does not count.
+        for _ in 0..50 {
+            assert_eq!(c.observe(0.05, 0.01), None);
+        }
+        for i in 0..20 {
+            let change = c.observe(0.01, 0.01);
+            if i < 19 {
+                assert_eq!(change, None, "step {i}");
+            } else {
+                assert_eq!(change, Some(PhaseChange::MotionEnded));
+            }
+        }
+        // A burst resets the quiet time.
+        c.observe(1.0, 0.01);
+        for _ in 0..10 {
+            c.observe(0.01, 0.01);
+        }
+        c.observe(0.03, 0.01);
+        for _ in 0..19 {
+            assert_eq!(c.observe(0.0, 0.01), None);
+        }
+        assert_eq!(c.observe(0.0, 0.01), Some(PhaseChange::MotionEnded));
+        assert_eq!(c.motions(), 2);
+    }
+
+    #[test]
+    fn bad_thresholds_and_kappa_are_refused_by_name() {
+        let front = WeatheringFront::new(1e-3, 2.0).unwrap();
+        let bad = |time_scale: f64, motion: MotionThresholds| {
+            let e = FrontParams {
+                front,
+                time_scale,
+                motion,
+            }
+            .validate("weathering")
+            .unwrap_err();
+            e.to_string()
+        };
+        let ok = MotionThresholds::default();
+        assert!(bad(0.5, ok).contains("weathering.time_scale"));
+        assert!(bad(f64::NAN, ok).contains("weathering.time_scale"));
+        let m = MotionThresholds {
+            stop_speed: 0.5,
+            ..ok
+        };
+        assert!(bad(1e10, m).contains("weathering.stop_speed"));
+        let m = MotionThresholds {
+            start_speed: -1.0,
+            ..ok
+        };
+        assert!(bad(1e10, m).contains("weathering.start_speed"));
+        let m = MotionThresholds {
+            quiet_time: f64::INFINITY,
+            ..ok
+        };
+        assert!(bad(1e10, m).contains("weathering.quiet_time"));
+    }
+}
