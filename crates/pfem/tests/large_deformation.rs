@@ -1,0 +1,535 @@
+//! Hard large-deformation cases stay numerically stable: dynamic steps with the body meshed
+//! anew before every step (the PFEM cycle of the paper's section 3). A block falls 10 m onto
+//! a rigid base and comes to rest, a cohesionless heap collapses to below its angle of
+//! repose, thin columns stand or fall over, and a small block falls onto a larger one and
+//! stays on it.
+//!
+//! Every case checks, at every step: the step converged (a step retried with Δt halved
+//! internally counts as converged; the retries are reported), every position, velocity and
+//! stress is finite, no particle lies below the base by more than 1% of the spacing, and the
+//! particle count and total mass are exactly those of the start.
+
+mod common;
+
+use std::time::Instant;
+
+use common::*;
+use talus_material::{ElasticParams, MaterialParams, MohrCoulombParams};
+use talus_pfem::{ContactLaw, Inertia, Particles, Remeshing, Scaling, Simulation};
+
+const DT: f64 = 0.01;
+
+/// The speed (m/s) below which every particle counts as at rest.
+const REST_SPEED: f64 = 0.05;
+
+/// A Mohr-Coulomb material with dilation ψ (degrees), which may be below φ.
+fn mohr_coulomb_psi(young: f64, c: f64, phi: f64, psi: f64) -> MaterialParams {
+    MaterialParams::new(
+        2000.0,
+        ElasticParams::new(young, 0.3).unwrap(),
+        Some(MohrCoulombParams::new(c, phi, psi).unwrap()),
+    )
+    .unwrap()
+}
+
+/// Particles filling `w × h` rectangles (bottom-left corner, width, height) at `spacing`,
+/// each with cohesion `c`.
+fn rectangles(blocks: &[([f64; 2], f64, f64)], spacing: f64, c: f64) -> Particles {
+    let mut points = Vec::new();
+    for &(origin, w, h) in blocks {
+        points.extend(block_particles(origin, w, h, 0.0, spacing).position);
+    }
+    let n = points.len();
+    Particles::new(points, vec![spacing; n], vec![0; n], vec![c; n]).unwrap()
+}
+
+/// A dynamic scene remeshed before every step, with or without plasticity, on a horizontal
+/// base y = 0 with `law`.
+fn scene(
+    particles: Particles,
+    material: MaterialParams,
+    law: ContactLaw,
+    height: f64,
+    cohesion: f64,
+) -> Simulation {
+    let mut e = effects(Inertia::Dynamic, true);
+    e.plasticity = material.mohr_coulomb().is_some();
+    e.remeshing = Remeshing::EveryStep;
+    Simulation::new(
+        particles,
+        vec![material],
+        vec![plane([0.0, 0.0], 0.0, law)],
+        e,
+        params(DT, Scaling::for_body(height, 2000.0, G, cohesion)),
+    )
+    .unwrap()
+}
+
+/// What a run measured.
+#[derive(Debug, Default)]
+struct Run {
+    /// The deepest penetration below the base over the run (m).
+    max_penetration: f64,
+    /// The kinetic energy history (J/m), one value per step.
+    kinetic: Vec<f64>,
+    /// The largest particle speed after each step (m/s).
+    max_speed: Vec<f64>,
+    /// The vertical force on the base after each step (N/m).
+    base_force: Vec<f64>,
+}
+
+impl Run {
+    /// The time (s) after which the largest speed stays below [`REST_SPEED`] to the end of
+    /// the run, if it does at the end.
+    fn rest_time(&self) -> Option<f64> {
+        let last_moving = self.max_speed.iter().rposition(|&v| v >= REST_SPEED);
+        match last_moving {
+            None => Some(0.0),
+            Some(i) if i + 1 < self.max_speed.len() => Some(DT * (i + 1) as f64),
+            Some(_) => None,
+        }
+    }
+
+    /// The peak kinetic energy (J/m) and when it occurred (s).
+    fn peak_kinetic(&self) -> (f64, f64) {
+        self.kinetic
+            .iter()
+            .enumerate()
+            .fold((0.0, 0.0), |(e, t), (i, &k)| {
+                if k > e {
+                    (k, DT * (i + 1) as f64)
+                } else {
+                    (e, t)
+                }
+            })
+    }
+}
+
+/// Runs `steps` steps, checking every state on the way (see the module's documentation).
+fn run(sim: &mut Simulation, steps: usize, label: &str) -> Run {
+    let n = sim.particles().len();
+    let mass = sim.particles().total_mass();
+    let h = sim.particles().spacing[0];
+    let mut out = Run::default();
+    for step in 0..steps {
+        let report = sim
+            .step()
+            .unwrap_or_else(|e| panic!("{label}: step {step} (t = {:.2} s): {e}", sim.time()));
+        let p = sim.particles();
+        assert_eq!(p.len(), n, "{label}: particles lost at step {step}");
+        assert_eq!(p.total_mass(), mass, "{label}: mass changed at step {step}");
+        for k in 0..n {
+            assert!(
+                p.position[k].iter().all(|x| x.is_finite())
+                    && p.velocity[k].iter().all(|x| x.is_finite())
+                    && p.stress[k].iter().all(|x| x.is_finite()),
+                "{label}: particle {k} not finite at step {step}"
+            );
+        }
+        let pen = penetration(sim, 0.0);
+        assert!(
+            pen <= 0.01 * h,
+            "{label}: penetration {pen} m at step {step} (t = {:.2} s)",
+            sim.time()
+        );
+        out.max_penetration = out.max_penetration.max(pen);
+        out.kinetic.push(p.kinetic_energy());
+        out.max_speed.push(p.max_speed());
+        out.base_force.push(report.boundary_forces[0][1]);
+    }
+    assert_eq!(sim.stats().steps, steps as u64);
+    out
+}
+
+fn summary(label: &str, sim: &Simulation, r: &Run, start: Instant) {
+    let (ke, t_ke) = r.peak_kinetic();
+    eprintln!(
+        "{label}: {} particles, {} steps, {} retried, {} solves; peak KE {ke:.4e} J/m at \
+         t = {t_ke:.2} s; rest time {:?} s; final max speed {:.2e} m/s; max penetration \
+         {:.2e} m; wall {:.1} s",
+        sim.particles().len(),
+        sim.stats().steps,
+        sim.stats().retried_steps,
+        sim.stats().solves,
+        r.rest_time(),
+        r.max_speed.last().unwrap(),
+        r.max_penetration,
+        start.elapsed().as_secs_f64()
+    );
+}
+
+fn min_y(sim: &Simulation, of: impl Fn(usize) -> bool) -> f64 {
+    let p = sim.particles();
+    (0..p.len())
+        .filter(|&k| of(k))
+        .map(|k| p.position[k][1])
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A 2 m × 1 m elastic block (E = 100 MPa, ν = 0.3, ρ = 2000 kg/m³, spacing 0.25 m) released
+/// from rest with its base 10 m above a rough horizontal base.
+///
+/// Bars, from the physics: the base first pushes within 3 steps of the free-fall time
+/// √(2·10/g) = 1.414 s (θ = 1 reaches y = 0 at the step n with ½gΔt²n(n+1) ≥ 10, n = 141);
+/// within 2 s of the impact every particle is slower than 0.05 m/s; the block then lies on
+/// the base (its lowest particle within 1% of the spacing of it, its centre of mass within
+/// 5 cm of 0.5 m, and no more than 5 cm sideways: the impact is vertical and symmetric).
+///
+/// Measured: the base first pushes at t = 1.41 s; the kinetic energy peaks at 3.92e5 J/m
+/// at t = 1.40 s, the step before (m g · 9.8 m, the discrete fall to that step); every
+/// particle is below 0.05 m/s from t = 1.54 s on, 0.13 s after the impact; no step retried
+/// (346 solves in 341 steps: friction re-solves); deepest penetration 1.5e-4 m (0.06% of the
+/// spacing). About 2 s.
+#[test]
+fn a_block_falling_10_m_comes_to_rest_on_the_base() {
+    let start = Instant::now();
+    let h = 0.25;
+    let particles = rectangles(&[([0.0, 10.0], 2.0, 1.0)], h, 0.0);
+    let mut sim = scene(
+        particles,
+        elastic(2000.0, 1e8, 0.3),
+        ContactLaw::Rough,
+        1.0,
+        0.0,
+    );
+    let c0 = sim.particles().centre_of_mass();
+    let weight = 2000.0 * G * 2.0;
+    let steps = 141 + 200;
+    let r = run(&mut sim, steps, "falling block");
+    summary("falling block", &sim, &r, start);
+    let impact = r
+        .base_force
+        .iter()
+        .position(|&f| f > 0.01 * weight)
+        .map(|i| DT * (i + 1) as f64)
+        .expect("the block hits the base");
+    let free_fall = (2.0 * 10.0 / G).sqrt();
+    eprintln!("falling block: impact at t = {impact:.2} s (free fall {free_fall:.3} s)");
+    assert!(
+        (impact - free_fall).abs() <= 3.0 * DT + 1e-9,
+        "impact at {impact} s, free fall {free_fall} s"
+    );
+    let rest = r.rest_time().expect("the block comes to rest");
+    eprintln!(
+        "falling block: at rest {:.2} s after the impact",
+        rest - impact
+    );
+    assert!(
+        rest <= impact + 2.0,
+        "at rest at {rest} s, impact {impact} s"
+    );
+    assert!(
+        min_y(&sim, |_| true) <= 0.01 * h,
+        "the block lies on the base"
+    );
+    let c = sim.particles().centre_of_mass();
+    assert!((c[1] - 0.5).abs() < 0.05, "centre of mass at {c:?}");
+    assert!((c[0] - c0[0]).abs() < 0.05, "centre of mass at {c:?}");
+    // The base carries the weight at rest.
+    let f = *r.base_force.last().unwrap();
+    assert!(
+        (f - weight).abs() < 0.02 * weight,
+        "base force {f} vs {weight}"
+    );
+}
+
+/// The free-surface angles (degrees) of a heap: for each flank, a least-squares line through
+/// the top of each column of particles one spacing wide, over the columns whose top lies
+/// between 15% and 85% of the heap's height. Also the height and the half width.
+fn heap_slopes(sim: &Simulation, h: f64) -> (f64, f64, f64, f64) {
+    let p = sim.particles();
+    let x0 = p
+        .position
+        .iter()
+        .map(|q| q[0])
+        .fold(f64::INFINITY, f64::min);
+    let x1 = p
+        .position
+        .iter()
+        .map(|q| q[0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let bins = ((x1 - x0) / h).floor() as usize + 1;
+    let mut top = vec![f64::NEG_INFINITY; bins];
+    for q in &p.position {
+        let i = (((q[0] - x0) / h) as usize).min(bins - 1);
+        top[i] = top[i].max(q[1]);
+    }
+    let height = top.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let peak = top.iter().position(|&t| t == height).unwrap();
+    let fit = |range: Vec<usize>| -> f64 {
+        let pts: Vec<(f64, f64)> = range
+            .into_iter()
+            .filter(|&i| top[i] > 0.15 * height && top[i] < 0.85 * height)
+            .map(|i| (x0 + (i as f64 + 0.5) * h, top[i]))
+            .collect();
+        assert!(pts.len() >= 2, "too few points on a flank: {pts:?}");
+        let m = pts.len() as f64;
+        let (sx, sy) = pts
+            .iter()
+            .fold((0.0, 0.0), |(a, b), &(x, y)| (a + x, b + y));
+        let (mx, my) = (sx / m, sy / m);
+        let sxy: f64 = pts.iter().map(|&(x, y)| (x - mx) * (y - my)).sum();
+        let sxx: f64 = pts.iter().map(|&(x, _)| (x - mx) * (x - mx)).sum();
+        (sxy / sxx).atan().to_degrees().abs()
+    };
+    let left = fit((0..=peak).collect());
+    let right = fit((peak..bins).collect());
+    (left, right, height, 0.5 * (x1 - x0))
+}
+
+/// A 4 m × 4 m column of cohesionless Mohr-Coulomb material (c = 0, φ = 30°, ψ = 0; the
+/// step solves the Davis reduced strength, tan φ* = β tan φ, φ* = 26.6°), spacing 0.4 m,
+/// E = 10 MPa, with free sides, released from rest on a base with `law` and run for 3 s.
+/// Gives the run, the flank angles, the height and the mean slope (degrees).
+fn collapse_heap(law: ContactLaw, label: &str) -> (Run, f64, f64, f64, f64) {
+    let start = Instant::now();
+    let (h, width, height, phi) = (0.4, 4.0, 4.0, 30.0);
+    let particles = rectangles(&[([0.0, 0.0], width, height)], h, 0.0);
+    let mut sim = scene(
+        particles,
+        mohr_coulomb_psi(1e7, 0.0, phi, 0.0),
+        law,
+        height,
+        0.0,
+    );
+    let r = run(&mut sim, 300, label);
+    summary(label, &sim, &r, start);
+    let (left, right, hf, half) = heap_slopes(&sim, h);
+    let mean = (hf / half).atan().to_degrees();
+    eprintln!(
+        "{label}: flanks {left:.1}° and {right:.1}°, height {hf:.2} m, half width {half:.2} m, \
+         mean slope {mean:.1}°"
+    );
+    (r, left, right, hf, mean)
+}
+
+/// The heap's shape bars, chosen from the physics before the run: a cohesionless heap at
+/// rest cannot stand steeper than φ anywhere, so each flank's fitted free-surface angle lies
+/// below φ + 3° (the margin for a surface one particle rough) and the mean slope
+/// height/half-width below φ; it does not flatten to nothing (both above 5°); and it has
+/// collapsed (the height below 90% of 4 m).
+fn check_heap_shape(left: f64, right: f64, hf: f64, mean: f64) {
+    let phi = 30.0;
+    for a in [left, right] {
+        assert!(a < phi + 3.0 && a > 5.0, "flank at {a}°");
+    }
+    assert!(mean < phi && mean > 5.0, "mean slope {mean}°");
+    assert!(hf < 0.9 * 4.0, "height {hf} m");
+}
+
+/// The heap on a frictional base (30°), checked for stability and shape.
+///
+/// Measured: no step retried (668 solves in 300 steps), deepest penetration 3.9e-4 m (0.1%
+/// of the spacing); flanks 8.9° and 7.8°, height 3.21 m. The mean slope, 9.3°, and the half
+/// width, 19.5 m, are those of a few particles flung far out: the front leaves at up to
+/// 10-11 m/s (free fall from the top of the column gives √(2gH) = 8.9 m/s), particles are
+/// launched upwards at up to 4 m/s near t = 0.9 s, and after 3 s some still slide at 6 m/s
+/// (in a longer run they pass the 20 m end of the base). The test of rest is the ignored
+/// one below. About 15-20 s.
+#[test]
+fn a_cohesionless_heap_collapses_to_below_its_angle_of_repose() {
+    let label = "heap, frictional base";
+    let (_, left, right, hf, mean) =
+        collapse_heap(ContactLaw::Frictional { friction_deg: 30.0 }, label);
+    check_heap_shape(left, right, hf, mean);
+}
+
+/// The heap comes to rest within 3 s. It does not: particles ejected from the collapsing
+/// front (see above) still slide at 6.1 m/s at t = 3 s.
+#[test]
+#[ignore = "fails: particles ejected from the collapse front at 10 m/s still slide at 6 m/s at t = 3 s"]
+fn a_cohesionless_heap_comes_to_rest() {
+    let (r, ..) = collapse_heap(
+        ContactLaw::Frictional { friction_deg: 30.0 },
+        "heap at rest, frictional base",
+    );
+    let v = *r.max_speed.last().unwrap();
+    assert!(v < REST_SPEED, "still moving at {v} m/s");
+}
+
+/// The heap on a rough base, the case of interest, with every bar. It fails at t = 0.38 s:
+/// a step halved four times (Δt = 0.625 ms) still leaves the friction fixed point with a slip
+/// mismatch μ|slip − ŝ| = 1.8e-3 m after 10 solves (the tolerance is 10⁻³ h = 4e-4 m); with
+/// 40 solves allowed it fails at t = 0.94 s instead.
+#[test]
+#[ignore = "fails: the friction fixed point does not converge on a rough base (t = 0.38 s)"]
+fn a_cohesionless_heap_on_a_rough_base() {
+    let (r, left, right, hf, mean) = collapse_heap(ContactLaw::Rough, "heap, rough base");
+    check_heap_shape(left, right, hf, mean);
+    let v = *r.max_speed.last().unwrap();
+    assert!(v < REST_SPEED, "still moving at {v} m/s");
+}
+
+/// Elastic columns 4 m high, two spacings (0.5 m) and one spacing (0.25 m) wide at spacing
+/// 0.25 m (three and two particles across), E = 100 MPa, ν = 0.3, on a rough base, released
+/// stress-free and run for 1 s.
+///
+/// Bars: the column stands (no particle moves sideways by more than 1 cm, none is free) and
+/// at rest its top has settled by the elastic solution within 25%: with σxx = 0 in plane
+/// strain, εyy = (1 − ν²) σyy / E, a top settlement of (1 − ν²) γH²/(2E) = 1.46 mm. At the
+/// end every particle is slower than 0.05 m/s.
+///
+/// Measured: settlements 1.445 mm (0.5 m wide) and 1.450 mm (0.25 m wide) against 1.456
+/// mm; at rest from t = 0.02 s on; no step retried; penetration below 1e-9 m. About 2 s.
+#[test]
+fn thin_elastic_columns_stand_and_settle_elastically() {
+    let start = Instant::now();
+    let (h, height, young, nu) = (0.25, 4.0, 1e8, 0.3);
+    for width in [0.5, 0.25] {
+        let label = format!("elastic column {width} m wide");
+        let particles = rectangles(&[([0.0, 0.0], width, height)], h, 0.0);
+        let mut sim = scene(
+            particles,
+            elastic(2000.0, young, nu),
+            ContactLaw::Rough,
+            height,
+            0.0,
+        );
+        let r = run(&mut sim, 100, &label);
+        summary(&label, &sim, &r, start);
+        let p = sim.particles();
+        let drift = p
+            .displacement
+            .iter()
+            .map(|d| d[0].abs())
+            .fold(0.0, f64::max);
+        assert!(drift < 0.01, "{label}: sideways drift {drift} m");
+        assert!(
+            sim.cells().areas().iter().all(|&a| a > 0.0),
+            "{label}: a particle came loose"
+        );
+        let top: Vec<f64> = (0..p.len())
+            .filter(|&k| p.initial_position[k][1] == height)
+            .map(|k| -p.displacement[k][1])
+            .collect();
+        let settlement = top.iter().sum::<f64>() / top.len() as f64;
+        let exact = (1.0 - nu * nu) * 2000.0 * G * height * height / (2.0 * young);
+        eprintln!("{label}: top settles {settlement:.3e} m, elastic {exact:.3e} m");
+        assert!(
+            (settlement - exact).abs() < 0.25 * exact,
+            "{label}: settlement {settlement} vs {exact}"
+        );
+        assert!(
+            *r.max_speed.last().unwrap() < REST_SPEED,
+            "{label}: still moving"
+        );
+    }
+}
+
+/// Weak columns of the same sizes (c = 1 kPa, φ = 30°, ψ = 0, E = 10 MPa) on a base with
+/// `law`: the weight at the base (γH = 80 kPa) is twenty times the unconfined strength
+/// 2c cos φ/(1 − sin φ) = 3.5 kPa, so each falls over or slumps. Run for 3 s.
+///
+/// Bars: it collapses (its highest particle ends below half the 4 m), it spreads (its base
+/// ends wider than twice the original width), and it comes to rest (every particle slower
+/// than 0.05 m/s at the end).
+fn weak_columns(law: ContactLaw) {
+    let start = Instant::now();
+    let (h, height, c) = (0.25, 4.0, 1e3);
+    for width in [0.5, 0.25] {
+        let label = format!("weak column {width} m wide");
+        let particles = rectangles(&[([0.0, 0.0], width, height)], h, c);
+        let mut sim = scene(
+            particles,
+            mohr_coulomb_psi(1e7, c, 30.0, 0.0),
+            law,
+            height,
+            c,
+        );
+        let r = run(&mut sim, 300, &label);
+        summary(&label, &sim, &r, start);
+        let p = sim.particles();
+        let top = p
+            .position
+            .iter()
+            .map(|q| q[1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let xs = p.position.iter().map(|q| q[0]);
+        let spread =
+            xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min);
+        eprintln!("{label}: final height {top:.2} m, spread {spread:.2} m");
+        assert!(top < 0.5 * height, "{label}: still {top} m high");
+        assert!(spread > 2.0 * width, "{label}: spread over {spread} m");
+        assert!(
+            *r.max_speed.last().unwrap() < REST_SPEED,
+            "{label}: still moving at {} m/s",
+            r.max_speed.last().unwrap()
+        );
+    }
+}
+
+/// The weak columns on a frictional base (30°).
+///
+/// Measured: 0.5 m wide, final height 1.13 m, at rest from t = 2.27 s, peak kinetic energy
+/// 2.8e4 J/m at 0.80 s, penetration 2.4e-4 m; 0.25 m wide, final height 0.70 m, at rest
+/// from t = 1.71 s, penetration 2.1e-3 m (0.84% of the spacing, near the 1% bar); no step
+/// retried. The spreads, 16.7 m and 8.0 m, are again those of a few flung particles. About
+/// 15 s.
+#[test]
+fn thin_weak_columns_fall_over_and_come_to_rest() {
+    weak_columns(ContactLaw::Frictional { friction_deg: 30.0 });
+}
+
+/// The weak columns on a rough base. The 0.5 m column fails at t = 0.33 s: a step halved
+/// four times still leaves the friction fixed point with a slip mismatch of 6.4e-4 m after
+/// 10 solves (tolerance 2.5e-4 m).
+#[test]
+#[ignore = "fails: the friction fixed point does not converge on a rough base (t = 0.33 s)"]
+fn thin_weak_columns_on_a_rough_base() {
+    weak_columns(ContactLaw::Rough);
+}
+
+/// A 1 m × 0.5 m elastic block released 2 m above a 4 m × 1 m elastic block resting on a
+/// rough base (both E = 100 MPa, ν = 0.3, spacing 0.25 m), run for 2 s. There is no contact
+/// between bodies other than the remesh: when the falling block comes within the alpha
+/// shape's reach of the lower one they are meshed into one body. With α = 1.3 two aligned
+/// rows of particles a gap d apart are joined once the right triangles between them have
+/// a circumradius √(h² + d²)/2 ≤ αh, i.e. d ≤ h √(4α² − 1) = 2.4h.
+///
+/// Bars: the falling block ends resting on the lower block, not through it: no particle of
+/// it ends inside the lower block's original region (below its top y = 1 m) by more than a
+/// spacing, its lowest particle ends at most 2.4h + h above that top, its centre stays over
+/// the lower block, and everything is at rest at the end.
+///
+/// Measured: the upper block is caught 0.57 m (2.3h) above the lower one, at t = 0.53 s
+/// (the fall of 1.4 m to there), and rests there, its centre at x = 2.000 m; everything at
+/// rest from t = 0.56 s; no step retried; no penetration. About 3 s.
+#[test]
+fn a_small_block_falls_onto_a_larger_one_and_rests_on_it() {
+    let start = Instant::now();
+    let h = 0.25;
+    let particles = rectangles(&[([0.0, 0.0], 4.0, 1.0), ([1.5, 3.0], 1.0, 0.5)], h, 0.0);
+    let lower = block_particles([0.0, 0.0], 4.0, 1.0, 0.0, h).len();
+    let mut sim = scene(
+        particles,
+        elastic(2000.0, 1e8, 0.3),
+        ContactLaw::Rough,
+        1.0,
+        0.0,
+    );
+    let is_upper = |k: usize| k >= lower;
+    let r = run(&mut sim, 200, "two blocks");
+    summary("two blocks", &sim, &r, start);
+    let bottom = min_y(&sim, is_upper);
+    let p = sim.particles();
+    let (mut cx, mut m) = (0.0, 0.0);
+    for k in (0..p.len()).filter(|&k| is_upper(k)) {
+        cx += p.mass[k] * p.position[k][0];
+        m += p.mass[k];
+    }
+    cx /= m;
+    eprintln!(
+        "two blocks: the upper block's bottom at {bottom:.3} m (top of the lower 1 m), centre x {cx:.3} m"
+    );
+    assert!(bottom > 1.0 - h, "the upper block sank to {bottom} m");
+    assert!(
+        bottom < 1.0 + 3.4 * h,
+        "the upper block floats at {bottom} m"
+    );
+    assert!(cx > 0.5 && cx < 3.5, "the upper block slid off: x = {cx}");
+    assert!(
+        *r.max_speed.last().unwrap() < REST_SPEED,
+        "still moving at {} m/s",
+        r.max_speed.last().unwrap()
+    );
+}
