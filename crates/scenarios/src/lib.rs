@@ -12,8 +12,10 @@
 //! - [`limit_analysis`]: the upper-bound log-spiral model of cliff failures (Utili & Crosta
 //!   2011a), an independent reference for the uniform-weathering benchmark.
 //! - [`fisher_lehmann`]: a cliff retreating behind its scree, the section 6 reference.
+//! - [`deposit`]: the final deposit of a transport-limited run measured against it.
 //! - [`output`]: the writers (VTU, PVD, CSV, SVG).
 
+pub mod deposit;
 pub mod fisher_lehmann;
 pub mod limit_analysis;
 pub mod output;
