@@ -284,6 +284,28 @@ impl Simulation {
         self.effects.inertia = inertia;
     }
 
+    /// Puts the body into its geostatic state before a dynamic run: one quasi-static step
+    /// (equilibrium under gravity with the current strengths, free particles held), then
+    /// back to the scene's inertia with the particles at rest, their displacements set to
+    /// zero (displacements count from the geostatic state) and the clock back at 0. The
+    /// step's work is counted in the run's statistics, as one step.
+    ///
+    /// A cliff loaded by gravity all at once in a dynamic step would ring elastically and
+    /// start with velocities that have nothing to do with weathering.
+    pub fn geostatic_start(&mut self) -> Result<StepReport, PfemError> {
+        let inertia = self.effects.inertia;
+        self.effects.inertia = crate::effects::Inertia::QuasiStatic;
+        let report = self.step();
+        self.effects.inertia = inertia;
+        let report = report?;
+        self.set_at_rest();
+        for d in &mut self.particles.displacement {
+            *d = [0.0; 2];
+        }
+        self.time = 0.0;
+        Ok(report)
+    }
+
     /// Sets every particle's velocity to zero: the state of a body at rest, e.g. after the
     /// quasi-static geostatic state that starts a dynamic run (the velocity that state's
     /// elastic settling leaves, Δu/Δt with a Δt that only labels the state, is not a motion).

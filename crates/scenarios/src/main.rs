@@ -106,6 +106,31 @@ fn main() -> ExitCode {
                 }
             };
             match scene.build() {
+                Ok(sim)
+                    if matches!(
+                        scene.weathering,
+                        Some(talus_scenarios::scene::WeatheringSpec::Front { .. })
+                    ) =>
+                {
+                    let kappa = match &scene.weathering {
+                        Some(talus_scenarios::scene::WeatheringSpec::Front {
+                            time_scale, ..
+                        }) => *time_scale,
+                        _ => 1.0,
+                    };
+                    println!(
+                        "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; weathering front with κ = {:e}, debris kept, Δt = {} s for {} s",
+                        path.display(),
+                        sim.particles().len(),
+                        sim.triangles().len(),
+                        sim.materials().len(),
+                        sim.boundaries().len(),
+                        kappa,
+                        scene.time.dt,
+                        scene.time.duration
+                    );
+                    ExitCode::SUCCESS
+                }
                 Ok(sim) if scene.weathering.is_some() => {
                     println!(
                         "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; uniform weathering, {} failures at most",

@@ -12,10 +12,15 @@ use crate::output::{
 };
 use crate::reference::SlidingBlockReference;
 
+mod front;
 mod plots;
 mod recession;
 
 use crate::scene::{Benchmark, Scene, SceneError};
+pub use front::{
+    BalanceSummary, CostSummary, DISPLACED_RATIO, FRONT_COLUMNS, FrontSummary, MotionSummary,
+    SNAPSHOT_TIMES,
+};
 pub use recession::{
     FailureSummary, RECESSION_COLUMNS, RecessionSummary, ReferenceComparison, outline,
 };
@@ -123,6 +128,9 @@ pub struct Summary {
     /// The rest of a uniform-weathering run's results (absent for other runs).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recession: Option<RecessionSummary>,
+    /// The results of a front-weathering (transport-limited) run (absent for other runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front: Option<FrontSummary>,
 }
 
 impl Summary {
@@ -162,6 +170,7 @@ impl Summary {
             benchmark: None,
             failures: None,
             recession: None,
+            front: None,
         }
     }
 }
@@ -323,6 +332,7 @@ pub fn frame(sim: &Simulation) -> Frame {
         )
         .with_field("mass", FieldData::Scalar(p.mass.clone()))
         .with_field("cohesion", FieldData::Scalar(p.cohesion.clone()))
+        .with_field("damage", FieldData::Scalar(p.damage.clone()))
         .with_field("spacing", FieldData::Scalar(p.spacing.clone()))
         .with_field(
             "initial_position",
@@ -353,8 +363,12 @@ pub fn frame(sim: &Simulation) -> Frame {
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
     let wall = Instant::now();
     let mut sim = scene.build()?;
-    if scene.weathering.is_some() {
-        return recession::run_recession(scene, options, wall, sim);
+    match scene.weathering {
+        Some(crate::scene::WeatheringSpec::Front { .. }) => {
+            return front::run_front(scene, options, wall, sim);
+        }
+        Some(_) => return recession::run_recession(scene, options, wall, sim),
+        None => {}
     }
     let out = options.out_dir.as_path();
     std::fs::create_dir_all(out).map_err(|source| RunError::Io {

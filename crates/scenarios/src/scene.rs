@@ -133,7 +133,7 @@ pub struct Scene {
 }
 
 /// The `[weathering]` table, tagged by `model` (DESIGN.md §5).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum WeatheringSpec {
@@ -153,6 +153,108 @@ pub enum WeatheringSpec {
         #[serde(default)]
         min_cohesion: f64,
     },
+    /// A weathering front moving into the cliff from its exposed surfaces, with the time
+    /// scaling κ (paper section 6, eqs. 21-23; run by the transport-limited driver with
+    /// `[debris] handling = "keep"`).
+    Front {
+        /// The front speed v_front (m/s), positive. Exactly one of `front_speed` and
+        /// `front_speed_per_year` is required.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        front_speed: Option<f64>,
+        /// The front speed in m per year of 365.25 days (paper: 0.01 m/yr).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        front_speed_per_year: Option<f64>,
+        /// The width W_D of the partially weathered zone (m), positive (paper: 2 m). Required.
+        width: f64,
+        /// The speed-up ratio κ = t_real / t_sim of the quasi-static phases (eq. 23), at least
+        /// 1 (paper: 0.5, 1.0 and 1.58 × 10¹⁰). Required.
+        time_scale: f64,
+        /// The initially exposed surfaces that weather, each a polyline with the material on
+        /// its right (e.g. up the face, then inland along the top). A particle's depth is its
+        /// initial position's distance below the nearest one. Required, at least one.
+        #[serde(deserialize_with = "de_polylines")]
+        exposed: Vec<Vec<[f64; 2]>>,
+        /// A dynamic phase starts when some particle is faster than this (m/s). Default 0.2.
+        #[serde(default = "default_start_speed")]
+        start_speed: f64,
+        /// A dynamic phase ends when every particle has stayed slower than this (m/s) for
+        /// `quiet_time`. Default 0.02.
+        #[serde(default = "default_stop_speed")]
+        stop_speed: f64,
+        /// How long (s, simulated) the particles must stay below `stop_speed`. Default 0.2.
+        #[serde(default = "default_quiet_time")]
+        quiet_time: f64,
+    },
+}
+
+impl WeatheringSpec {
+    /// The front's parameters (v_front in m/s, W_D, κ and the motion thresholds) of a
+    /// `"front"` model; `None` for other models. Call after validation: an invalid speed or
+    /// width is an error naming its field.
+    pub fn front_params(&self) -> Result<Option<talus_pfem::front::FrontParams>, SceneError> {
+        let WeatheringSpec::Front {
+            front_speed,
+            front_speed_per_year,
+            width,
+            time_scale,
+            start_speed,
+            stop_speed,
+            quiet_time,
+            ..
+        } = self
+        else {
+            return Ok(None);
+        };
+        let (speed, field) = match (front_speed, front_speed_per_year) {
+            (Some(v), None) => (*v, "weathering.front_speed"),
+            (None, Some(v)) => (
+                v / talus_pfem::material::SECONDS_PER_YEAR,
+                "weathering.front_speed_per_year",
+            ),
+            _ => {
+                return Err(SceneError::invalid(
+                    "weathering.front_speed",
+                    "give exactly one of front_speed (m/s) and front_speed_per_year (m/yr)",
+                ));
+            }
+        };
+        let front = talus_pfem::material::WeatheringFront::new(speed, *width).map_err(|e| {
+            let name = if e.to_string().contains("width") {
+                "weathering.width"
+            } else {
+                field
+            };
+            SceneError::invalid(name, e.to_string())
+        })?;
+        let params = talus_pfem::front::FrontParams {
+            front,
+            time_scale: *time_scale,
+            motion: talus_pfem::front::MotionThresholds {
+                start_speed: *start_speed,
+                stop_speed: *stop_speed,
+                quiet_time: *quiet_time,
+            },
+        };
+        params.validate("weathering").map_err(|e| match e {
+            talus_pfem::PfemError::InvalidInput { field, reason } => {
+                SceneError::invalid(field, reason)
+            }
+            other => SceneError::invalid("weathering", other.to_string()),
+        })?;
+        Ok(Some(params))
+    }
+}
+
+fn default_start_speed() -> f64 {
+    talus_pfem::front::MotionThresholds::default().start_speed
+}
+
+fn default_stop_speed() -> f64 {
+    talus_pfem::front::MotionThresholds::default().stop_speed
+}
+
+fn default_quiet_time() -> f64 {
+    talus_pfem::front::MotionThresholds::default().quiet_time
 }
 
 /// How a uniform-weathering run finds each failure's cohesion.
@@ -210,13 +312,16 @@ pub enum DebrisHandling {
     /// Removed at once (weathering-limited conditions, paper section 5).
     #[default]
     Remove,
+    /// Kept: the failed mass flows and piles up at the toe as a scree (transport-limited
+    /// conditions, paper section 6). Needs `[weathering] model = "front"`.
+    Keep,
 }
 
 /// The `[scene]` table.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneInfo {
-    /// The scene's name: lower-case letters, digits, `-` and `_` (it names output folders).
+    /// The scene's name: lower-case letters, digits, `-`, `_` and `.` (not first; it names output folders).
     /// Required.
     pub name: String,
     /// What the scene shows, one line. Default empty.
@@ -293,7 +398,7 @@ impl Default for EffectsParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
-    /// The name bodies refer to (lower-case letters, digits, `-`, `_`; unique). Required.
+    /// The name bodies refer to (lower-case letters, digits, `-`, `_`, `.`; unique). Required.
     pub name: String,
     /// Density ρ (kg/m³), positive. Required.
     pub density: f64,
@@ -338,7 +443,7 @@ impl MaterialSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
-    /// The body's name (lower-case letters, digits, `-`, `_`; unique). Required.
+    /// The body's name (lower-case letters, digits, `-`, `_`, `.`; unique). Required.
     pub name: String,
     /// The name of one of the scene's materials. Required.
     pub material: String,
@@ -355,7 +460,7 @@ pub struct BodySpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoundarySpec {
-    /// The boundary's name (lower-case letters, digits, `-`, `_`; unique). Required.
+    /// The boundary's name (lower-case letters, digits, `-`, `_`, `.`; unique). Required.
     pub name: String,
     /// The polyline (m): at least two vertices, no two consecutive ones equal. Required.
     #[serde(deserialize_with = "de_points")]
@@ -370,7 +475,7 @@ pub struct BoundarySpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SupportSpec {
-    /// An optional name for messages (lower-case letters, digits, `-`, `_`; unique).
+    /// An optional name for messages (lower-case letters, digits, `-`, `_`, `.`; unique).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// The polyline (m); one vertex is a point support. Required.
@@ -680,7 +785,7 @@ impl Scene {
             decrement,
             search,
             min_cohesion,
-        }) = self.weathering
+        }) = self.weathering.clone()
         else {
             return Ok(None);
         };
@@ -771,6 +876,28 @@ fn de_point<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::E
             v.len()
         ))),
     }
+}
+
+/// Reads a list of polylines `[[[x, y], …], …]` (see [`de_point`]).
+fn de_polylines<'de, D: Deserializer<'de>>(
+    deserializer: D,
+) -> Result<Vec<Vec<[f64; 2]>>, D::Error> {
+    let v = Vec::<Vec<Vec<f64>>>::deserialize(deserializer)?;
+    v.iter()
+        .enumerate()
+        .map(|(j, line)| {
+            line.iter()
+                .enumerate()
+                .map(|(i, p)| match p[..] {
+                    [x, y] => Ok([x, y]),
+                    _ => Err(serde::de::Error::custom(format_args!(
+                        "polyline {j}, vertex {i} has {} coordinates; write each vertex as [x, y]",
+                        p.len()
+                    ))),
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// Reads a list of points `[[x, y], …]` (see [`de_point`]).

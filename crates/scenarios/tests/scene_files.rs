@@ -96,8 +96,9 @@ fn every_fixture_parses_and_builds() {
     let files = fixture_files();
     assert_eq!(
         files.len(),
-        11,
-        "six sliding blocks, three cliffs, the block run-out and the default: {files:?}"
+        15,
+        "six sliding blocks, three uniformly weathering cliffs, four under a weathering front, \
+         the block run-out and the default: {files:?}"
     );
     for path in files {
         let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -384,7 +385,7 @@ fn further_bad_values_are_refused_naming_the_field() {
         (
             "name = \"base\"",
             "name = \"Base scene\"",
-            "scene.name: must use only lower-case letters, digits, '-' and '_', got \"Base scene\"",
+            "scene.name: must use only lower-case letters, digits, '-', '_' and '.' (not first), got \"Base scene\"",
         ),
         (
             "vertices = [[-10.0, 0.0], [10.0, 0.0]]",
@@ -817,4 +818,117 @@ polygon = [[40.0, 40.0], [44.0, 40.0], [44.0, 44.0], [40.0, 44.0]]
         scene.recession_params().unwrap().unwrap().resurface,
         Resurface::Keep
     );
+}
+
+#[test]
+fn bad_front_weathering_values_are_refused_naming_the_field() {
+    let text =
+        std::fs::read_to_string(fixtures().join("nonuniform-weathering-coarse-k1.00e10.toml"))
+            .unwrap();
+    let scene = Scene::from_toml_str(&text).unwrap();
+    // The fixture's front reaches the run's parameters: 0.01 m/yr in m/s, W_D, κ and the
+    // default motion thresholds.
+    let params = scene
+        .weathering
+        .as_ref()
+        .unwrap()
+        .front_params()
+        .unwrap()
+        .unwrap();
+    let per_second = 0.01 / talus_scenarios::pfem::material::SECONDS_PER_YEAR;
+    assert!((params.front.front_speed() - per_second).abs() < 1e-12 * per_second);
+    assert_eq!(params.front.width(), 2.0);
+    assert_eq!(params.time_scale, 1.0e10);
+    assert_eq!(
+        params.motion,
+        talus_scenarios::pfem::front::MotionThresholds::default()
+    );
+    let with = |from: &str, to: &str| {
+        assert!(text.contains(from), "the fixture has no {from:?}");
+        text.replacen(from, to, 1)
+    };
+    let cases = [
+        (
+            with(
+                "front_speed_per_year = 0.01",
+                "front_speed_per_year = -0.01",
+            ),
+            "weathering.front_speed_per_year",
+        ),
+        (
+            with(
+                "front_speed_per_year = 0.01",
+                "front_speed_per_year = 0.01\nfront_speed = 1e-9",
+            ),
+            "weathering.front_speed",
+        ),
+        (
+            with("front_speed_per_year = 0.01", ""),
+            "weathering.front_speed",
+        ),
+        (with("width = 2.0", "width = 0.0"), "weathering.width"),
+        (
+            with("time_scale = 1.0e10", "time_scale = 0.5"),
+            "weathering.time_scale",
+        ),
+        (
+            with(
+                "time_scale = 1.0e10",
+                "time_scale = 1.0e10\nstop_speed = 1.0",
+            ),
+            "weathering.stop_speed",
+        ),
+        (
+            with(
+                "time_scale = 1.0e10",
+                "time_scale = 1.0e10\nstart_speed = 0.0",
+            ),
+            "weathering.start_speed",
+        ),
+        (
+            with(
+                "time_scale = 1.0e10",
+                "time_scale = 1.0e10\nquiet_time = -1.0",
+            ),
+            "weathering.quiet_time",
+        ),
+        (
+            with(
+                "exposed = [[[0.0, 0.0], [0.0, 40.0], [100.0, 40.0]]]",
+                "exposed = []",
+            ),
+            "weathering.exposed",
+        ),
+        (
+            with(
+                "exposed = [[[0.0, 0.0], [0.0, 40.0], [100.0, 40.0]]]",
+                "exposed = [[[0.0, 0.0]]]",
+            ),
+            "weathering.exposed[0]",
+        ),
+        (
+            with("inertia = \"dynamic\"", "inertia = \"quasi-static\""),
+            "effects.inertia",
+        ),
+        (
+            with("remeshing = \"when-moved\"", "remeshing = \"never\""),
+            "effects.remeshing",
+        ),
+        (
+            with("handling = \"keep\"", "handling = \"remove\""),
+            "debris.handling",
+        ),
+        (
+            with(
+                "handling = \"keep\"",
+                "handling = \"keep\"\nresurface = \"reseed\"",
+            ),
+            "debris.resurface",
+        ),
+        (text.clone() + "\n[failure]\nmax_failures = 4\n", "failure"),
+    ];
+    for (bad, field) in cases {
+        let e = refused(&bad);
+        assert!(e.contains(field), "{field}: {e}");
+    }
 }

@@ -7,7 +7,9 @@ use talus_pfem::material::{ElasticParams, MaterialError, MaterialParams, MohrCou
 use talus_pfem::recession::Resurface;
 use talus_pfem::{Inertia, PfemError, Remeshing};
 
-use super::{Benchmark, MaterialSpec, Scene, SceneError, SolverParams, WeatheringSpec};
+use super::{
+    Benchmark, DebrisHandling, MaterialSpec, Scene, SceneError, SolverParams, WeatheringSpec,
+};
 
 /// The most halvings of a step: 2²⁰ sub-steps of one step is already far past useful.
 const MAX_HALVINGS: u32 = 20;
@@ -77,17 +79,19 @@ impl Problems {
     }
 }
 
-/// Names are non-empty and use lower-case letters, digits, `-` and `_`.
+/// Names are non-empty and use lower-case letters, digits, `-`, `_` and `.` (not first: a
+/// name must not make a hidden folder or `..`).
 fn check_name(name: &str) -> Result<(), String> {
     if name.is_empty() {
         return Err("must not be empty".into());
     }
-    if !name
-        .chars()
-        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_')
+    if name.starts_with('.')
+        || !name.chars().all(|c| {
+            c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_' || c == '.'
+        })
     {
         return Err(format!(
-            "must use only lower-case letters, digits, '-' and '_', got \"{name}\""
+            "must use only lower-case letters, digits, '-', '_' and '.' (not first), got \"{name}\""
         ));
     }
     Ok(())
@@ -384,11 +388,21 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
 
 /// The problems of the weathering, failure and debris tables.
 fn weathering_problems(scene: &Scene, p: &mut Problems) {
+    if let Some(spec @ WeatheringSpec::Front { .. }) = &scene.weathering {
+        front_problems(scene, spec, p);
+        return;
+    }
+    if scene.debris.unwrap_or_default().handling == DebrisHandling::Keep {
+        p.push(
+            "debris.handling",
+            "\"keep\" (transport-limited) needs [weathering] model = \"front\"",
+        );
+    }
     let Some(WeatheringSpec::Uniform {
         decrement,
         min_cohesion,
         ..
-    }) = scene.weathering
+    }) = scene.weathering.clone()
     else {
         if scene.failure.is_some() {
             p.push(
@@ -482,6 +496,109 @@ fn weathering_problems(scene: &Scene, p: &mut Problems) {
                  bodies[{i}] {} m",
                 first.spacing, scene.bodies[i].spacing
             ),
+        );
+    }
+}
+
+/// The problems of a front-weathering (transport-limited) scene.
+fn front_problems(scene: &Scene, spec: &WeatheringSpec, p: &mut Problems) {
+    let WeatheringSpec::Front {
+        front_speed,
+        front_speed_per_year,
+        width,
+        exposed,
+        ..
+    } = spec
+    else {
+        return;
+    };
+    match (front_speed, front_speed_per_year) {
+        (Some(v), None) => p.positive("weathering.front_speed", *v),
+        (None, Some(v)) => p.positive("weathering.front_speed_per_year", *v),
+        (Some(_), Some(_)) => p.push(
+            "weathering.front_speed",
+            "give only one of front_speed (m/s) and front_speed_per_year (m/yr)",
+        ),
+        (None, None) => p.push(
+            "weathering.front_speed",
+            "is required (m/s), or front_speed_per_year (m/yr)",
+        ),
+    }
+    p.positive("weathering.width", *width);
+    if let Err(e) = spec.front_params()
+        && !(e.field().is_some_and(|f| {
+            f == "weathering.front_speed"
+                || f == "weathering.front_speed_per_year"
+                || f == "weathering.width"
+        }))
+    {
+        p.0.push(e);
+    }
+    if exposed.is_empty() {
+        p.push(
+            "weathering.exposed",
+            "needs at least one polyline of the surfaces that weather",
+        );
+    }
+    for (j, line) in exposed.iter().enumerate() {
+        if line.len() < 2 {
+            p.push(
+                format!("weathering.exposed[{j}]"),
+                format!("a polyline needs at least 2 vertices, got {}", line.len()),
+            );
+        } else if line.iter().flatten().any(|x| !x.is_finite()) {
+            p.push(
+                format!("weathering.exposed[{j}]"),
+                "every coordinate must be finite",
+            );
+        } else if talus_pfem::geometry::Polyline::new(line.clone()).is_err() {
+            p.push(
+                format!("weathering.exposed[{j}]"),
+                "is not a valid polyline (repeated vertices?)",
+            );
+        }
+    }
+    if scene.effects.inertia != Inertia::Dynamic {
+        p.push(
+            "effects.inertia",
+            "front weathering runs landslides dynamically: set inertia = \"dynamic\"",
+        );
+    }
+    if scene.effects.plasticity == Some(false) {
+        p.push(
+            "effects.plasticity",
+            "front weathering needs plasticity: the cliff fails by yielding",
+        );
+    }
+    if scene.effects.remeshing == Remeshing::Never {
+        p.push(
+            "effects.remeshing",
+            "the debris of a transport-limited run flows and separates: set remeshing = \
+             \"when-moved\" or \"every-step\"",
+        );
+    }
+    if !scene.materials.iter().any(|m| m.mohr_coulomb.is_some()) {
+        p.push(
+            "weathering",
+            "front weathering needs a material with a [mohr_coulomb] strength",
+        );
+    }
+    if scene.failure.is_some() {
+        p.push(
+            "failure",
+            "a front-weathering run has no failure count: it runs for [time] duration",
+        );
+    }
+    if scene.debris.unwrap_or_default().handling != DebrisHandling::Keep {
+        p.push(
+            "debris.handling",
+            "front weathering keeps its debris (transport-limited): set handling = \"keep\"",
+        );
+    }
+    if scene.debris.unwrap_or_default().resurface == Resurface::Reseed {
+        p.push(
+            "debris.resurface",
+            "\"reseed\" applies to removed debris; a transport-limited run keeps it",
         );
     }
 }

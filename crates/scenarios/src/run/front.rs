@@ -1,0 +1,690 @@
+//! Running a front-weathering scene: transport-limited cliff recession (paper section 6,
+//! figs. 11-14).
+//!
+//! The cliff starts from its geostatic state. Each step of Δt the [`FrontClock`] advances the
+//! real time (κ Δt while weathering, Δt during a landslide), the front damages the particles
+//! (eqs. 21-22), and one dynamic step is solved; the debris stays, flows and piles up at the
+//! toe. The series has one row per step; frames and field plots are written at the paper's
+//! snapshot times; the summary holds the crest retreat against the front's depth, the
+//! landslides, the final deposit against the Fisher-Lehmann model, the mass and area balance
+//! and the run's cost.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::Serialize;
+use talus_pfem::front::{FrontClock, FrontParams, FrontWeathering, Phase, PhaseChange};
+use talus_pfem::geometry::Polyline;
+use talus_pfem::reduction::crest;
+use talus_pfem::{PfemError, Simulation, StepReport};
+
+use super::{RunError, RunOptions, Summary, frame, write_summary};
+use crate::output::{
+    CsvWriter, FieldPlot, LinePlot, PvdWriter, Series, Style, write_field_svg, write_svg,
+};
+use crate::scene::{Scene, WeatheringSpec};
+
+/// The simulated times (s) of the paper's figs. 12 and 13, at which a front run writes its
+/// profile and damage plots (those within the run's duration, and the final state).
+pub const SNAPSHOT_TIMES: [f64; 9] = [0.0, 1.5, 1.8, 2.4, 3.3, 4.1, 5.4, 8.2, 16.0];
+
+/// A particle counts as displaced (debris, as opposed to the undisturbed zone of fig. 12)
+/// once its accumulated displacement exceeds this fraction of H: the paper's failure index
+/// I = d_crest / H = 3.5 × 10⁻³ (section 5), the displacement that marks a failure.
+pub const DISPLACED_RATIO: f64 = 3.5e-3;
+
+/// The columns of `series.csv` of a front run: one row per step.
+pub const FRONT_COLUMNS: &[&str] = &[
+    "t",
+    "t_real",
+    "t_real_years",
+    "phase",
+    "w_front",
+    "wf_over_h",
+    "crest_x",
+    "crest_retreat_ratio",
+    "max_speed",
+    "kinetic_energy",
+    "area",
+    "remeshed",
+    "iterations",
+    "substeps",
+    "contacts",
+    "base_penetration",
+    "wall_time",
+];
+
+/// One landslide (dynamic phase) of a front run.
+#[derive(Debug, Clone, Serialize)]
+pub struct MotionSummary {
+    /// The simulated time it began (s).
+    pub start: f64,
+    /// The simulated time the motion died out (s); absent if it was still going at the end.
+    pub end: Option<f64>,
+    /// WF / H when it began.
+    pub wf_over_h: f64,
+    /// CR / H when it began (absent without a crest).
+    pub crest_retreat_before: Option<f64>,
+    /// CR / H when it ended (absent without a crest, or if it had not ended).
+    pub crest_retreat_after: Option<f64>,
+    /// The fastest particle's speed during it (m/s).
+    pub max_speed: f64,
+}
+
+/// The mass and area balance of a front run.
+#[derive(Debug, Clone, Serialize)]
+pub struct BalanceSummary {
+    /// Particles at the start and at the end (no particle is created or lost).
+    pub particles: [usize; 2],
+    /// Total mass at the start and at the end (kg per metre).
+    pub mass: [f64; 2],
+    /// The body's area (sum of the cells) after the geostatic state and at the end (m² per
+    /// metre).
+    pub area: [f64; 2],
+    /// (area_end − area_start) / area_start.
+    pub area_drift: f64,
+    /// The largest |area − area_start| / area_start over the run.
+    pub max_area_drift: f64,
+    /// The sum over remeshes of the area after minus before (m² per metre).
+    pub remesh_area_change: f64,
+    /// The sum over remeshes of |area after − area before| (m² per metre).
+    pub remesh_area_variation: f64,
+    /// The deepest any particle ended behind a rigid boundary (m, 0 if none).
+    pub final_penetration: f64,
+    /// The deepest any particle was behind a rigid boundary at the end of a step (m).
+    pub max_penetration: f64,
+    /// The mean particle spacing h (m), for scale.
+    pub mean_spacing: f64,
+}
+
+/// Where a front run's wall time went (s).
+#[derive(Debug, Clone, Serialize)]
+pub struct CostSummary {
+    /// The whole run, outputs included.
+    pub wall_time: f64,
+    /// Assembling the cone programs.
+    pub assembly_time: f64,
+    /// In the solver (its setup included).
+    pub solve_time: f64,
+    /// Remeshing and building smoothing cells.
+    pub remesh_time: f64,
+    /// Writing the series, frames, plots and summary.
+    pub output_time: f64,
+    /// The rest: weathering, contact detection, motion detection, bookkeeping.
+    pub other_time: f64,
+    /// Steps, the geostatic state included.
+    pub steps: u64,
+    /// Cone programs solved.
+    pub solves: u64,
+    /// Remeshes.
+    pub remeshes: u64,
+    /// Interior-point iterations.
+    pub solver_iterations: u64,
+}
+
+/// The front part of `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrontSummary {
+    /// The speed-up ratio κ.
+    pub time_scale: f64,
+    /// v_front (m/s of real time).
+    pub front_speed: f64,
+    /// v_front (m per year).
+    pub front_speed_per_year: f64,
+    /// W_D (m).
+    pub width: f64,
+    /// The cliff height H (m).
+    pub height: f64,
+    /// The initial crest (m).
+    pub initial_crest: [f64; 2],
+    /// The front's final depth W_front (m) and over H.
+    pub final_front_depth: f64,
+    /// WF / H at the end.
+    pub final_wf_over_h: f64,
+    /// CR / H at the end (absent without a crest on the top level).
+    pub final_crest_retreat_ratio: Option<f64>,
+    /// The real time reached (s) and in years.
+    pub final_real_time: f64,
+    /// The real time reached in years.
+    pub final_real_time_years: f64,
+    /// Simulated time in weathering phases (s).
+    pub weathering_time: f64,
+    /// Simulated time in dynamic phases (s).
+    pub dynamic_time: f64,
+    /// The landslides.
+    pub motions: Vec<MotionSummary>,
+    /// The final deposit against the Fisher-Lehmann model (absent if it could not be
+    /// analysed, with the reason in `deposit_error`).
+    pub deposit: Option<crate::deposit::DepositSummary>,
+    /// Why the deposit could not be analysed.
+    pub deposit_error: Option<String>,
+    /// Mass and area.
+    pub balance: BalanceSummary,
+    /// The cost.
+    pub cost: CostSummary,
+}
+
+/// Everything measured per step that the summary needs.
+struct Tracker {
+    area0: f64,
+    max_area_drift: f64,
+    max_penetration: f64,
+    motions: Vec<MotionSummary>,
+    dynamic_time: f64,
+    output_time: f64,
+}
+
+/// The deepest any particle lies behind a rigid boundary (m, 0 if none).
+fn penetration(sim: &Simulation) -> f64 {
+    let mut deepest = 0.0f64;
+    for p in &sim.particles().position {
+        for b in sim.boundaries() {
+            let (d, _) = b.signed_distance(*p);
+            deepest = deepest.max(-d);
+        }
+    }
+    deepest
+}
+
+/// Runs a front-weathering scene (see [`super::run`]).
+pub(super) fn run_front(
+    scene: &Scene,
+    options: &RunOptions,
+    wall: Instant,
+    mut sim: Simulation,
+) -> Result<Summary, RunError> {
+    let params: FrontParams = scene
+        .weathering
+        .as_ref()
+        .and_then(|w| w.front_params().transpose())
+        .expect("called for front-weathering scenes")?;
+    let Some(WeatheringSpec::Front { exposed, .. }) = &scene.weathering else {
+        unreachable!("checked above");
+    };
+    let exposed: Vec<Polyline> = exposed
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            Polyline::new(l.clone()).map_err(|e| {
+                RunError::Scene(crate::scene::SceneError::invalid(
+                    format!("weathering.exposed[{j}]"),
+                    e.to_string(),
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let out = options.out_dir.as_path();
+    std::fs::create_dir_all(out).map_err(|source| RunError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let (lo, hi) = scene.vertical_extent();
+    let height = hi - lo;
+    let spacing = scene
+        .bodies
+        .iter()
+        .map(|b| b.spacing)
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = 0.5 * spacing;
+    let dt = scene.time.dt;
+    let n_steps = scene.time.steps();
+
+    let stopped = |sim: &Simulation, source: PfemError| RunError::Stopped {
+        time: sim.time(),
+        source,
+    };
+    // The geostatic state at the intact strengths.
+    sim.geostatic_start().map_err(|e| stopped(&sim, e))?;
+    let weathering = FrontWeathering::new(&sim, &exposed).map_err(|e| stopped(&sim, e))?;
+    let mut clock = FrontClock::new(params).map_err(|e| stopped(&sim, e))?;
+    let crest0 = crest(&sim, hi, tolerance).ok_or_else(|| {
+        RunError::Reference(format!(
+            "no free-surface particle lies on the top level y = {hi} m: the crest retreat \
+             cannot be measured"
+        ))
+    })?;
+    let particles0 = sim.particles().len();
+    let mass0 = sim.particles().total_mass();
+    let mean_spacing =
+        sim.particles().spacing.iter().sum::<f64>() / sim.particles().len().max(1) as f64;
+    let mut tracker = Tracker {
+        area0: sim.area(),
+        max_area_drift: 0.0,
+        max_penetration: penetration(&sim),
+        motions: Vec::new(),
+        dynamic_time: 0.0,
+        output_time: 0.0,
+    };
+
+    let t_out = Instant::now();
+    let mut series = CsvWriter::create(out.join("series.csv"), FRONT_COLUMNS)?;
+    let mut pvd = if options.frames {
+        let mut w = PvdWriter::new(out, "frames")?;
+        w.add_frame(0.0, &frame(&sim))?;
+        Some(w)
+    } else {
+        None
+    };
+    let crest_ratio =
+        |sim: &Simulation| crest(sim, hi, tolerance).map(|c| (c[0] - crest0[0]) / height);
+    let mut row = Vec::with_capacity(FRONT_COLUMNS.len());
+    let mut write_row = |sim: &Simulation,
+                         clock: &FrontClock,
+                         report: Option<&StepReport>,
+                         pen: f64,
+                         series: &mut CsvWriter,
+                         wall: f64|
+     -> Result<(), RunError> {
+        let p = sim.particles();
+        let c = crest(sim, hi, tolerance);
+        row.clear();
+        row.extend([
+            sim.time(),
+            clock.real_time(),
+            clock.real_time() / talus_pfem::material::SECONDS_PER_YEAR,
+            match clock.phase() {
+                Phase::Weathering => 0.0,
+                Phase::Dynamic => 1.0,
+            },
+            clock.front_depth(),
+            clock.front_depth() / height,
+            c.map_or(f64::NAN, |c| c[0]),
+            c.map_or(f64::NAN, |c| (c[0] - crest0[0]) / height),
+            p.max_speed(),
+            p.kinetic_energy(),
+            sim.area(),
+            report.map_or(0.0, |r| r.remeshes as f64),
+            report.map_or(0.0, |r| r.iterations as f64),
+            report.map_or(0.0, |r| f64::from(r.substeps)),
+            report.map_or(0.0, |r| r.contacts as f64),
+            pen,
+            wall,
+        ]);
+        series.write_row(&row)?;
+        Ok(())
+    };
+    write_row(
+        &sim,
+        &clock,
+        None,
+        tracker.max_penetration,
+        &mut series,
+        wall.elapsed().as_secs_f64(),
+    )?;
+    let snapshots: Vec<f64> = SNAPSHOT_TIMES
+        .iter()
+        .copied()
+        .filter(|&t| t <= scene.time.duration + 1e-9 * dt)
+        .collect();
+    if options.plots {
+        write_snapshot(out, &sim, 0.0, height, spacing)?;
+    }
+    let mut next_snapshot = 1;
+    tracker.output_time += t_out.elapsed().as_secs_f64();
+
+    let bar = options.progress.then(|| {
+        let bar = indicatif::ProgressBar::new(n_steps);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} steps, {msg} ({elapsed} elapsed, eta {eta})",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(scene.info.name.clone());
+        bar
+    });
+    let frame_interval = scene.output.frame_interval;
+    let mut next_frame = frame_interval;
+    let eps = 1e-9 * dt;
+    let mut failure = None;
+    let mut max_speed_in_motion = 0.0f64;
+    for i in 0..n_steps {
+        // The front advances (or not), then damages the particles, then the step.
+        clock.advance(dt);
+        let front = clock.params().front;
+        if let Err(e) = weathering.apply(&mut sim, &front, clock.real_time()) {
+            failure = Some(e);
+            break;
+        }
+        let was_dynamic = clock.phase() == Phase::Dynamic;
+        let report = match sim.step() {
+            Ok(r) => r,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        };
+        if was_dynamic {
+            tracker.dynamic_time += dt;
+        }
+        let vmax = sim.particles().max_speed();
+        match clock.observe(vmax, dt) {
+            Some(PhaseChange::MotionStarted) => {
+                max_speed_in_motion = vmax;
+                tracker.motions.push(MotionSummary {
+                    start: sim.time(),
+                    end: None,
+                    wf_over_h: clock.front_depth() / height,
+                    crest_retreat_before: crest_ratio(&sim),
+                    crest_retreat_after: None,
+                    max_speed: vmax,
+                });
+            }
+            Some(PhaseChange::MotionEnded) => {
+                if let Some(m) = tracker.motions.last_mut() {
+                    m.end = Some(sim.time());
+                    m.crest_retreat_after = crest_ratio(&sim);
+                    m.max_speed = max_speed_in_motion;
+                }
+            }
+            None => {
+                if clock.phase() == Phase::Dynamic {
+                    max_speed_in_motion = max_speed_in_motion.max(vmax);
+                    if let Some(m) = tracker.motions.last_mut() {
+                        m.max_speed = max_speed_in_motion;
+                    }
+                }
+            }
+        }
+        let area = sim.area();
+        tracker.max_area_drift = tracker
+            .max_area_drift
+            .max(((area - tracker.area0) / tracker.area0).abs());
+        let pen = penetration(&sim);
+        tracker.max_penetration = tracker.max_penetration.max(pen);
+
+        let t_out = Instant::now();
+        let t = sim.time();
+        let last = i + 1 == n_steps;
+        write_row(
+            &sim,
+            &clock,
+            Some(&report),
+            pen,
+            &mut series,
+            wall.elapsed().as_secs_f64(),
+        )?;
+        if let Some(w) = pvd.as_mut() {
+            let due = frame_interval > 0.0 && t + eps >= next_frame;
+            if due || last {
+                w.add_frame(t, &frame(&sim))?;
+            }
+            if frame_interval > 0.0 {
+                while next_frame <= t + eps {
+                    next_frame += frame_interval;
+                }
+            }
+        }
+        if options.plots {
+            while next_snapshot < snapshots.len() && t + eps >= snapshots[next_snapshot] {
+                write_snapshot(out, &sim, snapshots[next_snapshot], height, spacing)?;
+                next_snapshot += 1;
+            }
+            if last && snapshots.last().is_none_or(|&s| (s - t).abs() > eps) {
+                write_snapshot(out, &sim, t, height, spacing)?;
+            }
+        }
+        tracker.output_time += t_out.elapsed().as_secs_f64();
+        if let Some(bar) = &bar {
+            bar.set_position(i + 1);
+            let cr = crest_ratio(&sim).map_or("-".to_string(), |c| format!("{c:.3}"));
+            bar.set_message(format!(
+                "t = {t:.2} s, {}, WF/H = {:.3}, CR/H = {cr}",
+                match clock.phase() {
+                    Phase::Weathering => "weathering",
+                    Phase::Dynamic => "landslide",
+                },
+                clock.front_depth() / height
+            ));
+        }
+    }
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    let t_out = Instant::now();
+    if failure.is_some()
+        && let Some(w) = pvd.as_mut()
+        && w.entries().last().is_none_or(|e| e.0 < sim.time())
+    {
+        w.add_frame(sim.time(), &frame(&sim))?;
+    }
+
+    // The final deposit.
+    let p = sim.particles();
+    let density: Vec<f64> = p
+        .material
+        .iter()
+        .map(|&m| sim.materials()[m].density())
+        .collect();
+    let initial_area: Vec<f64> = p.mass.iter().zip(&density).map(|(m, r)| m / r).collect();
+    let boundary: Vec<bool> = (0..p.len()).map(|k| sim.cells().is_boundary(k)).collect();
+    let input = crate::deposit::DepositInput {
+        position: &p.position,
+        initial_position: &p.initial_position,
+        displacement: &p.displacement,
+        area: sim.cells().areas(),
+        initial_area: &initial_area,
+        triangles: sim.triangles(),
+        boundary: &boundary,
+        height,
+        base_level: lo,
+        toe_x: crest0[0],
+        original_face_angle_deg: 90.0,
+        spacing: mean_spacing,
+    };
+    let threshold = DISPLACED_RATIO * height;
+    let (deposit, deposit_error) = match crate::deposit::analyse(&input, threshold) {
+        Ok(d) => {
+            if options.plots {
+                write_deposit_plot(out, &sim, &d, scene, height)?;
+            }
+            (Some(d.summary()), None)
+        }
+        Err(e) => (None, Some(e.to_string())),
+    };
+
+    let stats = *sim.stats();
+    let area1 = sim.area();
+    let front = clock.params().front;
+    let mut summary = Summary::of_run(
+        scene,
+        &sim,
+        failure.as_ref(),
+        dt,
+        wall.elapsed().as_secs_f64(),
+        tracker.area0,
+    );
+    let final_pen = penetration(&sim);
+    summary.front = Some(FrontSummary {
+        time_scale: clock.params().time_scale,
+        front_speed: front.front_speed(),
+        front_speed_per_year: front.front_speed() * talus_pfem::material::SECONDS_PER_YEAR,
+        width: front.width(),
+        height,
+        initial_crest: crest0,
+        final_front_depth: clock.front_depth(),
+        final_wf_over_h: clock.front_depth() / height,
+        final_crest_retreat_ratio: crest_ratio(&sim),
+        final_real_time: clock.real_time(),
+        final_real_time_years: clock.real_time() / talus_pfem::material::SECONDS_PER_YEAR,
+        weathering_time: clock.weathering_time(),
+        dynamic_time: tracker.dynamic_time,
+        motions: tracker.motions,
+        deposit,
+        deposit_error,
+        balance: BalanceSummary {
+            particles: [particles0, sim.particles().len()],
+            mass: [mass0, sim.particles().total_mass()],
+            area: [tracker.area0, area1],
+            area_drift: (area1 - tracker.area0) / tracker.area0,
+            max_area_drift: tracker.max_area_drift,
+            remesh_area_change: stats.remesh_area_change,
+            remesh_area_variation: stats.remesh_area_variation,
+            final_penetration: final_pen,
+            max_penetration: tracker.max_penetration,
+            mean_spacing,
+        },
+        cost: CostSummary {
+            wall_time: 0.0,
+            assembly_time: stats.assembly_time,
+            solve_time: stats.solve_time,
+            remesh_time: stats.remesh_time,
+            output_time: 0.0,
+            other_time: 0.0,
+            steps: stats.steps,
+            solves: stats.solves,
+            remeshes: stats.remeshes,
+            solver_iterations: stats.solver_iterations,
+        },
+    });
+    if options.plots {
+        write_front_plots(out, &summary)?;
+    }
+    tracker.output_time += t_out.elapsed().as_secs_f64();
+    let wall_time = wall.elapsed().as_secs_f64();
+    summary.wall_time = wall_time;
+    if let Some(f) = summary.front.as_mut() {
+        let c = &mut f.cost;
+        c.wall_time = wall_time;
+        c.output_time = tracker.output_time;
+        c.other_time =
+            (wall_time - c.assembly_time - c.solve_time - c.remesh_time - c.output_time).max(0.0);
+    }
+    write_summary(out, &summary)?;
+    match failure {
+        Some(source) => Err(stopped(&sim, source)),
+        None => Ok(summary),
+    }
+}
+
+/// The file-name label of a snapshot time: `t01.50` for 1.5 s.
+fn snapshot_label(t: f64) -> String {
+    format!("t{t:05.2}")
+}
+
+/// The paper's figs. 12 and 13 at simulated time `t`: the profile coloured by accumulated
+/// horizontal displacement with the displaced particles (debris) dotted, and the damage.
+fn write_snapshot(
+    out: &Path,
+    sim: &Simulation,
+    t: f64,
+    height: f64,
+    _spacing: f64,
+) -> Result<(), RunError> {
+    let p = sim.particles();
+    let ux: Vec<f64> = p.displacement.iter().map(|d| d[0]).collect();
+    let threshold = DISPLACED_RATIO * height;
+    let debris: Vec<usize> = (0..p.len())
+        .filter(|&k| p.displacement[k][0].hypot(p.displacement[k][1]) > threshold)
+        .collect();
+    let label = snapshot_label(t);
+    let plot = FieldPlot::new(
+        format!("profile at t = {t:.1} s (dots: displaced more than {threshold:.2} m)"),
+        &p.position,
+        sim.triangles(),
+        &ux,
+    )
+    .with_labels("x (m)", "y (m)")
+    .with_value_label("horizontal displacement (m)")
+    .with_marked(&debris);
+    write_field_svg(out.join(format!("profile-{label}.svg")), &plot)?;
+    let plot = FieldPlot::new(
+        format!("damage at t = {t:.1} s"),
+        &p.position,
+        sim.triangles(),
+        &p.damage,
+    )
+    .with_labels("x (m)", "y (m)")
+    .with_value_label("damage D")
+    .with_colour_range([0.0, 1.0]);
+    write_field_svg(out.join(format!("damage-{label}.svg")), &plot)?;
+    Ok(())
+}
+
+/// The paper's fig. 14: the final outline, the original profile, the undisturbed core and
+/// the Fisher-Lehmann core for the scree angle and bulking measured in the run.
+fn write_deposit_plot(
+    out: &Path,
+    sim: &Simulation,
+    deposit: &crate::deposit::Deposit,
+    scene: &Scene,
+    height: f64,
+) -> Result<(), RunError> {
+    let mut outline = super::outline(sim);
+    if let Some(&first) = outline.first() {
+        outline.push(first);
+    }
+    let original: Vec<[f64; 2]> = scene
+        .bodies
+        .first()
+        .map(|b| {
+            let mut v = b.polygon.clone();
+            if let Some(&f) = v.first() {
+                v.push(f);
+            }
+            v
+        })
+        .unwrap_or_default();
+    // The model's core up to the run's scree top, in the scene's frame (its origin at the
+    // original toe).
+    let fl: Vec<[f64; 2]> = deposit
+        .fisher_lehmann
+        .as_ref()
+        .ok()
+        .map(|m| {
+            let top = deposit.scree_top.clamp(0.0, height);
+            m.core_profile_up_to(top, 64)
+                .into_iter()
+                .map(|q| [deposit.toe[0] + q[0], deposit.toe[1] + q[1]])
+                .collect()
+        })
+        .unwrap_or_default();
+    let plot = LinePlot::new(
+        format!("final deposit ({}), H = {height} m", scene.info.name),
+        "x (m)",
+        "y (m)",
+    )
+    .with_series(Series::new("N-PFEM outline", outline, Style::Line))
+    .with_series(Series::new("original profile", original, Style::Dashed))
+    .with_series(Series::new(
+        "undisturbed core (N-PFEM)",
+        deposit.core.clone(),
+        Style::Markers,
+    ))
+    .with_series(Series::new(
+        format!(
+            "Fisher-Lehmann core (scree {:.1}°, k = {:.2})",
+            deposit.scree_angle_deg(),
+            deposit.bulking
+        ),
+        fl,
+        Style::Dashed,
+    ))
+    .with_equal_aspect();
+    write_svg(out.join("deposit.svg"), &plot)?;
+    Ok(())
+}
+
+/// The paper's fig. 11 for this run: CR/H against WF/H, from the series.
+fn write_front_plots(out: &Path, summary: &Summary) -> Result<(), RunError> {
+    let table = crate::output::read_csv(out.join("series.csv"))?;
+    let col = |name: &str| table.column(name).unwrap_or(&[]);
+    let points: Vec<[f64; 2]> = col("wf_over_h")
+        .iter()
+        .zip(col("crest_retreat_ratio"))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(&a, &b)| [a, b])
+        .collect();
+    let plot = LinePlot::new(
+        format!(
+            "{}: crest retreat against the weathering front",
+            summary.scene
+        ),
+        "WF / H",
+        "CR / H",
+    )
+    .with_series(Series::new("N-PFEM", points, Style::Line));
+    write_svg(out.join("crest_retreat.svg"), &plot)?;
+    Ok(())
+}
