@@ -29,11 +29,14 @@ use crate::simulation::Simulation;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MotionThresholds {
-    /// A dynamic phase starts when some particle is faster than this (m/s). Default 0.2 m/s:
-    /// the speed a free fall reaches in two steps of 0.01 s at g = 10 m/s².
+    /// A dynamic phase starts when some particle is faster than this (m/s). Default 0.5 m/s:
+    /// a free fall reaches it in 0.05 s at g = 10 m/s², while the creep of a weathered face
+    /// under the speed-up stays below it (a single crest particle of the coarse section-6
+    /// cliff crept off at up to 0.39 m/s, decelerating, and with a 0.2 m/s threshold it alone
+    /// held the run in a "dynamic" phase for over a second).
     pub start_speed: f64,
     /// A dynamic phase ends when every particle has been slower than this (m/s) for
-    /// `quiet_time`. Default 0.02 m/s, a tenth of the start speed.
+    /// `quiet_time`. Default 0.05 m/s, a tenth of the start speed.
     pub stop_speed: f64,
     /// How long (s of simulated time) every particle must stay below `stop_speed` for the
     /// motion to count as over. Default 0.2 s (20 steps of 0.01 s).
@@ -43,8 +46,8 @@ pub struct MotionThresholds {
 impl Default for MotionThresholds {
     fn default() -> Self {
         Self {
-            start_speed: 0.2,
-            stop_speed: 0.02,
+            start_speed: 0.5,
+            stop_speed: 0.05,
             quiet_time: 0.2,
         }
     }
@@ -342,7 +345,7 @@ mod tests {
         c.advance(0.01);
         assert_eq!(c.real_time(), 100.0);
         assert!((c.front_depth() - 0.1).abs() < 1e-15);
-        assert_eq!(c.observe(0.5, 0.01), Some(PhaseChange::MotionStarted));
+        assert_eq!(c.observe(0.6, 0.01), Some(PhaseChange::MotionStarted));
         c.advance(0.01);
         assert_eq!(c.real_time(), 100.01);
         assert_eq!(c.phase(), Phase::Dynamic);
@@ -352,14 +355,14 @@ mod tests {
     #[test]
     fn motion_ends_after_the_quiet_time_below_the_stop_speed() {
         let mut c = clock(10.0);
-        assert_eq!(c.observe(0.1, 0.01), None, "below the start speed");
-        assert_eq!(c.observe(0.3, 0.01), Some(PhaseChange::MotionStarted));
+        assert_eq!(c.observe(0.4, 0.01), None, "below the start speed");
+        assert_eq!(c.observe(0.6, 0.01), Some(PhaseChange::MotionStarted));
         // Between the two speeds: still moving, and the quiet time does not count.
         for _ in 0..50 {
-            assert_eq!(c.observe(0.05, 0.01), None);
+            assert_eq!(c.observe(0.1, 0.01), None);
         }
         for i in 0..20 {
-            let change = c.observe(0.01, 0.01);
+            let change = c.observe(0.04, 0.01);
             if i < 19 {
                 assert_eq!(change, None, "step {i}");
             } else {
@@ -371,7 +374,7 @@ mod tests {
         for _ in 0..10 {
             c.observe(0.01, 0.01);
         }
-        c.observe(0.03, 0.01);
+        c.observe(0.06, 0.01);
         for _ in 0..19 {
             assert_eq!(c.observe(0.0, 0.01), None);
         }
@@ -396,7 +399,7 @@ mod tests {
         assert!(bad(0.5, ok).contains("weathering.time_scale"));
         assert!(bad(f64::NAN, ok).contains("weathering.time_scale"));
         let m = MotionThresholds {
-            stop_speed: 0.5,
+            stop_speed: 0.6,
             ..ok
         };
         assert!(bad(1e10, m).contains("weathering.stop_speed"));

@@ -560,6 +560,11 @@ impl Simulation {
         let held = self.unsupported(&contacts)?;
         let mut iterations = 0;
         let mut iterations_total = 0u32;
+        // Each contact's previous (estimate, slip) pair, for a secant step on the fixed point
+        // ŝ = slip(ŝ): plain substitution crawls where the slip follows its estimate closely
+        // (a sliding, lightly pressed rough contact, μ = 10, moved its slip by 1% per solve)
+        // and overshoots where it runs against it.
+        let mut previous: Vec<Option<(f64, f64)>> = vec![None; contacts.len()];
         loop {
             let mut result = solve_step(&self.input(&contacts, &params, &held))?;
             iterations += 1;
@@ -577,7 +582,7 @@ impl Simulation {
             // estimate.
             let mut worst = 0.0f64;
             let mut converged = true;
-            for c in &mut contacts {
+            for (i, c) in contacts.iter_mut().enumerate() {
                 let mu = self.boundaries[c.boundary].law().friction_coefficient();
                 if mu == 0.0 {
                     continue;
@@ -585,12 +590,28 @@ impl Simulation {
                 let du = result.delta_u[c.particle];
                 let t = c.tangent();
                 let slip = (t[0] * du[0] + t[1] * du[1]).abs();
-                let mismatch = mu * (slip - c.slip_estimate).abs();
+                let error = slip - c.slip_estimate;
+                let mismatch = mu * error.abs();
                 worst = worst.max(mismatch);
                 if mismatch > self.params.slip_tolerance * self.particles.spacing[c.particle] {
                     converged = false;
                 }
-                c.slip_estimate = slip;
+                // The secant step: with the slope σ = Δslip/Δŝ of the last two solves, the
+                // fixed point of the linear model is ŝ + (slip − ŝ)/(1 − σ). The factor is kept
+                // within [0.1, 20], and the estimate non-negative (it is a slip magnitude).
+                let factor = match previous[i] {
+                    Some((e0, s0)) if (c.slip_estimate - e0).abs() > 1e-300 => {
+                        let slope = (slip - s0) / (c.slip_estimate - e0);
+                        if slope < 1.0 {
+                            (1.0 / (1.0 - slope)).clamp(0.1, 20.0)
+                        } else {
+                            20.0
+                        }
+                    }
+                    _ => 1.0,
+                };
+                previous[i] = Some((c.slip_estimate, slip));
+                c.slip_estimate = (c.slip_estimate + factor * error).max(0.0);
             }
             if converged {
                 return Ok((result, None));

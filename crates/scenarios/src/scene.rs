@@ -174,11 +174,11 @@ pub enum WeatheringSpec {
         /// initial position's distance below the nearest one. Required, at least one.
         #[serde(deserialize_with = "de_polylines")]
         exposed: Vec<Vec<[f64; 2]>>,
-        /// A dynamic phase starts when some particle is faster than this (m/s). Default 0.2.
+        /// A dynamic phase starts when some particle is faster than this (m/s). Default 0.5.
         #[serde(default = "default_start_speed")]
         start_speed: f64,
         /// A dynamic phase ends when every particle has stayed slower than this (m/s) for
-        /// `quiet_time`. Default 0.02.
+        /// `quiet_time`. Default 0.05.
         #[serde(default = "default_stop_speed")]
         stop_speed: f64,
         /// How long (s, simulated) the particles must stay below `stop_speed`. Default 0.2.
