@@ -1,0 +1,103 @@
+//! The paper's cliff under a weathering front (section 6) through the scene files and `run`:
+//! a coarse, short run checked for conservation, the time scaling and the penetration of the
+//! base, with an insta snapshot of its rounded summary. The fine-mesh runs of 16 s (about an
+//! hour each) are the bench suite's (`cargo xtask bench-suite`).
+
+use std::path::PathBuf;
+
+use talus_scenarios::pfem::material::SECONDS_PER_YEAR;
+use talus_scenarios::run::{FrontSummary, RunOptions, Summary, run};
+use talus_scenarios::scene::Scene;
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/scenes")
+        .join(format!("{name}.toml"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("talus-nw-{}-{name}", std::process::id()))
+}
+
+fn front(s: &Summary) -> &FrontSummary {
+    s.front.as_ref().expect("a front run has a front summary")
+}
+
+#[test]
+fn the_coarse_short_run_conserves_mass_pauses_weathering_and_matches_its_snapshot() {
+    let name = "nonuniform-weathering-coarse-short";
+    let scene = Scene::from_file(fixture(name)).unwrap();
+    let dir = tmp(name);
+    let mut options = RunOptions::new(&dir);
+    options.progress = false;
+    options.frames = false;
+    let summary = run(&scene, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+    for file in [
+        "summary.json",
+        "series.csv",
+        "crest_retreat.svg",
+        "profile-t00.00.svg",
+        "damage-t00.00.svg",
+        "profile-t01.50.svg",
+        "damage-t01.50.svg",
+    ] {
+        assert!(dir.join(file).is_file(), "{file} missing");
+    }
+    let series = talus_scenarios::output::read_csv(dir.join("series.csv")).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(summary.status, "completed");
+    let f = front(&summary);
+
+    // No particle is created or lost, and the mass is exact.
+    let b = &f.balance;
+    assert_eq!(b.particles[0], b.particles[1]);
+    assert_eq!(b.mass[0], b.mass[1]);
+    assert!(b.final_penetration <= 0.01 * b.mean_spacing, "{b:?}");
+    assert!(b.area_drift.abs() < 0.03, "{b:?}");
+
+    // The clock: real time is κ times the weathering phases plus the dynamic ones, and the
+    // front is v_front times that.
+    let t = summary.simulated_time;
+    assert!(
+        (f.weathering_time + f.dynamic_time - t).abs() < 1e-9,
+        "{f:?}"
+    );
+    let t_real = f.time_scale * f.weathering_time + f.dynamic_time;
+    assert!((f.final_real_time - t_real).abs() <= 1e-9 * t_real);
+    assert!((f.final_front_depth - f.front_speed * t_real).abs() <= 1e-9 * f.final_front_depth);
+    assert!((f.front_speed * SECONDS_PER_YEAR - 0.01).abs() < 1e-15);
+
+    // The first landslide sets off and stops the front: once it started, the front's depth
+    // stands still (κ = 1 makes it advance by v_front Δt, about 3 nm a step).
+    assert!(!f.motions.is_empty(), "no landslide in {t} s");
+    let m = &f.motions[0];
+    assert!(m.max_speed > 0.5, "{m:?}");
+    let wf = series.column("wf_over_h").unwrap();
+    let phase = series.column("phase").unwrap();
+    let first_dynamic = phase.iter().position(|&p| p == 1.0).unwrap();
+    let frozen = wf[first_dynamic];
+    for (k, (&p, &w)) in phase.iter().zip(wf).enumerate().skip(first_dynamic) {
+        if p == 1.0 {
+            assert!(
+                (w - frozen).abs() < 1e-6,
+                "row {k}: WF/H {w} moved from {frozen}"
+            );
+        }
+    }
+
+    let rounded = format!(
+        "{} particles; t = {:.2} s: WF/H = {:.4}, CR/H = {}, weathering {:.2} s, dynamic {:.2} s; \
+         first landslide at t = {:.2} s, WF/H = {:.4}; area drift {:.4}",
+        b.particles[1],
+        t,
+        f.final_wf_over_h,
+        f.final_crest_retreat_ratio
+            .map_or("-".to_string(), |c| format!("{c:.3}")),
+        f.weathering_time,
+        f.dynamic_time,
+        m.start,
+        m.wf_over_h,
+        b.area_drift,
+    );
+    insta::assert_snapshot!("coarse_short", rounded);
+}
