@@ -9,7 +9,8 @@
 //! Options: `--repeat N`; `--quick` (fewer sliding-block spacings, one run each, the cliff's
 //! coarse mesh only); `--skip-cliff`; `--cliff-very-fine-stepping` (adds the very fine
 //! stepping cases of the cliff, hours); `--skip-ignored` (leaves out the `#[ignore]`d tests,
-//! ~20 minutes).
+//! ~20 minutes); `--skip-front` (leaves out the weathering front of [`crate::front`], three
+//! runs of about an hour each, with `--quick` three coarse runs of a few minutes).
 
 use std::path::{Path, PathBuf};
 
@@ -20,6 +21,7 @@ use talus_scenarios::run::{BenchmarkSummary, RunOptions, Summary, run};
 use talus_scenarios::scene::Scene;
 
 use crate::cliff::{self, CliffOptions, CliffResults};
+use crate::front::{self, FrontOptions, FrontResults};
 
 /// One measured case.
 #[derive(Debug, Clone, Serialize)]
@@ -68,10 +70,11 @@ struct Options {
     skip_cliff: bool,
     cliff_very_fine_stepping: bool,
     skip_ignored: bool,
+    skip_front: bool,
 }
 
 /// The options, for the usage line.
-pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored]";
+pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored] [--skip-front]";
 
 fn parse(args: &[String]) -> Result<Options> {
     let mut o = Options {
@@ -80,6 +83,7 @@ fn parse(args: &[String]) -> Result<Options> {
         skip_cliff: false,
         cliff_very_fine_stepping: false,
         skip_ignored: false,
+        skip_front: false,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -98,6 +102,7 @@ fn parse(args: &[String]) -> Result<Options> {
             "--skip-cliff" => o.skip_cliff = true,
             "--cliff-very-fine-stepping" => o.cliff_very_fine_stepping = true,
             "--skip-ignored" => o.skip_ignored = true,
+            "--skip-front" => o.skip_front = true,
             other => bail!("bench-suite: unknown option {other} (usage: {USAGE})"),
         }
     }
@@ -262,7 +267,21 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
         )?)
     };
 
-    // 5. The long tests kept out of the default suite (`#[ignore]`), in release.
+    // 5. The weathering front (paper section 6): three κ, the debris staying.
+    let front = if options.skip_front {
+        eprintln!("weathering front: skipped (--skip-front)");
+        None
+    } else {
+        Some(front::run_front(
+            root,
+            &out,
+            &FrontOptions {
+                quick: options.quick,
+            },
+        )?)
+    };
+
+    // 6. The long tests kept out of the default suite (`#[ignore]`), in release.
     let ignored = if options.skip_ignored {
         eprintln!("the ignored (long) tests: skipped (--skip-ignored)");
         None
@@ -272,10 +291,17 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
     };
     let ignored_failed = ignored.as_ref().is_some_and(|(_, ok)| !ok);
 
-    write_results(&out, &results, cliff.as_ref())?;
+    write_results(&out, &results, cliff.as_ref(), front.as_ref())?;
     write_report(&out, &results, repeat)?;
     if let Some(cliff) = &cliff {
         append(&out, &cliff::report_section(cliff, repeat))?;
+    }
+    match &front {
+        Some(front) => append(&out, &front::report_section(front))?,
+        None => append(
+            &out,
+            "\n## Weathering front, transport-limited (paper section 6)\n\nNot run (`--skip-front`).\n",
+        )?,
     }
     match &ignored {
         Some((text, ok)) => append_ignored(&out, text, *ok)?,
@@ -288,6 +314,9 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
     if let Some(cliff) = &cliff {
         cliff::write_plots(root, &out, cliff)?;
     }
+    if let Some(front) = &front {
+        front::write_plots(&out, front)?;
+    }
     println!("bench suite written to {}", out.display());
     if ignored_failed {
         bail!("an ignored test failed: see the report's last section");
@@ -295,18 +324,25 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// `results.json`: the sliding-block cases and the cliff's.
+/// `results.json`: the sliding-block cases, the cliff's and the weathering front's.
 #[derive(Serialize)]
 struct Results<'a> {
     sliding_block: &'a [CaseResult],
     cliff: Option<&'a CliffResults>,
+    front: Option<&'a FrontResults>,
 }
 
-fn write_results(out: &Path, results: &[CaseResult], cliff: Option<&CliffResults>) -> Result<()> {
+fn write_results(
+    out: &Path,
+    results: &[CaseResult],
+    cliff: Option<&CliffResults>,
+    front: Option<&FrontResults>,
+) -> Result<()> {
     let path = out.join("results.json");
     let text = serde_json::to_string_pretty(&Results {
         sliding_block: results,
         cliff,
+        front,
     })?;
     std::fs::write(&path, text + "\n").with_context(|| format!("writing {}", path.display()))
 }

@@ -3,9 +3,9 @@
 //! - `ci`: the same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
 //! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
-//!   [--skip-ignored]`: every benchmark at several accuracy levels, the uniformly weathering
-//!   cliff included; writes `target/bench-suite/report.md`, `results.json` and plots of error
-//!   against wall time.
+//!   [--skip-ignored] [--skip-front]`: every benchmark at several accuracy levels, the
+//!   uniformly weathering cliff and the weathering front included; writes
+//!   `target/bench-suite/report.md`, `results.json` and plots of error against wall time.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -14,6 +14,7 @@ use anyhow::{Context, Result, bail};
 
 mod bench;
 mod cliff;
+mod front;
 mod layers;
 
 fn main() -> Result<()> {

@@ -1,0 +1,1012 @@
+//! The transport-limited cliff of the paper's section 6 in the bench suite: a weathering
+//! front, the debris staying at the toe, for three speed-up ratios κ.
+//!
+//! The cases are the fine fixtures `nonuniform-weathering-k{0.50,1.00,1.58}e10` (16 s
+//! simulated, about an hour each), or with `--quick` the coarse fixture
+//! `nonuniform-weathering-coarse-k1.00e10` at the same three κ and 4 s simulated. They run one
+//! after another, once each, into `front/<case>/` (no frames).
+//!
+//! The report shows each run's crest retreat, landslides, final deposit, mass and area
+//! balance and cost, and compares (without asserting) the results with the paper's:
+//! κ = 0.5 and 1.0 × 10¹⁰ give the same CR/H against WF/H for WF/H < 0.4 (fig. 11), the final
+//! scree lies at about 30° with the free face parallel to the original and the undisturbed
+//! core close to the Fisher-Lehmann one (figs. 12-14), nothing is lost, and the fine
+//! κ = 1.0 × 10¹⁰ run costs at most an hour (the paper's took about 62.6 h).
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Deserializer, Serialize};
+use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_svg};
+use talus_scenarios::run::{RunError, RunOptions, run};
+use talus_scenarios::scene::{Scene, WeatheringSpec};
+
+/// The three speed-up ratios κ of the paper's fig. 11.
+const KAPPAS: [f64; 3] = [0.5e10, 1.0e10, 1.58e10];
+
+/// The fine fixtures, one per κ of [`KAPPAS`].
+const FINE_FIXTURES: [&str; 3] = [
+    "nonuniform-weathering-k0.50e10",
+    "nonuniform-weathering-k1.00e10",
+    "nonuniform-weathering-k1.58e10",
+];
+
+/// The coarse fixture the `--quick` cases start from.
+const COARSE_FIXTURE: &str = "nonuniform-weathering-coarse-k1.00e10";
+
+/// The simulated time of the `--quick` cases (s).
+const QUICK_DURATION: f64 = 4.0;
+
+/// The fig. 11 comparison covers WF/H below this.
+const WF_LIMIT: f64 = 0.4;
+
+/// The spacing of the common WF/H grid of the comparison.
+const WF_STEP: f64 = 0.005;
+
+/// The bar of the κ = 0.5 against 1.0 × 10¹⁰ comparison: max |Δ(CR/H)|.
+const CREST_BAR: f64 = 0.05;
+
+/// The expected scree angle and its tolerance (degrees).
+const SCREE_ANGLE: [f64; 2] = [30.0, 4.0];
+
+/// The original face's angle and the tolerance of the final one (degrees).
+const FACE_ANGLE: [f64; 2] = [90.0, 10.0];
+
+/// The bar of the core's mean distance to the Fisher-Lehmann core, over H.
+const CORE_BAR: f64 = 0.1;
+
+/// The bar of the final penetration, over the mean spacing.
+const PENETRATION_BAR: f64 = 0.01;
+
+/// The bar of |area drift|.
+const AREA_BAR: f64 = 0.03;
+
+/// The bar of the relative mass change ("exactly conserved", up to rounding).
+const MASS_BAR: f64 = 1e-12;
+
+/// The cost goal of the fine κ = 1.0 × 10¹⁰ run (s).
+const COST_GOAL: f64 = 3600.0;
+
+/// The paper's wall time of one simulation (h).
+const PAPER_HOURS: f64 = 62.6;
+
+/// What part of the front benchmark to run.
+#[derive(Debug, Clone, Copy)]
+pub struct FrontOptions {
+    /// The coarse mesh at 4 s simulated instead of the fine fixtures.
+    pub quick: bool,
+}
+
+/// One case to run.
+pub struct FrontSpec {
+    /// The case's identifier (also its folder under `front/`).
+    pub id: String,
+    /// `fine` or `coarse`.
+    pub mesh: String,
+    /// The fixture it starts from.
+    pub fixture: String,
+    /// The scene to run.
+    pub scene: Scene,
+}
+
+/// The final deposit of a case (any number may be absent).
+#[derive(Debug, Clone, Serialize)]
+pub struct FrontDeposit {
+    /// The scree angle over the horizontal (degrees).
+    pub scree_angle_deg: Option<f64>,
+    /// The free face's angle over the horizontal (degrees).
+    pub face_angle_deg: Option<f64>,
+    /// The bulking k.
+    pub bulking: Option<f64>,
+    /// The core's mean distance to the Fisher-Lehmann core over H.
+    pub core_distance_mean_over_h: Option<f64>,
+    /// Debris particles.
+    pub debris_particles: Option<usize>,
+}
+
+/// The mass and area balance of a case.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrontBalance {
+    /// Particles at the start and at the end.
+    pub particles: [usize; 2],
+    /// Mass at the start and at the end (kg per metre).
+    pub mass: [f64; 2],
+    /// (mass_end − mass_start) / mass_start.
+    pub mass_change: f64,
+    /// (area_end − area_start) / area_start.
+    pub area_drift: f64,
+    /// max |area − area_start| / area_start.
+    pub max_area_drift: f64,
+    /// The mean particle spacing (m).
+    pub mean_spacing: f64,
+    /// The final deepest penetration of a rigid boundary over the mean spacing.
+    pub final_penetration_ratio: f64,
+    /// The deepest penetration at the end of any step over the mean spacing.
+    pub max_penetration_ratio: f64,
+}
+
+/// Where a case's wall time went (s).
+#[derive(Debug, Clone, Serialize)]
+pub struct FrontCost {
+    /// The whole run, outputs included.
+    pub wall_time: f64,
+    /// Assembling the cone programs.
+    pub assembly_time: f64,
+    /// In the solver.
+    pub solve_time: f64,
+    /// Remeshing.
+    pub remesh_time: f64,
+    /// Writing the outputs.
+    pub output_time: f64,
+    /// The rest.
+    pub other_time: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Cone programs solved.
+    pub solves: u64,
+    /// Interior-point iterations.
+    pub solver_iterations: u64,
+    /// Remeshes.
+    pub remeshes: u64,
+}
+
+/// One measured case.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrontCase {
+    /// The case's identifier (its folder under `front/`).
+    pub id: String,
+    /// `fine` or `coarse`.
+    pub mesh: String,
+    /// The fixture it starts from.
+    pub fixture: String,
+    /// The speed-up ratio κ.
+    pub time_scale: f64,
+    /// Particle spacing h (m).
+    pub spacing: f64,
+    /// The scene's duration (s).
+    pub duration: f64,
+    /// Particles.
+    pub particles: usize,
+    /// Triangles of the final mesh.
+    pub triangles: usize,
+    /// `completed` or `stopped`.
+    pub status: String,
+    /// Why the run stopped, if it did.
+    pub stop_reason: Option<String>,
+    /// Simulated time reached (s).
+    pub simulated_time: f64,
+    /// The cliff height H (m).
+    pub height: f64,
+    /// WF / H at the end.
+    pub final_wf_over_h: f64,
+    /// CR / H at the end (absent without a crest).
+    pub final_crest_retreat_ratio: Option<f64>,
+    /// The real time reached (years).
+    pub final_real_time_years: f64,
+    /// Landslides (dynamic phases).
+    pub landslides: usize,
+    /// Simulated time in weathering phases (s).
+    pub weathering_time: f64,
+    /// Simulated time in dynamic phases (s).
+    pub dynamic_time: f64,
+    /// The final deposit, absent if it could not be analysed.
+    pub deposit: Option<FrontDeposit>,
+    /// Why the deposit could not be analysed.
+    pub deposit_error: Option<String>,
+    /// Mass and area.
+    pub balance: FrontBalance,
+    /// The cost.
+    pub cost: FrontCost,
+    /// [WF/H, CR/H] per step with a crest, from `series.csv`.
+    #[serde(skip)]
+    pub curve: Vec<[f64; 2]>,
+}
+
+/// Two runs' CR/H against WF/H on a common WF/H grid.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurveComparison {
+    /// The two cases.
+    pub cases: [String; 2],
+    /// Their κ.
+    pub time_scales: [f64; 2],
+    /// The WF/H range compared, [0, min(0.4, the smaller final WF/H)].
+    pub wf_range: [f64; 2],
+    /// Whether the range reached WF/H = 0.4.
+    pub full_range: bool,
+    /// Grid points compared.
+    pub points: usize,
+    /// The grid spacing.
+    pub step: f64,
+    /// max |CR/H difference| over the grid.
+    pub max_difference: f64,
+    /// The WF/H where it is largest.
+    pub at_wf_over_h: f64,
+    /// The bar.
+    pub bar: f64,
+    /// `max_difference` < `bar`.
+    pub pass: bool,
+}
+
+/// The deposit and balance checks of one case (absent value: MISS).
+#[derive(Debug, Clone, Serialize)]
+pub struct FrontChecks {
+    /// The case.
+    pub case: String,
+    /// |scree − 30°| ≤ 4°.
+    pub scree_angle: bool,
+    /// |face − 90°| ≤ 10°.
+    pub face_angle: bool,
+    /// core distance mean < 0.1 H.
+    pub core_distance: bool,
+    /// The particle count unchanged.
+    pub particles: bool,
+    /// |Δm| / m ≤ 1e-12.
+    pub mass: bool,
+    /// final penetration < 1% of the mean spacing.
+    pub penetration: bool,
+    /// |area drift| < 3%.
+    pub area_drift: bool,
+}
+
+/// The cost of the fine κ = 1.0 × 10¹⁰ run against the goal.
+#[derive(Debug, Clone, Serialize)]
+pub struct CostCheck {
+    /// The case.
+    pub case: String,
+    /// Its wall time (s).
+    pub wall_time: f64,
+    /// The goal (s).
+    pub goal: f64,
+    /// `wall_time` ≤ `goal`.
+    pub pass: bool,
+}
+
+/// Everything the front part of the suite measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrontResults {
+    /// Whether this was a `--quick` run (coarse mesh, 4 s).
+    pub quick: bool,
+    /// The cases, in order.
+    pub cases: Vec<FrontCase>,
+    /// κ = 0.5 against 1.0 × 10¹⁰, absent unless both ran far enough to compare.
+    pub crest_agreement: Option<CurveComparison>,
+    /// Why the comparison is absent.
+    pub crest_agreement_missing: Option<String>,
+    /// The deposit and balance checks, per case.
+    pub checks: Vec<FrontChecks>,
+    /// The cost goal, absent unless the fine κ = 1.0 × 10¹⁰ case ran.
+    pub cost: Option<CostCheck>,
+    /// The paper's wall time of one simulation (h).
+    pub paper_wall_time_hours: f64,
+}
+
+/// The label of κ: `0.50e10`.
+fn kappa_label(k: f64) -> String {
+    format!("{:.2}e10", k / 1e10)
+}
+
+/// The cases: the three fine fixtures, or (`quick`) the coarse fixture at the three κ and
+/// 4 s simulated.
+pub fn cases(root: &Path, quick: bool) -> Result<Vec<FrontSpec>> {
+    let load = |name: &str| {
+        let path = root.join("fixtures/scenes").join(format!("{name}.toml"));
+        Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))
+    };
+    let mut specs = Vec::new();
+    if quick {
+        let base = load(COARSE_FIXTURE)?;
+        for k in KAPPAS {
+            let mut scene = with_time_scale(&base, k)?;
+            scene.time.duration = QUICK_DURATION;
+            specs.push(FrontSpec {
+                id: format!("coarse-k{}", kappa_label(k)),
+                mesh: "coarse".into(),
+                fixture: COARSE_FIXTURE.into(),
+                scene,
+            });
+        }
+    } else {
+        for name in FINE_FIXTURES {
+            let scene = load(name)?;
+            let k = time_scale(&scene)?;
+            specs.push(FrontSpec {
+                id: format!("fine-k{}", kappa_label(k)),
+                mesh: "fine".into(),
+                fixture: name.into(),
+                scene,
+            });
+        }
+    }
+    Ok(specs)
+}
+
+/// The scene's κ.
+fn time_scale(scene: &Scene) -> Result<f64> {
+    match &scene.weathering {
+        Some(WeatheringSpec::Front { time_scale, .. }) => Ok(*time_scale),
+        _ => bail!("{}: not a front-weathering scene", scene.info.name),
+    }
+}
+
+/// `base` with κ set to `k`.
+fn with_time_scale(base: &Scene, k: f64) -> Result<Scene> {
+    let mut scene = base.clone();
+    match scene.weathering.as_mut() {
+        Some(WeatheringSpec::Front { time_scale, .. }) => *time_scale = k,
+        _ => bail!("{}: not a front-weathering scene", base.info.name),
+    }
+    scene.info.name = format!("{}-k{}", base.info.name, kappa_label(k));
+    Ok(scene)
+}
+
+/// Runs the section's cases (see [`cases`]) into `out/front/`.
+pub fn run_front(root: &Path, out: &Path, options: &FrontOptions) -> Result<FrontResults> {
+    let specs = cases(root, options.quick)?;
+    eprintln!(
+        "weathering front (section 6): {} case(s), one after another, once each",
+        specs.len()
+    );
+    run_cases(out, &specs, options.quick)
+}
+
+/// Runs `specs` one after another into `out/front/<id>/` and compares them.
+pub fn run_cases(out: &Path, specs: &[FrontSpec], quick: bool) -> Result<FrontResults> {
+    let mut cases = Vec::new();
+    for spec in specs {
+        cases.push(measure(out, spec)?);
+    }
+    let find = |k: f64| {
+        cases
+            .iter()
+            .find(|c| (c.time_scale - k).abs() <= 1e-9 * k && !c.curve.is_empty())
+    };
+    let (crest_agreement, crest_agreement_missing) = match (find(KAPPAS[0]), find(KAPPAS[1])) {
+        (Some(a), Some(b)) => match compare_curves(&a.curve, &b.curve, WF_STEP, WF_LIMIT) {
+            Some((max, at, limit, points)) => (
+                Some(CurveComparison {
+                    cases: [a.id.clone(), b.id.clone()],
+                    time_scales: [a.time_scale, b.time_scale],
+                    wf_range: [0.0, limit],
+                    full_range: limit >= WF_LIMIT - 1e-12,
+                    points,
+                    step: WF_STEP,
+                    max_difference: max,
+                    at_wf_over_h: at,
+                    bar: CREST_BAR,
+                    pass: max < CREST_BAR,
+                }),
+                None,
+            ),
+            None => (
+                None,
+                Some("the two curves have no common WF/H range".into()),
+            ),
+        },
+        _ => (
+            None,
+            Some(format!(
+                "the κ = {} and {} runs did not both give a crest retreat curve",
+                kappa_label(KAPPAS[0]),
+                kappa_label(KAPPAS[1])
+            )),
+        ),
+    };
+    let checks = cases.iter().map(checks).collect();
+    let cost = cases
+        .iter()
+        .find(|c| c.mesh == "fine" && (c.time_scale - KAPPAS[1]).abs() <= 1e-9 * KAPPAS[1])
+        .map(|c| CostCheck {
+            case: c.id.clone(),
+            wall_time: c.cost.wall_time,
+            goal: COST_GOAL,
+            pass: c.status == "completed" && c.cost.wall_time <= COST_GOAL,
+        });
+    if let Some(a) = &crest_agreement {
+        eprintln!(
+            "  κ {} vs {}: max |ΔCR/H| = {:.3} at WF/H = {:.3} over WF/H in [0, {:.3}] {}",
+            kappa_label(a.time_scales[0]),
+            kappa_label(a.time_scales[1]),
+            a.max_difference,
+            a.at_wf_over_h,
+            a.wf_range[1],
+            pass(a.pass)
+        );
+    }
+    Ok(FrontResults {
+        quick,
+        cases,
+        crest_agreement,
+        crest_agreement_missing,
+        checks,
+        cost,
+        paper_wall_time_hours: PAPER_HOURS,
+    })
+}
+
+/// `summary.json` as far as the bench reads it (non-finite numbers are written as `null`).
+#[derive(Deserialize)]
+struct RunRecord {
+    status: String,
+    failure: Option<String>,
+    particles: usize,
+    triangles: usize,
+    #[serde(deserialize_with = "nan_if_null")]
+    simulated_time: f64,
+    front: Option<FrontRecord>,
+}
+
+#[derive(Deserialize)]
+struct FrontRecord {
+    #[serde(deserialize_with = "nan_if_null")]
+    time_scale: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    height: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    final_wf_over_h: f64,
+    final_crest_retreat_ratio: Option<f64>,
+    #[serde(deserialize_with = "nan_if_null")]
+    final_real_time_years: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    weathering_time: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    dynamic_time: f64,
+    motions: Vec<serde_json::Value>,
+    deposit: Option<DepositRecord>,
+    deposit_error: Option<String>,
+    balance: BalanceRecord,
+    cost: CostRecord,
+}
+
+#[derive(Deserialize)]
+struct DepositRecord {
+    debris_particles: Option<usize>,
+    scree_angle_deg: Option<f64>,
+    face_angle_deg: Option<f64>,
+    bulking: Option<f64>,
+    core_distance_mean_over_h: Option<f64>,
+}
+
+#[derive(Deserialize)]
+struct BalanceRecord {
+    particles: [usize; 2],
+    mass: [Option<f64>; 2],
+    #[serde(deserialize_with = "nan_if_null")]
+    area_drift: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    max_area_drift: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    final_penetration: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    max_penetration: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    mean_spacing: f64,
+}
+
+#[derive(Deserialize)]
+struct CostRecord {
+    #[serde(deserialize_with = "nan_if_null")]
+    wall_time: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    assembly_time: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    solve_time: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    remesh_time: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    output_time: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    other_time: f64,
+    steps: u64,
+    solves: u64,
+    remeshes: u64,
+    solver_iterations: u64,
+}
+
+fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// Runs one case once and reads its summary and series.
+fn measure(out: &Path, spec: &FrontSpec) -> Result<FrontCase> {
+    let id = &spec.id;
+    let dir = out.join("front").join(id);
+    let summary_path = dir.join("summary.json");
+    // A stale summary must not stand in for a run that stopped before writing one.
+    if summary_path.exists() {
+        std::fs::remove_file(&summary_path)
+            .with_context(|| format!("removing {}", summary_path.display()))?;
+    }
+    let scene = &spec.scene;
+    let k = time_scale(scene)?;
+    eprintln!(
+        "  {id}: κ = {}, h = {} m, {} s simulated…",
+        kappa_label(k),
+        scene.bodies[0].spacing,
+        scene.time.duration
+    );
+    let mut options = RunOptions::new(&dir);
+    options.progress = false;
+    options.frames = false;
+    options.plots = true;
+    let mut stop_reason = None;
+    match run(scene, &options) {
+        Ok(_) => {}
+        Err(e @ RunError::Stopped { .. }) => {
+            eprintln!("  {id}: STOPPED: {e}");
+            stop_reason = Some(e.to_string());
+        }
+        Err(e) => return Err(e).with_context(|| format!("running case {id}")),
+    }
+    if !summary_path.exists() {
+        bail!(
+            "case {id}: the run wrote no summary ({})",
+            stop_reason.as_deref().unwrap_or("no reason given")
+        );
+    }
+    let text = std::fs::read_to_string(&summary_path)
+        .with_context(|| format!("reading {}", summary_path.display()))?;
+    let record: RunRecord = serde_json::from_str(&text)
+        .with_context(|| format!("parsing {}", summary_path.display()))?;
+    let f = record
+        .front
+        .with_context(|| format!("case {id}: the summary has no front part"))?;
+    let table = read_csv(dir.join("series.csv"))
+        .with_context(|| format!("reading case {id}'s series.csv"))?;
+    let curve = crest_curve(
+        table.column("wf_over_h").context("series has wf_over_h")?,
+        table
+            .column("crest_retreat_ratio")
+            .context("series has crest_retreat_ratio")?,
+    );
+    let b = &f.balance;
+    let mass = b.mass.map(|m| m.unwrap_or(f64::NAN));
+    let h = b.mean_spacing;
+    let case = FrontCase {
+        id: id.clone(),
+        mesh: spec.mesh.clone(),
+        fixture: spec.fixture.clone(),
+        time_scale: f.time_scale,
+        spacing: scene.bodies[0].spacing,
+        duration: scene.time.duration,
+        particles: record.particles,
+        triangles: record.triangles,
+        status: record.status,
+        stop_reason: stop_reason.or(record.failure),
+        simulated_time: record.simulated_time,
+        height: f.height,
+        final_wf_over_h: f.final_wf_over_h,
+        final_crest_retreat_ratio: f.final_crest_retreat_ratio,
+        final_real_time_years: f.final_real_time_years,
+        landslides: f.motions.len(),
+        weathering_time: f.weathering_time,
+        dynamic_time: f.dynamic_time,
+        deposit: f.deposit.map(|d| FrontDeposit {
+            scree_angle_deg: d.scree_angle_deg,
+            face_angle_deg: d.face_angle_deg,
+            bulking: d.bulking,
+            core_distance_mean_over_h: d.core_distance_mean_over_h,
+            debris_particles: d.debris_particles,
+        }),
+        deposit_error: f.deposit_error,
+        balance: FrontBalance {
+            particles: b.particles,
+            mass,
+            mass_change: (mass[1] - mass[0]) / mass[0],
+            area_drift: b.area_drift,
+            max_area_drift: b.max_area_drift,
+            mean_spacing: h,
+            final_penetration_ratio: b.final_penetration / h,
+            max_penetration_ratio: b.max_penetration / h,
+        },
+        cost: FrontCost {
+            wall_time: f.cost.wall_time,
+            assembly_time: f.cost.assembly_time,
+            solve_time: f.cost.solve_time,
+            remesh_time: f.cost.remesh_time,
+            output_time: f.cost.output_time,
+            other_time: f.cost.other_time,
+            steps: f.cost.steps,
+            solves: f.cost.solves,
+            solver_iterations: f.cost.solver_iterations,
+            remeshes: f.cost.remeshes,
+        },
+        curve,
+    };
+    eprintln!(
+        "  {id}: {} at t = {:.2} s, WF/H = {:.3}, CR/H = {}, {} landslide(s), scree {}°, {:.1} s",
+        case.status,
+        case.simulated_time,
+        case.final_wf_over_h,
+        opt(case.final_crest_retreat_ratio, 3),
+        case.landslides,
+        opt(case.deposit.as_ref().and_then(|d| d.scree_angle_deg), 1),
+        case.cost.wall_time
+    );
+    Ok(case)
+}
+
+/// The [WF/H, CR/H] pairs of the rows where both are finite, in order.
+fn crest_curve(wf: &[f64], cr: &[f64]) -> Vec<[f64; 2]> {
+    wf.iter()
+        .zip(cr)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(&a, &b)| [a, b])
+        .collect()
+}
+
+/// The last CR/H of `curve` recorded at or before WF/H = `wf` (CR/H is a step function of
+/// WF/H: it jumps at a landslide, during which WF/H stands still).
+fn crest_at(curve: &[[f64; 2]], wf: f64) -> Option<f64> {
+    let tol = 1e-12;
+    curve.iter().rev().find(|p| p[0] <= wf + tol).map(|p| p[1])
+}
+
+/// Compares two CR/H(WF/H) curves on the grid 0, `step`, 2 `step`, … up to
+/// min(`limit`, the smaller of the two curves' largest WF/H): (max |ΔCR/H|, the WF/H where it
+/// is largest, the range's end, the grid points), absent if a curve is empty.
+fn compare_curves(
+    a: &[[f64; 2]],
+    b: &[[f64; 2]],
+    step: f64,
+    limit: f64,
+) -> Option<(f64, f64, f64, usize)> {
+    let end = |c: &[[f64; 2]]| c.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+    let top = limit.min(end(a)).min(end(b));
+    if !top.is_finite() || top < 0.0 {
+        return None;
+    }
+    let n = (top / step + 1e-9).floor() as usize;
+    let (mut max, mut at) = (0.0f64, 0.0);
+    let mut points = 0;
+    for i in 0..=n {
+        let wf = i as f64 * step;
+        if let (Some(x), Some(y)) = (crest_at(a, wf), crest_at(b, wf)) {
+            points += 1;
+            let d = (x - y).abs();
+            if d > max {
+                (max, at) = (d, wf);
+            }
+        }
+    }
+    (points > 0).then_some((max, at, top, points))
+}
+
+/// The deposit and balance checks of one case.
+fn checks(c: &FrontCase) -> FrontChecks {
+    let d = c.deposit.as_ref();
+    let within =
+        |x: Option<f64>, [centre, tol]: [f64; 2]| x.is_some_and(|x| (x - centre).abs() <= tol);
+    FrontChecks {
+        case: c.id.clone(),
+        scree_angle: within(d.and_then(|d| d.scree_angle_deg), SCREE_ANGLE),
+        face_angle: within(d.and_then(|d| d.face_angle_deg), FACE_ANGLE),
+        core_distance: d
+            .and_then(|d| d.core_distance_mean_over_h)
+            .is_some_and(|x| x < CORE_BAR),
+        particles: c.balance.particles[0] == c.balance.particles[1],
+        mass: c.balance.mass_change.abs() <= MASS_BAR,
+        penetration: c.balance.final_penetration_ratio < PENETRATION_BAR,
+        area_drift: c.balance.area_drift.abs() < AREA_BAR,
+    }
+}
+
+fn pass(ok: bool) -> &'static str {
+    if ok { "PASS" } else { "MISS" }
+}
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.filter(|v| v.is_finite())
+        .map_or("-".into(), |v| format!("{v:.digits$}"))
+}
+
+fn num(x: f64, digits: usize) -> String {
+    opt(Some(x), digits)
+}
+
+fn percent(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:+.2}%", 100.0 * x)
+    } else {
+        "-".into()
+    }
+}
+
+/// The report's section on the weathering front.
+pub fn report_section(r: &FrontResults) -> String {
+    let mut md = String::new();
+    md.push_str("\n## Weathering front, transport-limited (paper section 6)\n\n");
+    md.push_str(
+        "The 40 m cliff of section 5 (ψ = 0) weathers from its face and top: a front moves in \
+         at v_front = 0.01 m/yr with a damaged zone W_D = 2 m (eqs. 21-22), sped up κ times \
+         while the cliff is quasi-static and at κ = 1 during a landslide (eq. 23); the debris \
+         stays and piles up at the toe. Each case ran once, one after another, from its \
+         fixture; outputs in `front/<case>/` (no frames).\n\n",
+    );
+    if r.quick {
+        md.push_str(&format!(
+            "`--quick`: the coarse fixture `{COARSE_FIXTURE}` with κ set in memory and \
+             {QUICK_DURATION} s simulated instead of 16 s, so WF/H stays small and the \
+             deposit is early; the acceptance bars are meant for the fine 16 s runs.\n\n"
+        ));
+    }
+    md.push_str("| case | mesh | h (m) | κ | duration (s) | particles | triangles | status | simulated (s) | WF/H | CR/H | landslides | weathering (s) | dynamic (s) | real time (yr) |\n");
+    md.push_str(&format!("|{}\n", " --- |".repeat(15)));
+    for c in &r.cases {
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} | {} | {} | {:.2} | {:.2} | {:.0} |\n",
+            c.id,
+            c.mesh,
+            c.spacing,
+            kappa_label(c.time_scale),
+            c.duration,
+            c.particles,
+            c.triangles,
+            c.status,
+            c.simulated_time,
+            num(c.final_wf_over_h, 4),
+            opt(c.final_crest_retreat_ratio, 4),
+            c.landslides,
+            c.weathering_time,
+            c.dynamic_time,
+            c.final_real_time_years,
+        ));
+    }
+    for c in r.cases.iter().filter(|c| c.status != "completed") {
+        md.push_str(&format!(
+            "\n**{} stopped** at t = {:.2} s: {}. Its numbers are those of the last good state.\n",
+            c.id,
+            c.simulated_time,
+            c.stop_reason.as_deref().unwrap_or("?")
+        ));
+    }
+
+    md.push_str("\n### Final deposit (figs. 12-14)\n\n");
+    md.push_str("| case | scree (°) | free face (°) | bulking k | core distance mean / H | debris particles |\n");
+    md.push_str(&format!("|{}\n", " --- |".repeat(6)));
+    for c in &r.cases {
+        let d = c.deposit.as_ref();
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} |\n",
+            c.id,
+            opt(d.and_then(|d| d.scree_angle_deg), 1),
+            opt(d.and_then(|d| d.face_angle_deg), 1),
+            opt(d.and_then(|d| d.bulking), 3),
+            opt(d.and_then(|d| d.core_distance_mean_over_h), 4),
+            d.and_then(|d| d.debris_particles)
+                .map_or("-".into(), |n| n.to_string()),
+        ));
+    }
+    for c in &r.cases {
+        if let Some(e) = &c.deposit_error {
+            md.push_str(&format!("\n{}: the deposit was not analysed: {e}.\n", c.id));
+        }
+    }
+
+    md.push_str("\n### Balance\n\n");
+    md.push_str("Penetration: the deepest any particle lies behind a rigid boundary, over the mean particle spacing h.\n\n");
+    md.push_str("| case | particles start → end | mass start → end (kg/m) | Δm/m | area drift | max area drift | final penetration / h | max penetration / h |\n");
+    md.push_str(&format!("|{}\n", " --- |".repeat(8)));
+    for c in &r.cases {
+        let b = &c.balance;
+        md.push_str(&format!(
+            "| {} | {} → {} | {:.6e} → {:.6e} | {:.1e} | {} | {} | {} | {} |\n",
+            c.id,
+            b.particles[0],
+            b.particles[1],
+            b.mass[0],
+            b.mass[1],
+            b.mass_change,
+            percent(b.area_drift),
+            percent(b.max_area_drift.abs()).trim_start_matches('+'),
+            percent(b.final_penetration_ratio).trim_start_matches('+'),
+            percent(b.max_penetration_ratio).trim_start_matches('+'),
+        ));
+    }
+
+    md.push_str("\n### Cost\n\n");
+    md.push_str(&format!(
+        "Wall times in s; the paper's one simulation took about {PAPER_HOURS} h.\n\n"
+    ));
+    md.push_str("| case | wall | wall (h) | assembly | solve | remesh | output | other | steps | solves | iterations | remeshes |\n");
+    md.push_str(&format!("|{}\n", " --- |".repeat(12)));
+    for c in &r.cases {
+        let k = &c.cost;
+        md.push_str(&format!(
+            "| {} | {:.1} | {:.2} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} |\n",
+            c.id,
+            k.wall_time,
+            k.wall_time / 3600.0,
+            k.assembly_time,
+            k.solve_time,
+            k.remesh_time,
+            k.output_time,
+            k.other_time,
+            k.steps,
+            k.solves,
+            k.solver_iterations,
+            k.remeshes,
+        ));
+    }
+
+    md.push_str("\n### Against the paper (computed, not asserted)\n\n");
+    md.push_str(&format!(
+        "1. κ = {} against {} (fig. 11): max |ΔCR/H| over WF/H < {WF_LIMIT}, both curves taken \
+         on a grid every {WF_STEP} of WF/H (each at its last CR/H at or before the grid value). \
+         Bar {CREST_BAR}.\n\n",
+        kappa_label(KAPPAS[0]),
+        kappa_label(KAPPAS[1])
+    ));
+    match (&r.crest_agreement, &r.crest_agreement_missing) {
+        (Some(a), _) => {
+            md.push_str(&format!(
+                "   {} against {}: max |ΔCR/H| = {:.4} (at WF/H = {:.3}) over WF/H in [0, {:.3}] \
+                 ({} grid points): **{}**.",
+                a.cases[0],
+                a.cases[1],
+                a.max_difference,
+                a.at_wf_over_h,
+                a.wf_range[1],
+                a.points,
+                pass(a.pass)
+            ));
+            if !a.full_range {
+                md.push_str(&format!(
+                    " The runs did not reach WF/H = {WF_LIMIT}: only [0, {:.3}] was compared.",
+                    a.wf_range[1]
+                ));
+            }
+            md.push_str("\n\n");
+        }
+        (None, reason) => md.push_str(&format!(
+            "   Not measured: {}: **MISS**.\n\n",
+            reason.as_deref().unwrap_or("no curves")
+        )),
+    }
+    md.push_str(&format!(
+        "2. The final deposit and the balance: scree {}° ± {}°, free face within {}° of the \
+         original {}°, core distance mean < {CORE_BAR} H, particles unchanged, |Δm|/m ≤ \
+         {MASS_BAR:.0e}, final penetration < {}% of h, |area drift| < {}%. An absent number \
+         is a MISS.\n\n",
+        SCREE_ANGLE[0],
+        SCREE_ANGLE[1],
+        FACE_ANGLE[1],
+        FACE_ANGLE[0],
+        100.0 * PENETRATION_BAR,
+        100.0 * AREA_BAR
+    ));
+    md.push_str("| case | scree | face | core | particles | mass | penetration | area | all |\n");
+    md.push_str(&format!("|{}\n", " --- |".repeat(9)));
+    for x in &r.checks {
+        let all = x.scree_angle
+            && x.face_angle
+            && x.core_distance
+            && x.particles
+            && x.mass
+            && x.penetration
+            && x.area_drift;
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            x.case,
+            pass(x.scree_angle),
+            pass(x.face_angle),
+            pass(x.core_distance),
+            pass(x.particles),
+            pass(x.mass),
+            pass(x.penetration),
+            pass(x.area_drift),
+            pass(all)
+        ));
+    }
+    md.push_str(&format!(
+        "\n3. Cost of the fine κ = {} run against the goal of {:.0} h (the paper: about \
+         {PAPER_HOURS} h): ",
+        kappa_label(KAPPAS[1]),
+        COST_GOAL / 3600.0
+    ));
+    match &r.cost {
+        Some(c) => md.push_str(&format!(
+            "{} took {:.0} s = {:.2} h: **{}**.\n",
+            c.case,
+            c.wall_time,
+            c.wall_time / 3600.0,
+            pass(c.pass)
+        )),
+        None => md.push_str("not measured (the fine κ = 1.00e10 case did not run).\n"),
+    }
+    md.push_str(
+        "\nPlot: `front-crest-retreat.svg` (fig. 11: CR/H against WF/H for each κ); per case \
+         `front/<case>/crest_retreat.svg`, `deposit.svg` (fig. 14) and the profile and damage \
+         snapshots (figs. 12-13).\n",
+    );
+    md
+}
+
+/// Writes `front-crest-retreat.svg`: CR/H against WF/H for each case (fig. 11).
+pub fn write_plots(out: &Path, r: &FrontResults) -> Result<()> {
+    let reached = r
+        .cases
+        .iter()
+        .flat_map(|c| c.curve.iter().map(|p| p[0]))
+        .fold(0.0f64, f64::max);
+    let top = WF_LIMIT.min(reached);
+    let mut meshes: Vec<&str> = r.cases.iter().map(|c| c.mesh.as_str()).collect();
+    meshes.dedup();
+    let mut plot = LinePlot::new(
+        format!(
+            "Weathering front: crest retreat against the front ({} mesh)",
+            meshes.join(", ")
+        ),
+        "WF / H",
+        "CR / H",
+    );
+    for (i, c) in r.cases.iter().enumerate() {
+        let pts: Vec<[f64; 2]> = c
+            .curve
+            .iter()
+            .copied()
+            .filter(|p| p[0] <= top + 1e-12)
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        plot = plot.with_series(
+            Series::new(
+                format!("κ = {} ({})", kappa_label(c.time_scale), c.id),
+                pts,
+                Style::Line,
+            )
+            .with_colour(PALETTE[i % PALETTE.len()]),
+        );
+    }
+    if plot.series.is_empty() {
+        return Ok(());
+    }
+    if top > 0.0 {
+        plot.x_range = Some([0.0, top]);
+    }
+    write_svg(out.join("front-crest-retreat.svg"), &plot)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crest_is_read_as_a_step_function() {
+        // A landslide at WF/H = 0.01 lifts CR/H from 0 to 0.1 while WF/H stands still.
+        let c = [
+            [0.0, 0.0],
+            [0.01, 0.0],
+            [0.01, 0.05],
+            [0.01, 0.1],
+            [0.02, 0.1],
+        ];
+        assert_eq!(crest_at(&c, 0.005), Some(0.0));
+        assert_eq!(crest_at(&c, 0.01), Some(0.1));
+        assert_eq!(crest_at(&c, 0.015), Some(0.1));
+        assert_eq!(crest_at(&[[0.01, 0.0]], 0.005), None);
+    }
+
+    #[test]
+    fn curves_are_compared_up_to_the_shorter_one() {
+        let a = [[0.0, 0.0], [0.012, 0.0], [0.012, 0.1], [0.03, 0.1]];
+        let b = [[0.0, 0.0], [0.022, 0.0], [0.022, 0.12], [0.5, 0.12]];
+        let (max, at, top, points) = compare_curves(&a, &b, 0.005, 0.4).unwrap();
+        // Grid 0, 0.005, …, 0.03: a is 0.1 from 0.015 on, b 0.12 from 0.025 on.
+        assert_eq!(points, 7);
+        assert!((top - 0.03).abs() < 1e-12);
+        assert!((max - 0.1).abs() < 1e-12);
+        assert!((at - 0.015).abs() < 1e-12);
+        let (_, _, top, points) = compare_curves(&b, &b, 0.005, 0.4).unwrap();
+        assert!((top - 0.4).abs() < 1e-12);
+        assert_eq!(points, 81);
+        assert!(compare_curves(&a, &[], 0.005, 0.4).is_none());
+    }
+
+    #[test]
+    fn nan_rows_are_skipped() {
+        let c = crest_curve(&[0.0, 0.01, 0.02], &[0.0, f64::NAN, 0.2]);
+        assert_eq!(c, vec![[0.0, 0.0], [0.02, 0.2]]);
+    }
+}
