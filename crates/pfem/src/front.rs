@@ -12,7 +12,9 @@
 //! κ = 1 until the motion has died out; then κ is restored. [`FrontClock`] keeps the two
 //! times and the phase; "moving" and "at rest again" are decided by [`MotionThresholds`]:
 //! the motion starts when the fastest particle exceeds `start_speed`, and ends when every
-//! particle has stayed below `stop_speed` for `quiet_time` of simulated time. The gap
+//! particle has stayed below `stop_speed` for `quiet_time` of simulated time. Which particles
+//! are watched is the caller's choice: the scene runner watches those of the body (in some
+//! triangle), not grains that have come off and are in flight. The gap
 //! between the two speeds keeps the phase from flickering.
 //!
 //! [`FrontWeathering`] holds each particle's depth and intact cohesion and writes D and c

@@ -44,6 +44,8 @@ pub const FRONT_COLUMNS: &[&str] = &[
     "crest_x",
     "crest_retreat_ratio",
     "max_speed",
+    "body_max_speed",
+    "free_particles",
     "kinetic_energy",
     "area",
     "remeshed",
@@ -67,7 +69,7 @@ pub struct MotionSummary {
     pub crest_retreat_before: Option<f64>,
     /// CR / H when it ended (absent without a crest, or if it had not ended).
     pub crest_retreat_after: Option<f64>,
-    /// The fastest particle's speed during it (m/s).
+    /// The fastest speed of a particle of the body (in some triangle) during it (m/s).
     pub max_speed: f64,
 }
 
@@ -172,6 +174,20 @@ struct Tracker {
     motions: Vec<MotionSummary>,
     dynamic_time: f64,
     output_time: f64,
+}
+
+/// The largest speed of a particle of the body (m/s): of the particles in some triangle of
+/// the mesh. This is what the motion detector watches: a particle in no triangle has come
+/// off the cliff (a weathered grain falling away, debris in flight) and is no longer part of
+/// the slope whose motion stops the weathering; when it lands it joins the mesh again and
+/// counts.
+fn body_max_speed(sim: &Simulation) -> f64 {
+    let p = sim.particles();
+    let areas = sim.cells().areas();
+    (0..p.len())
+        .filter(|&k| areas[k] > 0.0)
+        .map(|k| p.velocity[k][0].hypot(p.velocity[k][1]))
+        .fold(0.0, f64::max)
 }
 
 /// The deepest any particle lies behind a rigid boundary (m, 0 if none).
@@ -291,6 +307,10 @@ pub(super) fn run_front(
             c.map_or(f64::NAN, |c| c[0]),
             c.map_or(f64::NAN, |c| (c[0] - crest0[0]) / height),
             p.max_speed(),
+            body_max_speed(sim),
+            (0..p.len())
+                .filter(|&k| sim.cells().areas()[k] == 0.0)
+                .count() as f64,
             p.kinetic_energy(),
             sim.area(),
             report.map_or(0.0, |r| r.remeshes as f64),
@@ -358,7 +378,7 @@ pub(super) fn run_front(
         if was_dynamic {
             tracker.dynamic_time += dt;
         }
-        let vmax = sim.particles().max_speed();
+        let vmax = body_max_speed(&sim);
         match clock.observe(vmax, dt) {
             Some(PhaseChange::MotionStarted) => {
                 max_speed_in_motion = vmax;
