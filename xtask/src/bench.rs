@@ -10,7 +10,10 @@
 //! coarse mesh only); `--skip-cliff`; `--cliff-very-fine-stepping` (adds the very fine
 //! stepping cases of the cliff, hours); `--skip-ignored` (leaves out the `#[ignore]`d tests,
 //! ~20 minutes); `--skip-front` (leaves out the weathering front of [`crate::front`], three
-//! runs of about an hour each, with `--quick` three coarse runs of a few minutes).
+//! runs of about an hour each, with `--quick` three coarse runs of 4 s, 10-15 minutes each);
+//! `--front-coarse` (the front's three κ on the coarse mesh for the full 16 s instead of the
+//! fine mesh); `--front-reuse` (read a front case's completed earlier run from its folder
+//! under `target/bench-suite/front/` instead of running it again).
 
 use std::path::{Path, PathBuf};
 
@@ -71,10 +74,12 @@ struct Options {
     cliff_very_fine_stepping: bool,
     skip_ignored: bool,
     skip_front: bool,
+    front_coarse: bool,
+    front_reuse: bool,
 }
 
 /// The options, for the usage line.
-pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored] [--skip-front]";
+pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse]";
 
 fn parse(args: &[String]) -> Result<Options> {
     let mut o = Options {
@@ -84,6 +89,8 @@ fn parse(args: &[String]) -> Result<Options> {
         cliff_very_fine_stepping: false,
         skip_ignored: false,
         skip_front: false,
+        front_coarse: false,
+        front_reuse: false,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -103,6 +110,8 @@ fn parse(args: &[String]) -> Result<Options> {
             "--cliff-very-fine-stepping" => o.cliff_very_fine_stepping = true,
             "--skip-ignored" => o.skip_ignored = true,
             "--skip-front" => o.skip_front = true,
+            "--front-coarse" => o.front_coarse = true,
+            "--front-reuse" => o.front_reuse = true,
             other => bail!("bench-suite: unknown option {other} (usage: {USAGE})"),
         }
     }
@@ -277,6 +286,8 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
             &out,
             &FrontOptions {
                 quick: options.quick,
+                coarse: options.front_coarse,
+                reuse: options.front_reuse,
             },
         )?)
     };

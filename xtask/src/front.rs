@@ -75,6 +75,12 @@ const PAPER_HOURS: f64 = 62.6;
 pub struct FrontOptions {
     /// The coarse mesh at 4 s simulated instead of the fine fixtures.
     pub quick: bool,
+    /// The coarse mesh at the three κ for the fixtures' full duration (16 s) instead of the
+    /// fine fixtures (`--front-coarse`; about an hour each on two busy cores).
+    pub coarse: bool,
+    /// Read a case's earlier run from its folder when it holds a `summary.json` of a
+    /// completed run, instead of running it again (`--front-reuse`).
+    pub reuse: bool,
 }
 
 /// One case to run.
@@ -287,17 +293,19 @@ fn kappa_label(k: f64) -> String {
 
 /// The cases: the three fine fixtures, or (`quick`) the coarse fixture at the three κ and
 /// 4 s simulated.
-pub fn cases(root: &Path, quick: bool) -> Result<Vec<FrontSpec>> {
+pub fn cases(root: &Path, quick: bool, coarse: bool) -> Result<Vec<FrontSpec>> {
     let load = |name: &str| {
         let path = root.join("fixtures/scenes").join(format!("{name}.toml"));
         Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))
     };
     let mut specs = Vec::new();
-    if quick {
+    if quick || coarse {
         let base = load(COARSE_FIXTURE)?;
         for k in KAPPAS {
             let mut scene = with_time_scale(&base, k)?;
-            scene.time.duration = QUICK_DURATION;
+            if quick {
+                scene.time.duration = QUICK_DURATION;
+            }
             specs.push(FrontSpec {
                 id: format!("coarse-k{}", kappa_label(k)),
                 mesh: "coarse".into(),
@@ -341,19 +349,24 @@ fn with_time_scale(base: &Scene, k: f64) -> Result<Scene> {
 
 /// Runs the section's cases (see [`cases`]) into `out/front/`.
 pub fn run_front(root: &Path, out: &Path, options: &FrontOptions) -> Result<FrontResults> {
-    let specs = cases(root, options.quick)?;
+    let specs = cases(root, options.quick, options.coarse)?;
     eprintln!(
         "weathering front (section 6): {} case(s), one after another, once each",
         specs.len()
     );
-    run_cases(out, &specs, options.quick)
+    run_cases(out, &specs, options.quick, options.reuse)
 }
 
 /// Runs `specs` one after another into `out/front/<id>/` and compares them.
-pub fn run_cases(out: &Path, specs: &[FrontSpec], quick: bool) -> Result<FrontResults> {
+pub fn run_cases(
+    out: &Path,
+    specs: &[FrontSpec],
+    quick: bool,
+    reuse: bool,
+) -> Result<FrontResults> {
     let mut cases = Vec::new();
     for spec in specs {
-        cases.push(measure(out, spec)?);
+        cases.push(measure(out, spec, reuse)?);
     }
     let find = |k: f64| {
         cases
@@ -506,13 +519,24 @@ fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
-/// Runs one case once and reads its summary and series.
-fn measure(out: &Path, spec: &FrontSpec) -> Result<FrontCase> {
+/// Runs one case once and reads its summary and series; with `reuse`, a completed earlier
+/// run in the case's folder is read instead.
+fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
     let id = &spec.id;
     let dir = out.join("front").join(id);
     let summary_path = dir.join("summary.json");
+    let completed = |path: &Path| {
+        std::fs::read_to_string(path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<RunRecord>(&t).ok())
+            .is_some_and(|r| r.status == "completed")
+    };
+    let reused = reuse && completed(&summary_path) && dir.join("series.csv").is_file();
+    if reused {
+        eprintln!("  {id}: reading the earlier run in {}", dir.display());
+    }
     // A stale summary must not stand in for a run that stopped before writing one.
-    if summary_path.exists() {
+    if !reused && summary_path.exists() {
         std::fs::remove_file(&summary_path)
             .with_context(|| format!("removing {}", summary_path.display()))?;
     }
@@ -529,13 +553,15 @@ fn measure(out: &Path, spec: &FrontSpec) -> Result<FrontCase> {
     options.frames = false;
     options.plots = true;
     let mut stop_reason = None;
-    match run(scene, &options) {
-        Ok(_) => {}
-        Err(e @ RunError::Stopped { .. }) => {
-            eprintln!("  {id}: STOPPED: {e}");
-            stop_reason = Some(e.to_string());
+    if !reused {
+        match run(scene, &options) {
+            Ok(_) => {}
+            Err(e @ RunError::Stopped { .. }) => {
+                eprintln!("  {id}: STOPPED: {e}");
+                stop_reason = Some(e.to_string());
+            }
+            Err(e) => return Err(e).with_context(|| format!("running case {id}")),
         }
-        Err(e) => return Err(e).with_context(|| format!("running case {id}")),
     }
     if !summary_path.exists() {
         bail!(
