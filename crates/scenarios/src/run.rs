@@ -423,18 +423,9 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
     write_row(&sim, None, &mut probe, &mut row, &mut series)?;
     let mut last_row_time = sim.time();
 
-    let bar = options.progress.then(|| {
-        let bar = indicatif::ProgressBar::new(n_steps);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{prefix} [{bar:30}] {pos}/{len} steps, t = {msg} ({elapsed} elapsed, eta {eta})",
-            )
-            .expect("a valid template")
-            .progress_chars("=> "),
-        );
-        bar.set_prefix(scene.info.name.clone());
-        bar
-    });
+    let bar = options
+        .progress
+        .then(|| step_bar(n_steps, &scene.info.name, "t = {msg}"));
     let frame_interval = scene.output.frame_interval;
     let series_interval = scene.output.series_interval;
     let mut next_frame = frame_interval;
@@ -513,6 +504,21 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
         }),
         None => Ok(summary),
     }
+}
+
+/// A progress bar over `n_steps` steps, prefixed with the scene's `name`, its message shown
+/// through `message` (a template part such as `"t = {msg}"`).
+fn step_bar(n_steps: u64, name: &str, message: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n_steps);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} steps, {message} ({{elapsed}} elapsed, eta {{eta}})"
+        ))
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(name.to_string());
+    bar
 }
 
 fn write_summary(out: &Path, summary: &Summary) -> Result<(), RunError> {

@@ -342,18 +342,9 @@ pub(super) fn run_front(
     let mut next_snapshot = 1;
     tracker.output_time += t_out.elapsed().as_secs_f64();
 
-    let bar = options.progress.then(|| {
-        let bar = indicatif::ProgressBar::new(n_steps);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{prefix} [{bar:30}] {pos}/{len} steps, {msg} ({elapsed} elapsed, eta {eta})",
-            )
-            .expect("a valid template")
-            .progress_chars("=> "),
-        );
-        bar.set_prefix(scene.info.name.clone());
-        bar
-    });
+    let bar = options
+        .progress
+        .then(|| super::step_bar(n_steps, &scene.info.name, "{msg}"));
     let frame_interval = scene.output.frame_interval;
     let mut next_frame = frame_interval;
     let eps = 1e-9 * dt;
