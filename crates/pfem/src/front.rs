@@ -43,6 +43,12 @@ pub struct MotionThresholds {
     /// How long (s of simulated time) every particle must stay below `stop_speed` for the
     /// motion to count as over. Default 0.2 s (20 steps of 0.01 s).
     pub quiet_time: f64,
+    /// The area (m² per metre, of the particles' cells) that must move for a motion to count
+    /// ([`FrontClock::observe_body`]): a phase starts when the particles faster than
+    /// `start_speed` cover more than this, and its quiet time runs while those faster than
+    /// `stop_speed` cover no more than this. Default 0: any particle of the body (the
+    /// paper's "dynamic motion in any point").
+    pub start_area: f64,
 }
 
 impl Default for MotionThresholds {
@@ -51,6 +57,7 @@ impl Default for MotionThresholds {
             start_speed: 0.5,
             stop_speed: 0.05,
             quiet_time: 0.2,
+            start_area: 0.0,
         }
     }
 }
@@ -90,6 +97,15 @@ impl MotionThresholds {
                 format!(
                     "must be non-negative and finite (s), got {}",
                     self.quiet_time
+                ),
+            ));
+        }
+        if !(self.start_area >= 0.0 && self.start_area.is_finite()) {
+            return Err(invalid(
+                name("start_area"),
+                format!(
+                    "must be non-negative and finite (m²), got {}",
+                    self.start_area
                 ),
             ));
         }
@@ -221,10 +237,41 @@ impl FrontClock {
     /// Looks at the state after a step of simulated time `dt` whose fastest particle moves
     /// at `max_speed` (m/s), and switches phase if the thresholds say so.
     pub fn observe(&mut self, max_speed: f64, dt: f64) -> Option<PhaseChange> {
-        let m = &self.params.motion;
+        let m = self.params.motion;
+        self.switch(max_speed > m.start_speed, max_speed < m.stop_speed, dt)
+    }
+
+    /// As [`observe`](Self::observe), from each particle's speed (m/s) and cell area (m²; 0
+    /// for a particle in no triangle, which does not count): a motion starts when the
+    /// particles faster than `start_speed` cover more than `start_area`, and is quiet while
+    /// those faster than `stop_speed` cover no more than `start_area`.
+    pub fn observe_body(&mut self, speeds: &[f64], areas: &[f64], dt: f64) -> Option<PhaseChange> {
+        let m = self.params.motion;
+        let moving = |v: f64| -> f64 {
+            speeds
+                .iter()
+                .zip(areas)
+                .filter(|&(&s, &a)| s > v && a > 0.0)
+                .map(|(_, &a)| a)
+                .sum()
+        };
+        let starting = moving(m.start_speed) > m.start_area;
+        let quiet = !(moving(m.stop_speed) > m.start_area)
+            && !(m.start_area == 0.0
+                && speeds
+                    .iter()
+                    .zip(areas)
+                    .any(|(&s, &a)| a > 0.0 && s >= m.stop_speed));
+        self.switch(starting, quiet, dt)
+    }
+
+    /// The phase switch: `starting` whether a motion starts now (in a weathering phase),
+    /// `quiet` whether this step counts towards the quiet time (in a dynamic phase).
+    fn switch(&mut self, starting: bool, quiet: bool, dt: f64) -> Option<PhaseChange> {
+        let m = self.params.motion;
         match self.phase {
             Phase::Weathering => {
-                if max_speed > m.start_speed {
+                if starting {
                     self.phase = Phase::Dynamic;
                     self.quiet_for = 0.0;
                     self.motions += 1;
@@ -233,7 +280,7 @@ impl FrontClock {
                 None
             }
             Phase::Dynamic => {
-                if max_speed < m.stop_speed {
+                if quiet {
                     self.quiet_for += dt;
                 } else {
                     self.quiet_for = 0.0;
@@ -385,6 +432,47 @@ mod tests {
     }
 
     #[test]
+    fn with_an_area_a_single_moving_grain_does_not_stop_the_front() {
+        let mut c = FrontClock::new(FrontParams {
+            front: WeatheringFront::new(1e-3, 2.0).unwrap(),
+            time_scale: 10.0,
+            motion: MotionThresholds {
+                start_area: 5.0,
+                ..MotionThresholds::default()
+            },
+        })
+        .unwrap();
+        // One fast grain of 2 m², and a fast particle in no triangle: no motion.
+        assert_eq!(
+            c.observe_body(&[3.0, 9.0, 0.0], &[2.0, 0.0, 2.0], 0.01),
+            None
+        );
+        // Three fast grains of 2 m² each: a motion.
+        assert_eq!(
+            c.observe_body(&[3.0, 3.0, 3.0], &[2.0, 2.0, 2.0], 0.01),
+            Some(PhaseChange::MotionStarted)
+        );
+        // Quiet once no more than 5 m² moves faster than the stop speed.
+        for _ in 0..19 {
+            assert_eq!(
+                c.observe_body(&[0.1, 0.1, 0.0], &[2.0, 2.0, 2.0], 0.01),
+                None
+            );
+        }
+        assert_eq!(
+            c.observe_body(&[0.1, 0.1, 0.0], &[2.0, 2.0, 2.0], 0.01),
+            Some(PhaseChange::MotionEnded)
+        );
+        // With no area, any particle of the body counts, one in no triangle does not.
+        let mut c = clock(10.0);
+        assert_eq!(c.observe_body(&[9.0, 0.0], &[0.0, 1.0], 0.01), None);
+        assert_eq!(
+            c.observe_body(&[0.0, 0.6], &[1.0, 1.0], 0.01),
+            Some(PhaseChange::MotionStarted)
+        );
+    }
+
+    #[test]
     fn bad_thresholds_and_kappa_are_refused_by_name() {
         let front = WeatheringFront::new(1e-3, 2.0).unwrap();
         let bad = |time_scale: f64, motion: MotionThresholds| {
@@ -415,5 +503,10 @@ mod tests {
             ..ok
         };
         assert!(bad(1e10, m).contains("weathering.quiet_time"));
+        let m = MotionThresholds {
+            start_area: -1.0,
+            ..ok
+        };
+        assert!(bad(1e10, m).contains("weathering.start_area"));
     }
 }

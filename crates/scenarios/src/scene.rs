@@ -184,6 +184,12 @@ pub enum WeatheringSpec {
         /// How long (s, simulated) the particles must stay below `stop_speed`. Default 0.2.
         #[serde(default = "default_quiet_time")]
         quiet_time: f64,
+        /// The area (m² per metre) that must move for a motion to count: a landslide starts
+        /// when the body's particles faster than `start_speed` cover more than this, and its
+        /// quiet time runs while those faster than `stop_speed` cover no more. Default 0: any
+        /// particle of the body (the paper's "any point").
+        #[serde(default)]
+        start_area: f64,
     },
 }
 
@@ -200,6 +206,7 @@ impl WeatheringSpec {
             start_speed,
             stop_speed,
             quiet_time,
+            start_area,
             ..
         } = self
         else {
@@ -233,6 +240,7 @@ impl WeatheringSpec {
                 start_speed: *start_speed,
                 stop_speed: *stop_speed,
                 quiet_time: *quiet_time,
+                start_area: *start_area,
             },
         };
         params.validate("weathering").map_err(|e| match e {

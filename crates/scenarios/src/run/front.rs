@@ -370,7 +370,13 @@ pub(super) fn run_front(
             tracker.dynamic_time += dt;
         }
         let vmax = body_max_speed(&sim);
-        match clock.observe(vmax, dt) {
+        let speeds: Vec<f64> = sim
+            .particles()
+            .velocity
+            .iter()
+            .map(|v| v[0].hypot(v[1]))
+            .collect();
+        match clock.observe_body(&speeds, sim.cells().areas(), dt) {
             Some(PhaseChange::MotionStarted) => {
                 max_speed_in_motion = vmax;
                 tracker.motions.push(MotionSummary {
