@@ -256,12 +256,23 @@ impl FrontClock {
                 .sum()
         };
         let starting = moving(m.start_speed) > m.start_area;
-        let quiet = !(moving(m.stop_speed) > m.start_area)
-            && !(m.start_area == 0.0
-                && speeds
-                    .iter()
-                    .zip(areas)
-                    .any(|(&s, &a)| a > 0.0 && s >= m.stop_speed));
+        // Quiet: the particles at or above the stop speed cover no more than the area (with
+        // no area, there are none).
+        let loud: f64 = speeds
+            .iter()
+            .zip(areas)
+            .filter(|&(&s, &a)| s >= m.stop_speed && a > 0.0)
+            .map(|(_, &a)| a)
+            .sum();
+        let any_loud = speeds
+            .iter()
+            .zip(areas)
+            .any(|(&s, &a)| s >= m.stop_speed && a > 0.0);
+        let quiet = if m.start_area == 0.0 {
+            !any_loud
+        } else {
+            loud <= m.start_area
+        };
         self.switch(starting, quiet, dt)
     }
 
