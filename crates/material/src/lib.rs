@@ -49,7 +49,7 @@ pub use elastic::{ElasticParams, Mat3};
 pub use error::MaterialError;
 pub use material::MaterialParams;
 pub use mohr_coulomb::{
-    MohrCoulombParams, davis_factor, mohr_coulomb_cone_rows, mohr_coulomb_cone_slack,
-    mohr_coulomb_yield,
+    MohrCoulombParams, apex_mean_stress, davis_factor, fixed_pressure_cone_rows,
+    mohr_coulomb_cone_rows, mohr_coulomb_cone_slack, mohr_coulomb_yield,
 };
 pub use weathering::{SECONDS_PER_YEAR, UniformWeathering, WeatheringFront, WeatheringParams};

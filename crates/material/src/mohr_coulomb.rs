@@ -316,6 +316,59 @@ pub fn mohr_coulomb_cone_slack(
     ]
 }
 
+/// The Mohr-Coulomb criterion for non-associated flow as the rows of a conic program, with
+/// the mean stress fixed at an estimate (Krabbenhøft, Karim, Lyamin & Sloan 2012,
+/// *Associated computational plasticity schemes for nonassociated frictional materials*):
+///
+/// ```text
+/// A = [[sin ψ, sin ψ, 0], [−1, 1, 0], [0, 0, −2]]
+/// b = (2c cos φ − 2σ̂m (sin φ − sin ψ), 0, 0),   σ̂m = min(mean_estimate, c cot φ)
+/// s = b − Aσ = (2c cos φ − 2σ̂m (sin φ − sin ψ) − (σxx + σyy) sin ψ, σxx − σyy, 2τxy)
+/// ```
+///
+/// with σm = (σxx + σyy)/2 tension positive. The set s ∈ SOC(3) is a cone of friction angle ψ
+/// that meets the Mohr-Coulomb surface (F = 0 of [`mohr_coulomb_yield`]) where σm = σ̂m: the
+/// plastic flow of an associated program on it, normal to it, is the flow of the potential
+/// G = ‖(σxx − σyy, 2τxy)‖ + (σxx + σyy) sin ψ. Where the solved σm equals its estimate (a
+/// fixed point, which the caller iterates to) the stress is on or inside the true yield
+/// surface and flows as the non-associated rule says. For ψ = 0 the cone is a cylinder of
+/// radius c cos φ − σ̂m sin φ: shear without volume change, and with it the frictional
+/// dissipation that the associated cone of a cohesionless material does not have (its
+/// dissipation σ : ε̇ᵖ is c cot φ tr ε̇ᵖ, zero for c = 0).
+///
+/// The estimate is clamped at the apex σm = c cot φ so that the radius at σ̂m is not negative.
+/// For φ > 0 the caller adds the apex as a tension cut-off, σxx + σyy ≤ 2c cot φ
+/// ([`apex_mean_stress`]), which a cylinder does not have.
+#[inline]
+pub fn fixed_pressure_cone_rows(
+    cohesion: f64,
+    sin_phi: f64,
+    cos_phi: f64,
+    sin_psi: f64,
+    mean_estimate: f64,
+) -> (Mat3, [f64; 3]) {
+    let mean = mean_estimate.min(apex_mean_stress(cohesion, sin_phi, cos_phi));
+    (
+        [[sin_psi, sin_psi, 0.0], [-1.0, 1.0, 0.0], [0.0, 0.0, -2.0]],
+        [
+            2.0 * cohesion * cos_phi - 2.0 * mean * (sin_phi - sin_psi),
+            0.0,
+            0.0,
+        ],
+    )
+}
+
+/// The mean stress of the Mohr-Coulomb cone's apex, c cot φ (Pa, tension positive): the
+/// largest σm = (σxx + σyy)/2 any admissible stress has. Infinite for φ = 0 (Tresca).
+#[inline]
+pub fn apex_mean_stress(cohesion: f64, sin_phi: f64, cos_phi: f64) -> f64 {
+    if sin_phi > 0.0 {
+        cohesion * cos_phi / sin_phi
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// The Davis factor for non-associated flow (Davis 1968),
 ///
 /// ```text
@@ -338,6 +391,38 @@ pub fn davis_factor(friction: f64, dilation: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fixed_pressure_cone_meets_mohr_coulomb_at_the_estimate() {
+        let (c, phi, psi) = (10e3, 34f64.to_radians(), 0.0f64);
+        let (sp, cp, ss) = (phi.sin(), phi.cos(), psi.sin());
+        for &pm in &[-200e3, -5e3, 0.0, 10e3] {
+            let (a, b) = fixed_pressure_cone_rows(c, sp, cp, ss, pm);
+            // On the Mohr-Coulomb surface at the estimated mean stress.
+            let r = c * cp - pm * sp;
+            for k in 0..8 {
+                let theta = k as f64 * 0.7;
+                let sigma = circle(pm, r, theta);
+                let slack: [f64; 3] =
+                    std::array::from_fn(|i| b[i] - (0..3).map(|j| a[i][j] * sigma[j]).sum::<f64>());
+                let f_cone = slack[1].hypot(slack[2]) - slack[0];
+                assert!(f_cone.abs() < 1e-9 * c, "pm {pm}: {f_cone}");
+                assert!(mohr_coulomb_yield(sigma, c, sp, cp).abs() < 1e-9 * c);
+            }
+            // ψ = 0: the radius does not depend on the mean stress (a cylinder).
+            let sigma = circle(pm - 50e3, r, 0.3);
+            let slack0 = b[0] - (0..3).map(|j| a[0][j] * sigma[j]).sum::<f64>();
+            assert!((slack0 - 2.0 * r).abs() < 1e-9 * c);
+        }
+        // Beyond the apex the estimate is clamped: the radius is zero, not negative.
+        let (_, b) = fixed_pressure_cone_rows(c, sp, cp, ss, 1e6);
+        assert!(b[0].abs() < 1e-9 * c);
+        assert!((apex_mean_stress(c, sp, cp) - c / phi.tan()).abs() < 1e-9 * c);
+        assert_eq!(apex_mean_stress(c, 0.0, 1.0), f64::INFINITY);
+        // ψ = φ is the associated cone.
+        let (a, b) = fixed_pressure_cone_rows(c, sp, cp, sp, -1e5);
+        assert_eq!((a, b), mohr_coulomb_cone_rows(c, sp, cp));
+    }
 
     /// A stress with Mohr-circle centre `p` (mean in-plane stress) and radius `r` at
     /// orientation `theta`.

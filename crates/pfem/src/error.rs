@@ -60,6 +60,15 @@ pub enum StepFailure {
         /// The largest μ |slip − estimate| left (m).
         mismatch: f64,
     },
+    /// The mean-stress fixed point of the fixed-pressure cones (see `talus_pfem::step`) did
+    /// not converge: after `iterations` solves some yield radius at the estimated mean
+    /// stress still differed from the radius at the solved one by `mismatch` of it.
+    Pressure {
+        /// Solves tried.
+        iterations: u32,
+        /// The largest relative mismatch left.
+        mismatch: f64,
+    },
 }
 
 impl std::fmt::Display for StepFailure {
@@ -78,6 +87,13 @@ impl std::fmt::Display for StepFailure {
             } => write!(
                 f,
                 "the friction fixed point left a slip mismatch of {mismatch:.3e} m after {iterations} solves"
+            ),
+            StepFailure::Pressure {
+                iterations,
+                mismatch,
+            } => write!(
+                f,
+                "the mean-stress fixed point left a yield-radius mismatch of {mismatch:.3e} after {iterations} solves"
             ),
         }
     }

@@ -9,7 +9,8 @@
 //! Weathering is far slower than a landslide, so the simulation speeds it up: while the
 //! cliff is quasi-static, real time runs κ times faster than simulated time,
 //! t_real = κ t_sim (eq. 23). As soon as any particle moves dynamically, weathering stops and
-//! κ = 1 until the motion has died out; then κ is restored. [`FrontClock`] keeps the two
+//! κ = 1 until the motion has died out; then κ is restored ([`ClockMode::Paused`]; with
+//! [`ClockMode::Continuous`] t_real = κ t_sim throughout). [`FrontClock`] keeps the two
 //! times and the phase; "moving" and "at rest again" are decided by [`MotionThresholds`]:
 //! the motion starts when the fastest particle exceeds `start_speed`, and ends when every
 //! particle has stayed below `stop_speed` for `quiet_time` of simulated time. Which particles
@@ -123,6 +124,21 @@ pub enum Phase {
     Dynamic,
 }
 
+/// How real time runs during a dynamic phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClockMode {
+    /// As the paper's section 6 describes it: while anything moves, weathering stops and
+    /// t_real advances with t_sim (κ = 1); κ is restored when the motion has ended.
+    #[default]
+    Paused,
+    /// t_real = κ t_sim throughout, whatever moves: the front never stops. The phases are
+    /// still detected and reported. This is what the real times the paper reports in its
+    /// section 7 amount to (e.g. 199.8 years at t_sim = 6.3 s with κ = 10⁹, after several
+    /// landslides).
+    Continuous,
+}
+
 /// The parameters of front weathering with time scaling.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrontParams {
@@ -132,6 +148,8 @@ pub struct FrontParams {
     pub time_scale: f64,
     /// What counts as moving.
     pub motion: MotionThresholds,
+    /// Whether weathering pauses while something moves.
+    pub clock: ClockMode,
 }
 
 impl FrontParams {
@@ -223,14 +241,18 @@ impl FrontClock {
     }
 
     /// Advances the real time over a step of simulated time `dt` (s): by κ dt while
-    /// weathering (eq. 23), by dt during a dynamic phase.
+    /// weathering (eq. 23), by dt during a dynamic phase ([`ClockMode::Paused`]) or κ dt
+    /// ([`ClockMode::Continuous`]).
     pub fn advance(&mut self, dt: f64) {
-        match self.phase {
-            Phase::Weathering => {
+        match (self.phase, self.params.clock) {
+            (Phase::Weathering, _) => {
                 self.t_real += self.params.time_scale * dt;
                 self.weathering_time += dt;
             }
-            Phase::Dynamic => self.t_real += dt,
+            (Phase::Dynamic, ClockMode::Paused) => self.t_real += dt,
+            (Phase::Dynamic, ClockMode::Continuous) => {
+                self.t_real += self.params.time_scale * dt;
+            }
         }
     }
 
@@ -395,6 +417,7 @@ mod tests {
             front: WeatheringFront::new(1e-3, 2.0).unwrap(),
             time_scale: kappa,
             motion: MotionThresholds::default(),
+            clock: ClockMode::Paused,
         })
         .unwrap()
     }
@@ -451,6 +474,7 @@ mod tests {
                 start_area: 5.0,
                 ..MotionThresholds::default()
             },
+            clock: ClockMode::Paused,
         })
         .unwrap();
         // One fast grain of 2 m², and a fast particle in no triangle: no motion.
@@ -484,6 +508,26 @@ mod tests {
     }
 
     #[test]
+    fn a_continuous_clock_keeps_the_front_moving_through_a_dynamic_phase() {
+        let mut c = FrontClock::new(FrontParams {
+            front: WeatheringFront::new(1e-3, 2.0).unwrap(),
+            time_scale: 1e4,
+            motion: MotionThresholds::default(),
+            clock: ClockMode::Continuous,
+        })
+        .unwrap();
+        c.advance(0.01);
+        assert_eq!(c.observe(0.6, 0.01), Some(PhaseChange::MotionStarted));
+        c.advance(0.01);
+        assert_eq!(c.phase(), Phase::Dynamic);
+        assert_eq!(c.real_time(), 200.0, "κ dt in the dynamic phase too");
+        assert!((c.front_depth() - 0.2).abs() < 1e-15);
+        // Only the quasi-static step counts as weathering time.
+        assert_eq!(c.weathering_time(), 0.01);
+        assert_eq!(c.motions(), 1);
+    }
+
+    #[test]
     fn bad_thresholds_and_kappa_are_refused_by_name() {
         let front = WeatheringFront::new(1e-3, 2.0).unwrap();
         let bad = |time_scale: f64, motion: MotionThresholds| {
@@ -491,6 +535,7 @@ mod tests {
                 front,
                 time_scale,
                 motion,
+                clock: ClockMode::Paused,
             }
             .validate("weathering")
             .unwrap_err();

@@ -34,7 +34,7 @@ pub use effects::{Effects, Inertia, Remeshing};
 pub use error::{PfemError, StepFailure};
 pub use particles::Particles;
 pub use scaling::Scaling;
-pub use simulation::{RunStats, Simulation, SimulationParams, StepReport};
+pub use simulation::{NonAssociated, RunStats, Simulation, SimulationParams, StepReport};
 pub use step::{StepInput, StepParams, StepResult};
 
 pub use talus_conic as conic;

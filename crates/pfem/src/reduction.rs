@@ -361,12 +361,37 @@ pub fn bisect_collapse_cohesion(
 /// undisturbed top level `level` (within `tolerance`, m) that is furthest towards −x
 /// (DESIGN.md §6). `None` if no free-surface particle lies on that level.
 pub fn crest(sim: &Simulation, level: f64, tolerance: f64) -> Option<[f64; 2]> {
+    crest_among(sim, level, tolerance, |_| true)
+}
+
+/// As [`crest`], among the particles displaced by at most `max_displacement` (m) only: the
+/// crest of the undisturbed zone. A particle of a landslide that is still on the top level
+/// in its first steps (or debris left there) is not the crest. `None` if no such particle
+/// lies on the level.
+pub fn undisturbed_crest(
+    sim: &Simulation,
+    level: f64,
+    tolerance: f64,
+    max_displacement: f64,
+) -> Option<[f64; 2]> {
+    let u = &sim.particles().displacement;
+    crest_among(sim, level, tolerance, |k| {
+        u[k][0].hypot(u[k][1]) <= max_displacement
+    })
+}
+
+fn crest_among(
+    sim: &Simulation,
+    level: f64,
+    tolerance: f64,
+    keep: impl Fn(usize) -> bool,
+) -> Option<[f64; 2]> {
     let cells = sim.cells();
     sim.particles()
         .position
         .iter()
         .enumerate()
-        .filter(|&(k, p)| cells.is_boundary(k) && (p[1] - level).abs() <= tolerance)
+        .filter(|&(k, p)| cells.is_boundary(k) && (p[1] - level).abs() <= tolerance && keep(k))
         .map(|(_, &p)| p)
         .min_by(|a, b| a[0].total_cmp(&b[0]))
 }

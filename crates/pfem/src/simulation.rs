@@ -3,6 +3,7 @@
 
 use std::time::Instant;
 
+use serde::{Deserialize, Serialize};
 use talus_conic::SolveStatus;
 use talus_geometry::{AlphaShapeParams, Spacing, TriMesh, alpha_shape, alpha_shape_with};
 use talus_material::MaterialParams;
@@ -33,6 +34,37 @@ pub struct SimulationParams {
     /// when some particle has moved more than this fraction of its spacing since the last
     /// remesh. Default 0.1.
     pub remesh_distance: f64,
+    /// How the cones of non-associated materials (ψ < φ) are written. Default
+    /// [`NonAssociated::Davis`].
+    pub non_associated: NonAssociated,
+    /// The mean-stress fixed point of [`NonAssociated::FixedPressure`] stops when, at every
+    /// plastic particle, the yield radius at the estimated mean stress is within this
+    /// fraction of the radius at the solved one (for a particle inside the cone: when its
+    /// stress is also admissible at the solved mean stress to within it). Default 10⁻².
+    pub pressure_tolerance: f64,
+}
+
+/// How a step represents a non-associated Mohr-Coulomb material (ψ < φ) in its cone program.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NonAssociated {
+    /// The Davis reduced strength (c* = βc, tan φ* = β tan φ,
+    /// β = cos ψ cos φ / (1 − sin ψ sin φ)), associated on φ*: one solve, but the flow dilates
+    /// at φ*, and a cohesionless material dissipates no energy when it flows (its plastic
+    /// work σ : ε̇ᵖ = c* cot φ* tr ε̇ᵖ is zero for c = 0).
+    #[default]
+    Davis,
+    /// The true strength on a cone of friction angle ψ through the yield surface at the
+    /// estimated mean stress, iterated to the solved one (Krabbenhøft et al. 2012; see
+    /// [`talus_material::fixed_pressure_cone_rows`]), with a tension cut-off at the apex:
+    /// flow by the potential of dilation ψ, frictional dissipation. Costs a re-solve
+    /// wherever the mean stress changes much within a step.
+    FixedPressure,
+    /// The cones of [`FixedPressure`](Self::FixedPressure) at the mean stress of σ_n, not
+    /// iterated: one solve per step, the strength's dependence on the mean stress taken
+    /// explicitly (lagged one step). Within a step a stress may exceed the true strength by
+    /// the drop of its mean stress times sin φ; the next step starts from the new one.
+    LaggedPressure,
 }
 
 impl SimulationParams {
@@ -45,6 +77,8 @@ impl SimulationParams {
             friction_iterations: 10,
             slip_tolerance: 1e-3,
             remesh_distance: 0.1,
+            non_associated: NonAssociated::Davis,
+            pressure_tolerance: 1e-2,
         }
     }
 }
@@ -565,8 +599,10 @@ impl Simulation {
         // (a sliding, lightly pressed rough contact, μ = 10, moved its slip by 1% per solve)
         // and overshoots where it runs against it.
         let mut previous: Vec<Option<(f64, f64)>> = vec![None; contacts.len()];
+        let mut mean = self.initial_mean_stress();
+        let mut previous_mean: Vec<Option<(f64, f64)>> = vec![None; self.particles.len()];
         loop {
-            let mut result = solve_step(&self.input(&contacts, &params, &held))?;
+            let mut result = solve_step(&self.input(&contacts, &params, &held, mean.as_deref()))?;
             iterations += 1;
             iterations_total += result.iterations;
             self.stats.solves += 1;
@@ -613,19 +649,123 @@ impl Simulation {
                 previous[i] = Some((c.slip_estimate, slip));
                 c.slip_estimate = (c.slip_estimate + factor * error).max(0.0);
             }
+            let friction_converged = converged;
+            // The mean-stress fixed point: substitute the solved mean stresses.
+            let mut pressure_worst = 0.0f64;
+            if let Some(mean) = mean
+                .as_mut()
+                .filter(|_| self.params.non_associated == NonAssociated::FixedPressure)
+            {
+                pressure_worst = self.pressure_mismatch(mean, &result.stress);
+                if pressure_worst > self.params.pressure_tolerance {
+                    converged = false;
+                }
+                // A secant step per particle, as for the slips: the solved mean stress
+                // follows its estimate with a slope (about sin φ where the cone is active),
+                // and plain substitution would gain only a factor of it per solve.
+                for (k, (m, s)) in mean.iter_mut().zip(&result.stress).enumerate() {
+                    let solved = 0.5 * (s[0] + s[1]);
+                    let error = solved - *m;
+                    let factor = match previous_mean[k] {
+                        Some((e0, s0)) if (*m - e0).abs() > 1e-300 => {
+                            let slope = (solved - s0) / (*m - e0);
+                            if slope < 1.0 {
+                                (1.0 / (1.0 - slope)).clamp(0.1, 20.0)
+                            } else {
+                                20.0
+                            }
+                        }
+                        _ => 1.0,
+                    };
+                    previous_mean[k] = Some((*m, solved));
+                    *m += factor * error;
+                }
+            }
             if converged {
                 return Ok((result, None));
             }
             if iterations >= self.params.friction_iterations {
-                return Ok((
-                    result,
-                    Some(StepFailure::Friction {
+                let failure = if friction_converged {
+                    StepFailure::Pressure {
+                        iterations,
+                        mismatch: pressure_worst,
+                    }
+                } else {
+                    StepFailure::Friction {
                         iterations,
                         mismatch: worst,
-                    }),
-                ));
+                    }
+                };
+                return Ok((result, Some(failure)));
             }
         }
+    }
+
+    /// The first mean-stress estimates of the fixed-pressure cones, those of σ_n (Pa, tension
+    /// positive); `None` when the steps write none.
+    fn initial_mean_stress(&self) -> Option<Vec<f64>> {
+        self.fixed_pressure().then(|| {
+            self.particles
+                .stress
+                .iter()
+                .map(|s| 0.5 * (s[0] + s[1]))
+                .collect()
+        })
+    }
+
+    /// Whether steps write fixed-pressure cones: [`NonAssociated::FixedPressure`] with
+    /// plasticity on and some non-associated material.
+    fn fixed_pressure(&self) -> bool {
+        matches!(
+            self.params.non_associated,
+            NonAssociated::FixedPressure | NonAssociated::LaggedPressure
+        ) && self.effects.plasticity
+            && self
+                .materials
+                .iter()
+                .any(|m| m.mohr_coulomb().is_some_and(|mc| !mc.is_associated()))
+    }
+
+    /// The largest relative mismatch of the fixed-pressure cones between the estimated mean
+    /// stresses `mean` and the solved `stress`: at a particle on its cone (shear radius q at
+    /// the radius r̂ of the estimate, to within the tolerance), |r̂ − r| / r with r the radius
+    /// at the solved mean stress; at one inside it, how far q exceeds r, over r. The radii are
+    /// floored at 10⁻³ of the program's reference stress: below that a radius counts as
+    /// that (a particle at a free surface of cohesionless material has σm near 0).
+    fn pressure_mismatch(&self, mean: &[f64], stress: &[[f64; 3]]) -> f64 {
+        let tol = self.params.pressure_tolerance;
+        let floor = 1e-3 * self.params.step.scaling.stress();
+        let areas = self.cells.areas();
+        let mut worst = 0.0f64;
+        for k in 0..self.particles.len() {
+            if areas[k] == 0.0 {
+                continue;
+            }
+            let Some(mc) = self.materials[self.particles.material[k]].mohr_coulomb() else {
+                continue;
+            };
+            if mc.is_associated() {
+                continue;
+            }
+            let (sp, cp) = (mc.sin_friction(), mc.cos_friction());
+            let sq = mc.dilation_rad().sin();
+            let c = self.particles.cohesion[k];
+            let apex = talus_material::apex_mean_stress(c, sp, cp);
+            let s = stress[k];
+            let m = 0.5 * (s[0] + s[1]);
+            let q = 0.5 * (s[0] - s[1]).hypot(2.0 * s[2]);
+            // The radius of the cone at σm = x for an estimate e, and the true one (e = x).
+            let radius = |e: f64, x: f64| c * cp - e.min(apex) * (sp - sq) - x * sq;
+            let r_true = radius(m, m).max(floor);
+            let r_hat = radius(mean[k], m).max(floor);
+            let e = if q >= r_hat * (1.0 - tol) {
+                (r_hat - r_true).abs() / r_true
+            } else {
+                (q - r_true).max(0.0) / r_true
+            };
+            worst = worst.max(e);
+        }
+        worst
     }
 
     /// The potential contacts of a step of size `dt` from the current state, each with its
@@ -681,6 +821,7 @@ impl Simulation {
         contacts: &'a [Contact],
         params: &'a StepParams,
         held: &'a [bool],
+        mean_stress: Option<&'a [f64]>,
     ) -> StepInput<'a> {
         StepInput {
             particles: &self.particles,
@@ -691,6 +832,7 @@ impl Simulation {
             effects: &self.effects,
             params,
             held,
+            mean_stress,
         }
     }
 
@@ -734,7 +876,8 @@ impl Simulation {
     pub fn next_program(&self) -> Result<(talus_conic::Problem, StepLayout), PfemError> {
         let contacts = self.contacts(self.params.step.dt);
         let held = self.unsupported(&contacts)?;
-        assemble(&self.input(&contacts, &self.params.step, &held))
+        let mean = self.initial_mean_stress();
+        assemble(&self.input(&contacts, &self.params.step, &held, mean.as_deref()))
     }
 
     /// Solves the first program of the next step (size Δt) without advancing the state (the
@@ -742,7 +885,8 @@ impl Simulation {
     pub fn solve_next(&self) -> Result<StepResult, PfemError> {
         let contacts = self.contacts(self.params.step.dt);
         let held = self.unsupported(&contacts)?;
-        solve_step(&self.input(&contacts, &self.params.step, &held))
+        let mean = self.initial_mean_stress();
+        solve_step(&self.input(&contacts, &self.params.step, &held, mean.as_deref()))
     }
 
     /// Updates the particles with a converged step (DESIGN.md §3, item 4) and rebuilds the

@@ -30,6 +30,16 @@
 //! the two agree ([`crate::simulation`]). At the fixed point the gap after the step is z_p ≥ 0
 //! with p · gap = 0: Coulomb friction with no dilation.
 //!
+//! Non-associated flow (ψ < φ). By default the cones of such a material are the Davis reduced
+//! strength, associated on φ*. With mean-stress estimates ([`StepInput::mean_stress`]) they
+//! are instead cones of friction angle ψ through the true yield surface at the estimated mean
+//! stress σ̂m (Krabbenhøft, Karim, Lyamin & Sloan 2012; for ψ = 0 the cylinder
+//! ‖(σxx − σyy, 2τxy)‖ ≤ 2c cos φ − 2σ̂m sin φ), each with the tension cut-off
+//! σxx + σyy ≤ 2c cot φ: the flow is that of the plastic potential of dilation ψ, and a
+//! cohesionless material dissipates energy when it flows, which on the associated cone it
+//! does not. [`crate::Simulation`] takes σ̂m from σ_n, and iterates it to the solved mean
+//! stress or not ([`crate::NonAssociated`]).
+//!
 //! Only the effects a scene switches on enter: no inertial variables when quasi-static, no
 //! yield cones without plasticity, no contact variables without contact.
 
@@ -38,7 +48,9 @@ use std::time::Instant;
 use talus_conic::{
     ConBlock, ProblemBuilder, ProblemCounts, Settings, Solution, SolveStatus, VarBlock, solve,
 };
-use talus_material::{MaterialParams, mohr_coulomb_cone_rows};
+use talus_material::{
+    MaterialParams, apex_mean_stress, fixed_pressure_cone_rows, mohr_coulomb_cone_rows,
+};
 use talus_smoothing::SmoothingCells;
 
 use crate::boundary::{Contact, RigidBoundary};
@@ -110,6 +122,12 @@ pub struct StepInput<'a> {
     /// per particle, or empty for none. [`crate::Simulation`] holds the parts of the mesh that
     /// nothing supports, which a quasi-static step cannot carry.
     pub held: &'a [bool],
+    /// How the cones of non-associated materials (ψ < φ) are written. `None`: the Davis
+    /// reduced strength, associated on φ*. `Some(σ̂m)`, one mean stress per particle (Pa,
+    /// tension positive): the fixed-pressure cones of
+    /// [`talus_material::fixed_pressure_cone_rows`] at σ̂m with a tension cut-off, flowing by
+    /// the potential of dilation ψ; the caller iterates σ̂m to the solved mean stress.
+    pub mean_stress: Option<&'a [f64]>,
 }
 
 /// What a solved step gives back, in SI.
@@ -155,6 +173,9 @@ pub struct StepLayout {
     pub friction: Option<ConBlock>,
     /// One SOC(3) per plastic cell.
     pub yield_cones: Option<ConBlock>,
+    /// σxx + σyy ≤ 2c cot φ of each fixed-pressure cone (non-associated materials under
+    /// [`StepInput::mean_stress`], φ > 0).
+    pub tension_cutoffs: Option<ConBlock>,
     /// The stress variable index (in cells) of each particle, `usize::MAX` for none.
     pub cell_of: Vec<usize>,
     /// The equilibrium row of each degree of freedom, `usize::MAX` for none.
@@ -176,8 +197,21 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
         effects,
         params,
         held,
+        mean_stress,
     } = *input;
     params.validate()?;
+    if let Some(m) = mean_stress
+        && m.len() != particles.len()
+    {
+        return Err(invalid(
+            "mean_stress",
+            format!(
+                "one mean stress per particle: {} for {}",
+                m.len(),
+                particles.len()
+            ),
+        ));
+    }
     if !held.is_empty() && held.len() != particles.len() {
         return Err(invalid(
             "held",
@@ -239,6 +273,22 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
         effects.plasticity && materials[particles.material[k]].mohr_coulomb().is_some()
     };
     let n_plastic = (0..n).filter(|&k| cell_of[k] != NONE && plastic(k)).count();
+    // The fixed-pressure cones of non-associated materials, each with a tension cut-off.
+    let fixed_pressure = |k: usize| -> bool {
+        mean_stress.is_some()
+            && materials[particles.material[k]]
+                .mohr_coulomb()
+                .is_some_and(|mc| !mc.is_associated())
+    };
+    let cut_off = |k: usize| -> bool {
+        fixed_pressure(k)
+            && materials[particles.material[k]]
+                .mohr_coulomb()
+                .is_some_and(|mc| mc.sin_friction() > 0.0)
+    };
+    let n_cut = (0..n)
+        .filter(|&k| cell_of[k] != NONE && plastic(k) && cut_off(k))
+        .count();
     let contacts: &[Contact] = if effects.contact { contacts } else { &[] };
     let mut shear_of = vec![NONE; contacts.len()];
     let mut n_shear = 0;
@@ -257,7 +307,7 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
 
     // Phase 2: declare the blocks.
     let mut b = ProblemBuilder::with_capacity(
-        cells.internal_force_nnz() + n_rows + 2 * contacts.len() + 9 * n_plastic,
+        cells.internal_force_nnz() + n_rows + 2 * contacts.len() + 9 * n_plastic + 2 * n_cut,
         9 * n_cells + n_rows,
     );
     let stress = (n_cells > 0)
@@ -281,6 +331,9 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
         .transpose()?;
     let yield_cones = (n_plastic > 0)
         .then(|| b.add_second_order_cones("mohr_coulomb", 3, n_plastic))
+        .transpose()?;
+    let tension_cutoffs = (n_cut > 0)
+        .then(|| b.add_nonnegatives("tension_cutoff", n_cut))
         .transpose()?;
 
     // Phase 3: complementary energy ½ A_k Δσᵀ C Δσ (eq. A5), scaled by 1/(S L²).
@@ -403,10 +456,13 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
         }
     }
 
-    // Phase 6: Mohr-Coulomb cones, s = b − Aσ ∈ SOC(3) (DESIGN.md §2), with the Davis
-    // reduced strength for non-associated flow: c* = βc_k, tan φ* = β tan φ.
+    // Phase 6: Mohr-Coulomb cones, s = b − Aσ ∈ SOC(3) (DESIGN.md §2). Non-associated
+    // materials: the Davis reduced strength (c* = βc_k, tan φ* = β tan φ), or with mean
+    // stress estimates the fixed-pressure cone and the tension cut-off 2c cot φ − (σxx + σyy)
+    // ≥ 0.
     if let (Some(sv), Some(yc)) = (stress, yield_cones) {
         let mut cone = 0;
+        let mut cut = 0;
         for k in 0..n {
             let c = cell_of[k];
             if c == NONE || !plastic(k) {
@@ -415,13 +471,24 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
             let mc = materials[particles.material[k]]
                 .mohr_coulomb()
                 .expect("plastic materials have a strength");
-            let beta = mc.davis_factor();
-            let reduced = mc.davis_reduced();
-            let (a, rhs) = mohr_coulomb_cone_rows(
-                beta * particles.cohesion[k],
-                reduced.sin_friction(),
-                reduced.cos_friction(),
-            );
+            let (a, rhs) = match mean_stress {
+                Some(mean) if fixed_pressure(k) => fixed_pressure_cone_rows(
+                    particles.cohesion[k],
+                    mc.sin_friction(),
+                    mc.cos_friction(),
+                    mc.dilation_rad().sin(),
+                    mean[k],
+                ),
+                _ => {
+                    let beta = mc.davis_factor();
+                    let reduced = mc.davis_reduced();
+                    mohr_coulomb_cone_rows(
+                        beta * particles.cohesion[k],
+                        reduced.sin_friction(),
+                        reduced.cos_friction(),
+                    )
+                }
+            };
             for r in 0..3 {
                 b.add_row(
                     yc,
@@ -435,6 +502,19 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
                 )?;
             }
             cone += 1;
+            if let Some(tc) = tension_cutoffs
+                && cut_off(k)
+            {
+                let apex =
+                    apex_mean_stress(particles.cohesion[k], mc.sin_friction(), mc.cos_friction());
+                b.add_row(
+                    tc,
+                    cut,
+                    &[(sv, 3 * c, 1.0), (sv, 3 * c + 1, 1.0)],
+                    2.0 * apex / s_ref,
+                )?;
+                cut += 1;
+            }
         }
     }
 
@@ -450,6 +530,7 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
             contact_normal,
             friction,
             yield_cones,
+            tension_cutoffs,
             cell_of,
             row_of,
             shear_of,

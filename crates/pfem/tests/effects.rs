@@ -130,3 +130,55 @@ fn gravity_off_leaves_a_block_at_rest() {
         assert!((p[0] - q[0]).abs() < 1e-9 && (p[1] - q[1]).abs() < 1e-9);
     }
 }
+
+/// Non-associated flow costs tension cut-offs only when written with fixed-pressure cones:
+/// the Davis method and associated materials build none; a material with ψ < φ under
+/// [`talus_pfem::NonAssociated::LaggedPressure`] or `FixedPressure` one per cone, and the same
+/// cones.
+#[test]
+fn tension_cut_offs_only_for_fixed_pressure_cones() {
+    use talus_pfem::NonAssociated;
+    let material = |psi: f64| {
+        talus_material::MaterialParams::new(
+            2000.0,
+            talus_material::ElasticParams::new(1e8, 0.3).unwrap(),
+            Some(talus_material::MohrCoulombParams::new(1e4, 30.0, psi).unwrap()),
+        )
+        .unwrap()
+    };
+    let build = |psi: f64, method: NonAssociated| {
+        let mut e = effects(Inertia::Dynamic, true);
+        e.plasticity = true;
+        let mut p = params(0.01, Scaling::for_body(1.0, 2000.0, G, 1e4));
+        p.non_associated = method;
+        Simulation::new(
+            block_particles([0.0, 0.0], 2.0, 1.0, 0.0, 0.25),
+            vec![material(psi)],
+            vec![plane(
+                [0.0, 0.0],
+                0.0,
+                talus_pfem::ContactLaw::Frictional { friction_deg: 30.0 },
+            )],
+            e,
+            p,
+        )
+        .unwrap()
+    };
+    let davis = counts_and_layout(&build(0.0, NonAssociated::Davis));
+    assert!(davis.1.tension_cutoffs.is_none());
+    let cones = davis.0.second_order_cones;
+    assert!(cones > 0);
+    for method in [NonAssociated::LaggedPressure, NonAssociated::FixedPressure] {
+        let (counts, layout) = counts_and_layout(&build(0.0, method));
+        assert_eq!(counts.second_order_cones, cones, "{method:?}");
+        assert_eq!(layout.tension_cutoffs.unwrap().len(), cones, "{method:?}");
+        assert_eq!(
+            counts.nonnegative_rows,
+            davis.0.nonnegative_rows + cones,
+            "{method:?}"
+        );
+        // An associated material keeps its cone and needs no cut-off.
+        let (_, layout) = counts_and_layout(&build(30.0, method));
+        assert!(layout.tension_cutoffs.is_none(), "{method:?}");
+    }
+}

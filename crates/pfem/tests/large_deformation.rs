@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use common::*;
 use talus_material::{ElasticParams, MaterialParams, MohrCoulombParams};
-use talus_pfem::{ContactLaw, Inertia, Particles, Remeshing, Scaling, Simulation};
+use talus_pfem::{ContactLaw, Inertia, NonAssociated, Particles, Remeshing, Scaling, Simulation};
 
 const DT: f64 = 0.01;
 
@@ -52,15 +52,36 @@ fn scene(
     height: f64,
     cohesion: f64,
 ) -> Simulation {
+    scene_with(
+        particles,
+        material,
+        law,
+        height,
+        cohesion,
+        NonAssociated::Davis,
+    )
+}
+
+/// As [`scene`], with non-associated flow written as `method` says.
+fn scene_with(
+    particles: Particles,
+    material: MaterialParams,
+    law: ContactLaw,
+    height: f64,
+    cohesion: f64,
+    method: NonAssociated,
+) -> Simulation {
     let mut e = effects(Inertia::Dynamic, true);
     e.plasticity = material.mohr_coulomb().is_some();
     e.remeshing = Remeshing::EveryStep;
+    let mut p = params(DT, Scaling::for_body(height, 2000.0, G, cohesion));
+    p.non_associated = method;
     Simulation::new(
         particles,
         vec![material],
         vec![plane([0.0, 0.0], 0.0, law)],
         e,
-        params(DT, Scaling::for_body(height, 2000.0, G, cohesion)),
+        p,
     )
     .unwrap()
 }
@@ -278,19 +299,30 @@ fn heap_slopes(sim: &Simulation, h: f64) -> (f64, f64, f64, f64) {
 }
 
 /// A 4 m × 4 m column of cohesionless Mohr-Coulomb material (c = 0, φ = 30°, ψ = 0; the
-/// step solves the Davis reduced strength, tan φ* = β tan φ, φ* = 26.6°), spacing 0.4 m,
+/// step solves the Davis reduced strength, tan φ* = β tan φ, φ* = 26.6°, unless
+/// [`collapse_heap_with`] says otherwise), spacing 0.4 m,
 /// E = 10 MPa, with free sides, released from rest on a base with `law` and run for 3 s.
 /// Gives the run, the flank angles, the height and the mean slope (degrees).
 fn collapse_heap(law: ContactLaw, label: &str) -> (Run, f64, f64, f64, f64) {
+    collapse_heap_with(law, label, NonAssociated::Davis)
+}
+
+/// As [`collapse_heap`], with the non-associated flow written as `method` says.
+fn collapse_heap_with(
+    law: ContactLaw,
+    label: &str,
+    method: NonAssociated,
+) -> (Run, f64, f64, f64, f64) {
     let start = Instant::now();
     let (h, width, height, phi) = (0.4, 4.0, 4.0, 30.0);
     let particles = rectangles(&[([0.0, 0.0], width, height)], h, 0.0);
-    let mut sim = scene(
+    let mut sim = scene_with(
         particles,
         mohr_coulomb_psi(1e7, 0.0, phi, 0.0),
         law,
         height,
         0.0,
+        method,
     );
     let r = run(&mut sim, 300, label);
     summary(label, &sim, &r, start);
@@ -334,8 +366,11 @@ fn a_cohesionless_heap_collapses_to_below_its_angle_of_repose() {
     check_heap_shape(left, right, hf, mean);
 }
 
-/// The heap comes to rest within 3 s. It does not: particles ejected from the collapsing
-/// front (see above) still slide at 6.1 m/s at t = 3 s.
+/// The heap comes to rest within 3 s. It does not with the Davis method: particles ejected
+/// from the collapsing front (see above) still slide at 6.1 m/s at t = 3 s. The cause is the
+/// flow rule: the associated cone of a cohesionless material (Davis: c* = 0 on φ*)
+/// dissipates no energy when it flows (σ : ε̇ᵖ = c* cot φ* tr ε̇ᵖ = 0), so only the base
+/// and the time stepping take the energy out. The lagged-pressure cones below stop.
 #[test]
 #[ignore = "fails: particles ejected from the collapse front at 10 m/s still slide at 6 m/s at t = 3 s"]
 fn a_cohesionless_heap_comes_to_rest() {
@@ -357,6 +392,58 @@ fn a_cohesionless_heap_comes_to_rest() {
 fn a_cohesionless_heap_on_a_rough_base() {
     let (_, left, right, hf, mean) = collapse_heap(ContactLaw::Rough, "heap, rough base");
     check_heap_shape(left, right, hf, mean);
+}
+
+/// The heap of [`collapse_heap`] on a rough base with the fixed-pressure cones: the true
+/// strength (φ = 30°, not φ* = 26.6°) with flow by the potential of ψ = 0, so that the
+/// flowing material dissipates energy by friction (the associated cone of a cohesionless
+/// material, the Davis method's, dissipates none).
+///
+/// Bars, from the physics before the run: the heap's shape bars; at rest by t = 3 s (a
+/// granular column of aspect ratio 2 stops within a few √(H/g) = 0.63 s in experiments);
+/// and no particle thrown far out: the half width below 10 m (2D collapse experiments give
+/// a runout of about 1.2 a L = 4.8 m beyond each side here, a half width of 6.8 m).
+///
+/// Measured (lagged pressure): at rest from t = 2.94 s, final largest speed 0.017 m/s;
+/// flanks 9.2° and 11.8°, height 2.20 m, half width 8.26 m (Davis: 19.5 m, still sliding at
+/// 6 m/s); 9 of 300 steps retried, 822 solves; about 16 s.
+#[test]
+fn a_cohesionless_heap_with_lagged_pressure_cones_comes_to_rest() {
+    let label = "heap, rough base, lagged-pressure cones";
+    let (r, left, right, hf, mean) =
+        collapse_heap_with(ContactLaw::Rough, label, NonAssociated::LaggedPressure);
+    check_heap_shape(left, right, hf, mean);
+    let half = hf / mean.to_radians().tan();
+    assert!(half < 10.0, "half width {half} m");
+    let v = *r.max_speed.last().unwrap();
+    assert!(
+        v < REST_SPEED,
+        "still moving at {v} m/s (at rest from {:?})",
+        r.rest_time()
+    );
+}
+
+/// The same with the mean stress iterated to its fixed point in every step.
+///
+/// Measured: it fails the rest bar, still moving at 0.12 m/s at t = 3 s; flanks 12.4° and
+/// 13.5°, height 2.34 m, half width 8.37 m; and the fixed point is expensive: 299 of 300
+/// steps were retried with Δt halved (the secant-accelerated iteration does not reach 10⁻² of
+/// the yield radius within 10 solves at Δt = 0.01 s), 16,896 solves, about 500 s.
+#[test]
+#[ignore = "fails: still moving at 0.12 m/s at t = 3 s, and takes about 500 s (16,896 solves)"]
+fn a_cohesionless_heap_with_fixed_pressure_cones_comes_to_rest() {
+    let label = "heap, rough base, fixed-pressure cones";
+    let (r, left, right, hf, mean) =
+        collapse_heap_with(ContactLaw::Rough, label, NonAssociated::FixedPressure);
+    check_heap_shape(left, right, hf, mean);
+    let half = hf / mean.to_radians().tan();
+    assert!(half < 10.0, "half width {half} m");
+    let v = *r.max_speed.last().unwrap();
+    assert!(
+        v < REST_SPEED,
+        "still moving at {v} m/s (at rest from {:?})",
+        r.rest_time()
+    );
 }
 
 /// Elastic columns 4 m high, two spacings (0.5 m) and one spacing (0.25 m) wide at spacing

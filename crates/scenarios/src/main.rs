@@ -112,20 +112,27 @@ fn main() -> ExitCode {
                         Some(talus_scenarios::scene::WeatheringSpec::Front { .. })
                     ) =>
                 {
-                    let kappa = match &scene.weathering {
+                    let (kappa, clock) = match &scene.weathering {
                         Some(talus_scenarios::scene::WeatheringSpec::Front {
-                            time_scale, ..
-                        }) => *time_scale,
-                        _ => 1.0,
+                            time_scale,
+                            clock,
+                            ..
+                        }) => (*time_scale, *clock),
+                        _ => (1.0, talus_pfem::front::ClockMode::Paused),
+                    };
+                    let clock = match clock {
+                        talus_pfem::front::ClockMode::Paused => "paused while anything moves",
+                        talus_pfem::front::ClockMode::Continuous => "never paused",
                     };
                     println!(
-                        "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; weathering front with κ = {:e}, debris kept, Δt = {} s for {} s",
+                        "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; weathering front with κ = {:e} ({}), debris kept, Δt = {} s for {} s",
                         path.display(),
                         sim.particles().len(),
                         sim.triangles().len(),
                         sim.materials().len(),
                         sim.boundaries().len(),
                         kappa,
+                        clock,
                         scene.time.dt,
                         scene.time.duration
                     );

@@ -190,6 +190,11 @@ pub enum WeatheringSpec {
         /// particle of the body (the paper's "any point").
         #[serde(default)]
         start_area: f64,
+        /// `"paused"` (weathering stops while anything moves, as the paper's section 6
+        /// describes) or `"continuous"` (t_real = κ t_sim throughout, as the real times the
+        /// paper reports amount to). Default `"paused"`.
+        #[serde(default, deserialize_with = "de_clock")]
+        clock: talus_pfem::front::ClockMode,
     },
 }
 
@@ -207,6 +212,7 @@ impl WeatheringSpec {
             stop_speed,
             quiet_time,
             start_area,
+            clock,
             ..
         } = self
         else {
@@ -242,6 +248,7 @@ impl WeatheringSpec {
                 quiet_time: *quiet_time,
                 start_area: *start_area,
             },
+            clock: *clock,
         };
         params.validate("weathering").map_err(|e| match e {
             talus_pfem::PfemError::InvalidInput { field, reason } => {
@@ -556,6 +563,16 @@ pub struct SolverParams {
     /// Default 10⁻³.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub slip_tolerance: Option<f64>,
+    /// How the cones of non-associated materials (ψ < φ) are written: `"davis"` (the Davis
+    /// reduced strength, associated on φ*) or `"fixed-pressure"` (the true strength, flow by
+    /// the potential of dilation ψ, the mean stress iterated to a fixed point). Default
+    /// `"davis"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub non_associated: Option<talus_pfem::NonAssociated>,
+    /// The mean-stress fixed point's tolerance, a fraction of the yield radius, in (0, 1).
+    /// Default 10⁻².
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pressure_tolerance: Option<f64>,
 }
 
 /// The `[scaling]` table: the reference stress and length of the cone program (the answer
@@ -853,6 +870,12 @@ impl Scene {
         if let Some(t) = self.solver.slip_tolerance {
             params.slip_tolerance = t;
         }
+        if let Some(m) = self.solver.non_associated {
+            params.non_associated = m;
+        }
+        if let Some(t) = self.solver.pressure_tolerance {
+            params.pressure_tolerance = t;
+        }
         Ok(params)
     }
 }
@@ -887,6 +910,21 @@ fn de_point<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::E
 }
 
 /// Reads a list of polylines `[[[x, y], …], …]` (see [`de_point`]).
+/// `clock = "paused" | "continuous"`, with an error that names the field (serde's own names
+/// only the `[weathering]` table of an internally tagged enum).
+fn de_clock<'de, D: Deserializer<'de>>(
+    deserializer: D,
+) -> Result<talus_pfem::front::ClockMode, D::Error> {
+    let v = String::deserialize(deserializer)?;
+    match v.as_str() {
+        "paused" => Ok(talus_pfem::front::ClockMode::Paused),
+        "continuous" => Ok(talus_pfem::front::ClockMode::Continuous),
+        _ => Err(serde::de::Error::custom(format_args!(
+            "clock must be \"paused\" or \"continuous\", got {v:?}"
+        ))),
+    }
+}
+
 fn de_polylines<'de, D: Deserializer<'de>>(
     deserializer: D,
 ) -> Result<Vec<Vec<[f64; 2]>>, D::Error> {

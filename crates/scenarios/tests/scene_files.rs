@@ -628,7 +628,8 @@ fn the_effect_switches_reach_the_simulation() {
 fn the_parameters_reach_the_simulation() {
     let text = format!(
         "{BASE}\n[mesh]\nalpha = 1.4\n\n[solver]\ntolerance = 1e-9\nmax_iterations = 50\n\
-         kkt = \"qdldl\"\nmax_halvings = 2\nfriction_iterations = 5\nslip_tolerance = 1e-4\n\n\
+         kkt = \"qdldl\"\nmax_halvings = 2\nfriction_iterations = 5\nslip_tolerance = 1e-4\n\
+         non_associated = \"lagged-pressure\"\npressure_tolerance = 0.05\n\n\
          [scaling]\nstress = 1.0e4\nlength = 2.0\n"
     )
     .replacen("duration = 0.1", "duration = 0.1\ntheta2 = 0.5", 1);
@@ -638,6 +639,21 @@ fn the_parameters_reach_the_simulation() {
     assert_eq!(p.max_halvings, 2);
     assert_eq!(p.friction_iterations, 5);
     assert_eq!(p.slip_tolerance, 1e-4);
+    assert_eq!(
+        p.non_associated,
+        talus_scenarios::pfem::NonAssociated::LaggedPressure
+    );
+    assert_eq!(p.pressure_tolerance, 0.05);
+    for bad in ["0.0", "1.0", "nan"] {
+        let e = refused(&text.replacen(
+            "pressure_tolerance = 0.05",
+            &format!("pressure_tolerance = {bad}"),
+            1,
+        ));
+        assert!(e.contains("solver.pressure_tolerance"), "{e}");
+    }
+    let e = refused(&text.replacen("\"lagged-pressure\"", "\"mapped\"", 1));
+    assert!(e.contains("non_associated"), "{e}");
     assert_eq!((p.step.dt, p.step.theta1, p.step.theta2), (0.01, 1.0, 0.5));
     assert_eq!(p.step.gravity, [0.0, -10.0]);
     assert_eq!(p.step.scaling, Scaling::new(1.0e4, 2.0).unwrap());
@@ -666,6 +682,15 @@ fn the_documented_defaults_hold() {
     assert_eq!(defaults.alpha, 1.3);
     assert_eq!((p.max_halvings, p.friction_iterations), (4, 10));
     assert_eq!(p.slip_tolerance, 1e-3);
+    assert_eq!(
+        p.non_associated,
+        talus_scenarios::pfem::NonAssociated::Davis
+    );
+    assert_eq!(p.pressure_tolerance, 1e-2);
+    assert_eq!(
+        (defaults.non_associated, defaults.pressure_tolerance),
+        (p.non_associated, p.pressure_tolerance)
+    );
     assert_eq!(p.step.solver.tol_gap_abs, 1e-8);
     assert_eq!(p.step.solver.max_iter, 200);
     assert_eq!(p.step.solver.kkt_solver, KktSolver::DEFAULT);
@@ -843,6 +868,28 @@ fn bad_front_weathering_values_are_refused_naming_the_field() {
         params.motion,
         talus_scenarios::pfem::front::MotionThresholds::default()
     );
+    assert_eq!(
+        params.clock,
+        talus_scenarios::pfem::front::ClockMode::Paused,
+        "weathering pauses during motion unless the scene says otherwise"
+    );
+    let continuous = Scene::from_toml_str(&text.replacen(
+        "time_scale = 1.0e10",
+        "time_scale = 1.0e10\nclock = \"continuous\"",
+        1,
+    ))
+    .unwrap();
+    assert_eq!(
+        continuous
+            .weathering
+            .as_ref()
+            .unwrap()
+            .front_params()
+            .unwrap()
+            .unwrap()
+            .clock,
+        talus_scenarios::pfem::front::ClockMode::Continuous
+    );
     let with = |from: &str, to: &str| {
         assert!(text.contains(from), "the fixture has no {from:?}");
         text.replacen(from, to, 1)
@@ -891,6 +938,13 @@ fn bad_front_weathering_values_are_refused_naming_the_field() {
                 "time_scale = 1.0e10\nquiet_time = -1.0",
             ),
             "weathering.quiet_time",
+        ),
+        (
+            with(
+                "time_scale = 1.0e10",
+                "time_scale = 1.0e10\nclock = \"sometimes\"",
+            ),
+            "clock",
         ),
         (
             with(

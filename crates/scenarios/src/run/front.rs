@@ -2,9 +2,9 @@
 //! figs. 11-14).
 //!
 //! The cliff starts from its geostatic state. Each step of Δt the [`FrontClock`] advances the
-//! real time (κ Δt while weathering, Δt during a landslide), the front damages the particles
-//! (eqs. 21-22), and one dynamic step is solved; the debris stays, flows and piles up at the
-//! toe. The series has one row per step; frames and field plots are written at the paper's
+//! real time (κ Δt while weathering; during a landslide Δt, or κ Δt with a continuous clock),
+//! the front damages the particles (eqs. 21-22), and one dynamic step is solved; the debris
+//! stays, flows and piles up at the toe. The series has one row per step; frames and field plots are written at the paper's
 //! snapshot times; the summary holds the crest retreat against the front's depth, the
 //! landslides, the final deposit against the Fisher-Lehmann model, the mass and area balance
 //! and the run's cost.
@@ -15,7 +15,7 @@ use std::time::Instant;
 use serde::Serialize;
 use talus_pfem::front::{FrontClock, FrontParams, FrontWeathering, Phase, PhaseChange};
 use talus_pfem::geometry::Polyline;
-use talus_pfem::reduction::crest;
+use talus_pfem::reduction::{crest, undisturbed_crest};
 use talus_pfem::{PfemError, Simulation, StepReport};
 
 use super::{RunError, RunOptions, Summary, frame, write_summary};
@@ -129,6 +129,9 @@ pub struct CostSummary {
 pub struct FrontSummary {
     /// The speed-up ratio κ.
     pub time_scale: f64,
+    /// Whether weathering paused while something moved (`"paused"`) or not
+    /// (`"continuous"`).
+    pub clock: talus_pfem::front::ClockMode,
     /// v_front (m/s of real time).
     pub front_speed: f64,
     /// v_front (m per year).
@@ -281,8 +284,11 @@ pub(super) fn run_front(
     } else {
         None
     };
-    let crest_ratio =
-        |sim: &Simulation| crest(sim, hi, tolerance).map(|c| (c[0] - crest0[0]) / height);
+    // The crest of the undisturbed zone (DESIGN.md §6): a particle of a landslide still on
+    // the top level, or debris left there, is not the crest.
+    let displaced = DISPLACED_RATIO * height;
+    let crest_now = move |sim: &Simulation| undisturbed_crest(sim, hi, tolerance, displaced);
+    let crest_ratio = |sim: &Simulation| crest_now(sim).map(|c| (c[0] - crest0[0]) / height);
     let mut row = Vec::with_capacity(FRONT_COLUMNS.len());
     let mut write_row = |sim: &Simulation,
                          clock: &FrontClock,
@@ -292,7 +298,7 @@ pub(super) fn run_front(
                          wall: f64|
      -> Result<(), RunError> {
         let p = sim.particles();
-        let c = crest(sim, hi, tolerance);
+        let c = crest_now(sim);
         row.clear();
         row.extend([
             sim.time(),
@@ -515,6 +521,7 @@ pub(super) fn run_front(
     let final_pen = penetration(&sim);
     summary.front = Some(FrontSummary {
         time_scale: clock.params().time_scale,
+        clock: clock.params().clock,
         front_speed: front.front_speed(),
         front_speed_per_year: front.front_speed() * talus_pfem::material::SECONDS_PER_YEAR,
         width: front.width(),

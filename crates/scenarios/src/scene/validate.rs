@@ -333,6 +333,14 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
     if let Some(t) = s.slip_tolerance {
         p.positive("solver.slip_tolerance", t);
     }
+    if let Some(t) = s.pressure_tolerance
+        && !(t > 0.0 && t < 1.0)
+    {
+        p.push(
+            "solver.pressure_tolerance",
+            format!("must lie in (0, 1), got {t}"),
+        );
+    }
 
     // [scaling]
     if let Some(stress) = scene.scaling.stress {
