@@ -23,67 +23,64 @@ fn front(s: &Summary) -> &FrontSummary {
     s.front.as_ref().expect("a front run has a front summary")
 }
 
-#[test]
-fn the_coarse_short_run_conserves_mass_pauses_weathering_and_matches_its_snapshot() {
-    let name = "nonuniform-weathering-coarse-short";
-    let scene = Scene::from_file(fixture(name)).unwrap();
+/// Runs `scene` without frames; gives the summary and the series.
+fn run_scene(name: &str, scene: &Scene) -> (Summary, talus_scenarios::output::SeriesTable) {
     let dir = tmp(name);
     let mut options = RunOptions::new(&dir);
     options.progress = false;
     options.frames = false;
-    let summary = run(&scene, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let summary = run(scene, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
     for file in [
         "summary.json",
         "series.csv",
         "crest_retreat.svg",
         "profile-t00.00.svg",
         "damage-t00.00.svg",
-        "profile-t01.50.svg",
-        "damage-t01.50.svg",
     ] {
         assert!(dir.join(file).is_file(), "{file} missing");
     }
     let series = talus_scenarios::output::read_csv(dir.join("series.csv")).unwrap();
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(summary.status, "completed");
-    let f = front(&summary);
+    (summary, series)
+}
 
-    // No particle is created or lost, and the mass is exact.
+/// No particle is created or lost, the mass is exact, nothing sinks into the base, and the
+/// area drifts by less than 3%.
+fn check_balance(f: &FrontSummary) {
     let b = &f.balance;
     assert_eq!(b.particles[0], b.particles[1]);
     assert_eq!(b.mass[0], b.mass[1]);
     assert!(b.final_penetration <= 0.01 * b.mean_spacing, "{b:?}");
     assert!(b.area_drift.abs() < 0.03, "{b:?}");
+}
 
-    // The clock: real time is κ times the weathering phases plus the dynamic ones, and the
-    // front is v_front times that.
+/// The fixture: a continuous clock (t_real = κ t_sim throughout) and ψ = 0 on lagged-pressure
+/// cones, with its rounded summary under insta.
+#[test]
+fn the_coarse_short_run_conserves_mass_keeps_the_clock_and_matches_its_snapshot() {
+    let name = "nonuniform-weathering-coarse-short";
+    let scene = Scene::from_file(fixture(name)).unwrap();
+    let (summary, _) = run_scene(name, &scene);
+    let f = front(&summary);
+    check_balance(f);
+    let b = &f.balance;
+
+    // The clock: real time is κ times the simulated time, whatever moved, and the front is
+    // v_front times that.
     let t = summary.simulated_time;
     assert!(
         (f.weathering_time + f.dynamic_time - t).abs() < 1e-9,
         "{f:?}"
     );
-    let t_real = f.time_scale * f.weathering_time + f.dynamic_time;
+    let t_real = f.time_scale * t;
     assert!((f.final_real_time - t_real).abs() <= 1e-9 * t_real);
     assert!((f.final_front_depth - f.front_speed * t_real).abs() <= 1e-9 * f.final_front_depth);
     assert!((f.front_speed * SECONDS_PER_YEAR - 0.01).abs() < 1e-15);
 
-    // The first landslide sets off and stops the front: once it started, the front's depth
-    // stands still (κ = 1 makes it advance by v_front Δt, about 3 nm a step).
     assert!(!f.motions.is_empty(), "no landslide in {t} s");
     let m = &f.motions[0];
     assert!(m.max_speed > 0.5, "{m:?}");
-    let wf = series.column("wf_over_h").unwrap();
-    let phase = series.column("phase").unwrap();
-    let first_dynamic = phase.iter().position(|&p| p == 1.0).unwrap();
-    let frozen = wf[first_dynamic];
-    for (k, (&p, &w)) in phase.iter().zip(wf).enumerate().skip(first_dynamic) {
-        if p == 1.0 {
-            assert!(
-                (w - frozen).abs() < 1e-6,
-                "row {k}: WF/H {w} moved from {frozen}"
-            );
-        }
-    }
 
     let rounded = format!(
         "{} particles; t = {:.2} s: WF/H = {:.4}, CR/H = {}, weathering {:.2} s, dynamic {:.2} s; \
@@ -100,4 +97,43 @@ fn the_coarse_short_run_conserves_mass_pauses_weathering_and_matches_its_snapsho
         b.area_drift,
     );
     insta::assert_snapshot!("coarse_short", rounded);
+}
+
+/// The same scene with the paused clock, for 1 s: the first landslide sets off and stops the
+/// front; once it started, the front's depth stands still (κ = 1 makes it advance by
+/// v_front Δt, about 3 nm a step), and real time is κ times the weathering phases plus the
+/// dynamic ones.
+#[test]
+fn with_the_paused_clock_a_landslide_stops_the_front() {
+    let name = "nonuniform-weathering-coarse-short";
+    let text = std::fs::read_to_string(fixture(name)).unwrap();
+    let text = text
+        .replacen("clock = \"continuous\"", "clock = \"paused\"", 1)
+        .replacen("duration = 1.5 ", "duration = 1.0 ", 1);
+    assert!(text.contains("clock = \"paused\"") && text.contains("duration = 1.0 "));
+    let scene = Scene::from_toml_str(&text).unwrap();
+    let (summary, series) = run_scene("paused", &scene);
+    let f = front(&summary);
+    check_balance(f);
+    let t = summary.simulated_time;
+    assert!(
+        (f.weathering_time + f.dynamic_time - t).abs() < 1e-9,
+        "{f:?}"
+    );
+    assert!(f.dynamic_time > 0.0, "{f:?}");
+    let t_real = f.time_scale * f.weathering_time + f.dynamic_time;
+    assert!((f.final_real_time - t_real).abs() <= 1e-9 * t_real);
+    assert!(!f.motions.is_empty(), "no landslide in {t} s");
+    let wf = series.column("wf_over_h").unwrap();
+    let phase = series.column("phase").unwrap();
+    let first_dynamic = phase.iter().position(|&p| p == 1.0).unwrap();
+    let frozen = wf[first_dynamic];
+    for (k, (&p, &w)) in phase.iter().zip(wf).enumerate().skip(first_dynamic) {
+        if p == 1.0 {
+            assert!(
+                (w - frozen).abs() < 1e-6,
+                "row {k}: WF/H {w} moved from {frozen}"
+            );
+        }
+    }
 }
