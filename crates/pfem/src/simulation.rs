@@ -635,17 +635,7 @@ impl Simulation {
                 // The secant step: with the slope σ = Δslip/Δŝ of the last two solves, the
                 // fixed point of the linear model is ŝ + (slip − ŝ)/(1 − σ). The factor is kept
                 // within [0.1, 20], and the estimate non-negative (it is a slip magnitude).
-                let factor = match previous[i] {
-                    Some((e0, s0)) if (c.slip_estimate - e0).abs() > 1e-300 => {
-                        let slope = (slip - s0) / (c.slip_estimate - e0);
-                        if slope < 1.0 {
-                            (1.0 / (1.0 - slope)).clamp(0.1, 20.0)
-                        } else {
-                            20.0
-                        }
-                    }
-                    _ => 1.0,
-                };
+                let factor = secant_factor(previous[i], c.slip_estimate, slip);
                 previous[i] = Some((c.slip_estimate, slip));
                 c.slip_estimate = (c.slip_estimate + factor * error).max(0.0);
             }
@@ -666,17 +656,7 @@ impl Simulation {
                 for (k, (m, s)) in mean.iter_mut().zip(&result.stress).enumerate() {
                     let solved = 0.5 * (s[0] + s[1]);
                     let error = solved - *m;
-                    let factor = match previous_mean[k] {
-                        Some((e0, s0)) if (*m - e0).abs() > 1e-300 => {
-                            let slope = (solved - s0) / (*m - e0);
-                            if slope < 1.0 {
-                                (1.0 / (1.0 - slope)).clamp(0.1, 20.0)
-                            } else {
-                                20.0
-                            }
-                        }
-                        _ => 1.0,
-                    };
+                    let factor = secant_factor(previous_mean[k], *m, solved);
                     previous_mean[k] = Some((*m, solved));
                     *m += factor * error;
                 }
@@ -1022,6 +1002,25 @@ fn nearest_particles(points: &[[f64; 2]], queries: &[[f64; 2]]) -> Vec<usize> {
             best.1
         })
         .collect()
+}
+
+/// The step factor of a secant update on a fixed point x = f(x): with the previous
+/// (estimate, value) pair and the current ones, the slope σ = Δvalue/Δestimate, the fixed
+/// point of the linear model lies at estimate + (value − estimate)/(1 − σ). The factor
+/// 1/(1 − σ) is kept within [0.1, 20] (20 where σ ≥ 1); 1 (plain substitution) without a
+/// previous pair or where the estimate did not move.
+fn secant_factor(previous: Option<(f64, f64)>, estimate: f64, value: f64) -> f64 {
+    match previous {
+        Some((e0, v0)) if (estimate - e0).abs() > 1e-300 => {
+            let slope = (value - v0) / (estimate - e0);
+            if slope < 1.0 {
+                (1.0 / (1.0 - slope)).clamp(0.1, 20.0)
+            } else {
+                20.0
+            }
+        }
+        _ => 1.0,
+    }
 }
 
 #[cfg(test)]
