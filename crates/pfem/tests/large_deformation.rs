@@ -409,9 +409,15 @@ fn a_cohesionless_heap_on_a_rough_base() {
 /// 6 m/s); 9 of 300 steps retried, 822 solves; about 16 s.
 #[test]
 fn a_cohesionless_heap_with_lagged_pressure_cones_comes_to_rest() {
-    let label = "heap, rough base, lagged-pressure cones";
-    let (r, left, right, hf, mean) =
-        collapse_heap_with(ContactLaw::Rough, label, NonAssociated::LaggedPressure);
+    heap_comes_to_rest(
+        "heap, rough base, lagged-pressure cones",
+        NonAssociated::LaggedPressure,
+    );
+}
+
+/// The heap on a rough base with `method`, against the bars above.
+fn heap_comes_to_rest(label: &str, method: NonAssociated) {
+    let (r, left, right, hf, mean) = collapse_heap_with(ContactLaw::Rough, label, method);
     check_heap_shape(left, right, hf, mean);
     let half = hf / mean.to_radians().tan();
     assert!(half < 10.0, "half width {half} m");
@@ -432,17 +438,9 @@ fn a_cohesionless_heap_with_lagged_pressure_cones_comes_to_rest() {
 #[test]
 #[ignore = "fails: still moving at 0.12 m/s at t = 3 s, and takes about 500 s (16,896 solves)"]
 fn a_cohesionless_heap_with_fixed_pressure_cones_comes_to_rest() {
-    let label = "heap, rough base, fixed-pressure cones";
-    let (r, left, right, hf, mean) =
-        collapse_heap_with(ContactLaw::Rough, label, NonAssociated::FixedPressure);
-    check_heap_shape(left, right, hf, mean);
-    let half = hf / mean.to_radians().tan();
-    assert!(half < 10.0, "half width {half} m");
-    let v = *r.max_speed.last().unwrap();
-    assert!(
-        v < REST_SPEED,
-        "still moving at {v} m/s (at rest from {:?})",
-        r.rest_time()
+    heap_comes_to_rest(
+        "heap, rough base, fixed-pressure cones",
+        NonAssociated::FixedPressure,
     );
 }
 
