@@ -868,19 +868,21 @@ fn bad_front_weathering_values_are_refused_naming_the_field() {
         params.motion,
         talus_scenarios::pfem::front::MotionThresholds::default()
     );
+    // The fixture keeps the front moving; without a `clock` line weathering pauses.
     assert_eq!(
         params.clock,
-        talus_scenarios::pfem::front::ClockMode::Paused,
-        "weathering pauses during motion unless the scene says otherwise"
+        talus_scenarios::pfem::front::ClockMode::Continuous
     );
-    let continuous = Scene::from_toml_str(&text.replacen(
-        "time_scale = 1.0e10",
-        "time_scale = 1.0e10\nclock = \"continuous\"",
-        1,
-    ))
-    .unwrap();
+    let line = "clock = \"continuous\"";
+    assert!(text.contains(line));
+    let paused = text
+        .lines()
+        .filter(|l| !l.starts_with(line))
+        .collect::<Vec<_>>()
+        .join("\n");
     assert_eq!(
-        continuous
+        Scene::from_toml_str(&paused)
+            .unwrap()
             .weathering
             .as_ref()
             .unwrap()
@@ -888,7 +890,8 @@ fn bad_front_weathering_values_are_refused_naming_the_field() {
             .unwrap()
             .unwrap()
             .clock,
-        talus_scenarios::pfem::front::ClockMode::Continuous
+        talus_scenarios::pfem::front::ClockMode::Paused,
+        "weathering pauses during motion unless the scene says otherwise"
     );
     let with = |from: &str, to: &str| {
         assert!(text.contains(from), "the fixture has no {from:?}");
@@ -940,10 +943,7 @@ fn bad_front_weathering_values_are_refused_naming_the_field() {
             "weathering.quiet_time",
         ),
         (
-            with(
-                "time_scale = 1.0e10",
-                "time_scale = 1.0e10\nclock = \"sometimes\"",
-            ),
+            with("clock = \"continuous\"", "clock = \"sometimes\""),
             "clock",
         ),
         (
