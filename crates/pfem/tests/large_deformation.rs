@@ -405,8 +405,9 @@ fn a_cohesionless_heap_on_a_rough_base() {
 /// a runout of about 1.2 a L = 4.8 m beyond each side here, a half width of 6.8 m).
 ///
 /// Measured (lagged pressure): at rest from t = 2.94 s, final largest speed 0.017 m/s;
-/// flanks 9.2° and 11.8°, height 2.20 m, half width 8.26 m (Davis: 19.5 m, still sliding at
-/// 6 m/s); 9 of 300 steps retried, 822 solves; about 16 s.
+/// flanks 9.2° and 11.8°, height 2.20 m, half width 8.26 m (Davis: still sliding at 7 m/s on
+/// this base, and a half width of 19.5 m on the frictional one); 9 of 300 steps retried, 822
+/// solves; about 16 s.
 #[test]
 fn a_cohesionless_heap_with_lagged_pressure_cones_comes_to_rest() {
     heap_comes_to_rest(
