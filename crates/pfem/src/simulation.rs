@@ -25,7 +25,8 @@ pub struct SimulationParams {
     pub alpha: f64,
     /// How many times a step that does not converge is retried with Δt halved. Default 4.
     pub max_halvings: u32,
-    /// The most solves of one sub-step in the friction fixed point. Default 10.
+    /// The most solves of one sub-step in the friction fixed point, and in the mean-stress
+    /// fixed point of [`NonAssociated::FixedPressure`] (the two iterate together). Default 10.
     pub friction_iterations: u32,
     /// The friction fixed point stops when μ |slip − estimate| ≤ this fraction of the
     /// particle spacing at every frictional contact. Default 10⁻³.
@@ -600,7 +601,11 @@ impl Simulation {
         // and overshoots where it runs against it.
         let mut previous: Vec<Option<(f64, f64)>> = vec![None; contacts.len()];
         let mut mean = self.initial_mean_stress();
-        let mut previous_mean: Vec<Option<(f64, f64)>> = vec![None; self.particles.len()];
+        let mut previous_mean: Vec<Option<(f64, f64)>> = if mean.is_some() {
+            vec![None; self.particles.len()]
+        } else {
+            Vec::new()
+        };
         loop {
             let mut result = solve_step(&self.input(&contacts, &params, &held, mean.as_deref()))?;
             iterations += 1;
@@ -693,8 +698,8 @@ impl Simulation {
         })
     }
 
-    /// Whether steps write fixed-pressure cones: [`NonAssociated::FixedPressure`] with
-    /// plasticity on and some non-associated material.
+    /// Whether steps write fixed-pressure cones: [`NonAssociated::FixedPressure`] or
+    /// [`NonAssociated::LaggedPressure`] with plasticity on and some non-associated material.
     fn fixed_pressure(&self) -> bool {
         matches!(
             self.params.non_associated,
