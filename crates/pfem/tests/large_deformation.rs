@@ -1,8 +1,8 @@
 //! Hard large-deformation cases stay numerically stable: dynamic steps with the body meshed
 //! anew before every step (the PFEM cycle of the paper's section 3). A block falls 10 m onto
 //! a rigid base and comes to rest, a cohesionless heap collapses to below its angle of
-//! repose, thin columns stand or fall over, and a small block falls onto a larger one and
-//! stays on it.
+//! repose, a cohesionless slope stands below its friction angle and flows above it, thin
+//! columns stand or fall over, and a small block falls onto a larger one and stays on it.
 //!
 //! Every case checks, at every step: the step converged (a step retried with Δt halved
 //! internally counts as converged; the retries are reported), every position, velocity and
@@ -443,6 +443,88 @@ fn a_cohesionless_heap_with_fixed_pressure_cones_comes_to_rest() {
         "heap, rough base, fixed-pressure cones",
         NonAssociated::FixedPressure,
     );
+}
+
+/// A cohesionless trapezoid 4 m high with flanks at `beta` degrees and a 1 m crest (c = 0,
+/// φ = 30°, ψ = 0, E = 10 MPa), filled at spacing 0.4 m, on a rough base, released
+/// stress-free and run for 1.5 s with `method`. Gives the run and the largest horizontal
+/// displacement of any particle (m).
+fn cohesionless_slope(beta: f64, method: NonAssociated, label: &str) -> (Run, f64) {
+    let start = Instant::now();
+    let (h, height, crest) = (0.4, 4.0, 1.0);
+    let run_out = height / beta.to_radians().tan();
+    let outline = vec![
+        [0.0, 0.0],
+        [2.0 * run_out + crest, 0.0],
+        [run_out + crest, height],
+        [run_out, height],
+    ];
+    let cloud =
+        talus_geometry::fill_polygon(&talus_geometry::Polygon::new(outline).unwrap(), h).unwrap();
+    let n = cloud.len();
+    let particles = Particles::new(cloud.points, vec![h; n], vec![0; n], vec![0.0; n]).unwrap();
+    let mut sim = scene_with(
+        particles,
+        mohr_coulomb_psi(1e7, 0.0, 30.0, 0.0),
+        ContactLaw::Rough,
+        height,
+        0.0,
+        method,
+    );
+    let r = run(&mut sim, 150, label);
+    summary(label, &sim, &r, start);
+    let moved = sim
+        .particles()
+        .displacement
+        .iter()
+        .map(|d| d[0].abs())
+        .fold(0.0, f64::max);
+    eprintln!("{label}: largest horizontal displacement {moved:.4} m");
+    (r, moved)
+}
+
+/// The static strength of cohesionless debris, the limit that a scree's angle of repose
+/// tests: a slope of c = 0 material stands below φ and flows above it. With the
+/// lagged-pressure cones the strength is the true one (φ = 30°); the Davis reduction holds
+/// no slope steeper than φ* = atan(β tan φ) = 26.6° (β = cos φ for ψ = 0).
+///
+/// Bars: at 28° (below φ) with the lagged-pressure cones the slope is at rest at the end
+/// (every particle slower than 0.05 m/s) and no particle has moved sideways by a quarter of
+/// the spacing (0.1 m); at 33° (above φ), and at 28° on the Davis cones, it still flows at
+/// the end (some particle faster than 0.2 m/s) and has moved by more than 0.2 m.
+///
+/// The body is released stress-free, so gravity comes on at once and the first swing of the
+/// elastic response carries the flanks' stresses past the yield surface: the 28° slope
+/// moves a few centimetres in the first 0.1 s and then stands. (A first bar of 1 cm on that
+/// displacement, set for a slope loaded slowly, failed at 3.0 cm. A geostatic start cannot
+/// replace the release: the lagged cones of a stress-free c = 0 body have zero radius and the
+/// quasi-static program is infeasible.)
+///
+/// Measured: 28° lagged, at rest from t = 0.5 s (1.2e-4 m/s at the end), 3.0 cm; 33°
+/// lagged, 1.58 m/s and 0.88 m, accelerating; 28° Davis, 0.99 m/s and 0.53 m. About 35 s.
+#[test]
+fn a_cohesionless_slope_stands_below_its_friction_angle_and_flows_above_it() {
+    let (r, moved) = cohesionless_slope(
+        28.0,
+        NonAssociated::LaggedPressure,
+        "slope 28°, lagged-pressure cones",
+    );
+    let v = *r.max_speed.last().unwrap();
+    assert!(v < REST_SPEED, "the 28° slope still moves at {v} m/s");
+    assert!(moved < 0.1, "the 28° slope moved {moved} m sideways");
+    for (beta, method, label) in [
+        (
+            33.0,
+            NonAssociated::LaggedPressure,
+            "slope 33°, lagged-pressure cones",
+        ),
+        (28.0, NonAssociated::Davis, "slope 28°, Davis cones"),
+    ] {
+        let (r, moved) = cohesionless_slope(beta, method, label);
+        let v = *r.max_speed.last().unwrap();
+        assert!(v > 0.2, "{label}: at {v} m/s at the end");
+        assert!(moved > 0.2, "{label}: moved only {moved} m sideways");
+    }
 }
 
 /// Elastic columns 4 m high, two spacings (0.5 m) and one spacing (0.25 m) wide at spacing
