@@ -564,9 +564,10 @@ pub struct SolverParams {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub slip_tolerance: Option<f64>,
     /// How the cones of non-associated materials (ψ < φ) are written: `"davis"` (the Davis
-    /// reduced strength, associated on φ*) or `"fixed-pressure"` (the true strength, flow by
-    /// the potential of dilation ψ, the mean stress iterated to a fixed point). Default
-    /// `"davis"`.
+    /// reduced strength, associated on φ*), `"fixed-pressure"` (the true strength, flow by
+    /// the potential of dilation ψ, the mean stress iterated to a fixed point) or
+    /// `"lagged-pressure"` (the same cones at the mean stress of the step's start, one solve
+    /// per step). Default `"davis"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub non_associated: Option<talus_pfem::NonAssociated>,
     /// The mean-stress fixed point's tolerance, a fraction of the yield radius, in (0, 1).
