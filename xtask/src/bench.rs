@@ -13,7 +13,9 @@
 //! runs of about an hour each, with `--quick` three coarse runs of 4 s, 10-15 minutes each);
 //! `--front-coarse` (the front's three κ on the coarse mesh for the full 16 s instead of the
 //! fine mesh); `--front-reuse` (read a front case's completed earlier run from its folder
-//! under `target/bench-suite/front/` instead of running it again).
+//! under `target/bench-suite/front/` instead of running it again); `--front-jobs N` (run N
+//! front cases at a time; each solve uses one core, so 2 on two cores saves a third of the
+//! time, with each run's wall time measured beside another).
 
 use std::path::{Path, PathBuf};
 
@@ -76,10 +78,11 @@ struct Options {
     skip_front: bool,
     front_coarse: bool,
     front_reuse: bool,
+    front_jobs: usize,
 }
 
 /// The options, for the usage line.
-pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse]";
+pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]";
 
 fn parse(args: &[String]) -> Result<Options> {
     let mut o = Options {
@@ -91,6 +94,7 @@ fn parse(args: &[String]) -> Result<Options> {
         skip_front: false,
         front_coarse: false,
         front_reuse: false,
+        front_jobs: 1,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -112,6 +116,16 @@ fn parse(args: &[String]) -> Result<Options> {
             "--skip-front" => o.skip_front = true,
             "--front-coarse" => o.front_coarse = true,
             "--front-reuse" => o.front_reuse = true,
+            "--front-jobs" => {
+                o.front_jobs = it
+                    .next()
+                    .context("--front-jobs needs a number")?
+                    .parse()
+                    .context("--front-jobs needs a positive number")?;
+                if o.front_jobs == 0 {
+                    bail!("--front-jobs needs a positive number");
+                }
+            }
             other => bail!("bench-suite: unknown option {other} (usage: {USAGE})"),
         }
     }
@@ -288,6 +302,7 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
                 quick: options.quick,
                 coarse: options.front_coarse,
                 reuse: options.front_reuse,
+                jobs: options.front_jobs,
             },
         )?)
     };

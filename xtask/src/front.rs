@@ -81,6 +81,10 @@ pub struct FrontOptions {
     /// Read a case's earlier run from its folder when it holds a `summary.json` of a
     /// completed run, instead of running it again (`--front-reuse`).
     pub reuse: bool,
+    /// How many cases run at the same time (`--front-jobs N`, default 1). One step's solve
+    /// uses one core, so two jobs on two cores finish the three runs in about two thirds of
+    /// the time; each run's wall time is then measured with the other core busy.
+    pub jobs: usize,
 }
 
 /// One case to run.
@@ -350,24 +354,30 @@ fn with_time_scale(base: &Scene, k: f64) -> Result<Scene> {
 /// Runs the section's cases (see [`cases`]) into `out/front/`.
 pub fn run_front(root: &Path, out: &Path, options: &FrontOptions) -> Result<FrontResults> {
     let specs = cases(root, options.quick, options.coarse)?;
-    eprintln!(
-        "weathering front (section 6): {} case(s), one after another, once each",
-        specs.len()
-    );
-    run_cases(out, &specs, options.quick, options.reuse)
+    let jobs = options.jobs.clamp(1, specs.len().max(1));
+    if jobs == 1 {
+        eprintln!(
+            "weathering front (section 6): {} case(s), one after another, once each",
+            specs.len()
+        );
+    } else {
+        eprintln!(
+            "weathering front (section 6): {} case(s), {jobs} at a time, once each",
+            specs.len()
+        );
+    }
+    run_cases(out, &specs, options.quick, options.reuse, jobs)
 }
 
-/// Runs `specs` one after another into `out/front/<id>/` and compares them.
+/// Runs `specs` into `out/front/<id>/`, `jobs` of them at a time, and compares them.
 pub fn run_cases(
     out: &Path,
     specs: &[FrontSpec],
     quick: bool,
     reuse: bool,
+    jobs: usize,
 ) -> Result<FrontResults> {
-    let mut cases = Vec::new();
-    for spec in specs {
-        cases.push(measure(out, spec, reuse)?);
-    }
+    let cases = measure_all(out, specs, reuse, jobs)?;
     let find = |k: f64| {
         cases
             .iter()
@@ -521,6 +531,50 @@ fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 
 /// Runs one case once and reads its summary and series; with `reuse`, a completed earlier
 /// run in the case's folder is read instead.
+/// Measures every case of `specs`, `jobs` at a time; the cases come back in the order of
+/// `specs`, so the report does not depend on which finished first. Each run is
+/// deterministic on its own.
+fn measure_all(
+    out: &Path,
+    specs: &[FrontSpec],
+    reuse: bool,
+    jobs: usize,
+) -> Result<Vec<FrontCase>> {
+    in_parallel(specs.len(), jobs, |i| measure(out, &specs[i], reuse))
+        .into_iter()
+        .collect()
+}
+
+/// `f(0), …, f(n − 1)` on `jobs` threads, each taking the next index as it finishes one
+/// (on the calling thread when `jobs` ≤ 1), in the order of the indices.
+fn in_parallel<T: Send>(n: usize, jobs: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    if jobs <= 1 {
+        return (0..n).map(f).collect();
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new((0..n).map(|_| None).collect::<Vec<Option<T>>>());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.min(n) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if i >= n {
+                        break;
+                    }
+                    let value = f(i);
+                    results.lock().expect("a job panicked")[i] = Some(value);
+                }
+            });
+        }
+    });
+    results
+        .into_inner()
+        .expect("a job panicked")
+        .into_iter()
+        .map(|r| r.expect("every index was taken by a job"))
+        .collect()
+}
+
 fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
     let id = &spec.id;
     let dir = out.join("front").join(id);
@@ -1028,6 +1082,20 @@ mod tests {
         assert!((top - 0.4).abs() < 1e-12);
         assert_eq!(points, 81);
         assert!(compare_curves(&a, &[], 0.005, 0.4).is_none());
+    }
+
+    #[test]
+    fn parallel_jobs_keep_the_order_of_the_cases() {
+        // The later indices finish first.
+        let f = |i: usize| {
+            std::thread::sleep(std::time::Duration::from_millis(10 * (4 - i as u64)));
+            i * i
+        };
+        let expected = vec![0, 1, 4, 9, 16];
+        assert_eq!(in_parallel(5, 1, f), expected);
+        assert_eq!(in_parallel(5, 2, f), expected);
+        assert_eq!(in_parallel(5, 8, f), expected);
+        assert!(in_parallel(0, 2, f).is_empty());
     }
 
     #[test]

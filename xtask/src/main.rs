@@ -3,7 +3,8 @@
 //! - `ci`: the same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
 //! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
-//!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse]`: every benchmark at
+//!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]`:
+//!   every benchmark at
 //!   several accuracy levels, the uniformly weathering cliff and the weathering front
 //!   included; writes
 //!   `target/bench-suite/report.md`, `results.json` and plots of error against wall time.
