@@ -1,11 +1,12 @@
 //! Physics of the step: free fall, the sign of Δu, an elastic column, a resting block, the
-//! sliding block of the paper's section 4, and independence of the internal scaling.
+//! sliding block of the paper's section 4, independence of the internal scaling, and a
+//! spinning body that keeps its area.
 
 mod common;
 
 use common::*;
 use talus_conic::Settings;
-use talus_pfem::{ContactLaw, Inertia, Scaling, Simulation};
+use talus_pfem::{ContactLaw, Inertia, Remeshing, Scaling, Simulation};
 
 /// Free fall without contact follows the θ-method's exact discrete solution: with θ = 1,
 /// y_n = −½ g Δt² n(n + 1). This also pins the sign Δu = −z: the block moves down.
@@ -241,4 +242,42 @@ fn an_oedometric_column_settles_by_the_elastic_solution() {
             );
         }
     }
+}
+
+/// A 2 m × 2 m elastic square (E = 100 MPa, spacing 0.25 m) spinning at ω = 1 rad/s about its
+/// centre, without gravity, contact or remeshing, for 1 s at Δt = 0.01 s, keeps its area.
+///
+/// Bar: within 0.1% (the elastic stretching that carries the centripetal force,
+/// ρω²R²/E ≈ 4e-5, is far below it).
+///
+/// It does not: the linear update x_{n+1} = x_n + Δu moves each cell by θ = ωΔt along its
+/// tangent, which grows its area by θ² while its strain B̄Δu, and so its stress, stays zero.
+/// Measured: +0.996% after 100 steps (θ² = 1e-4 each), +0.50% at Δt = 0.005 s: a drift of
+/// ω²Δt per second, first order in Δt, of any body that keeps turning. A correction that
+/// fed each cell's unseen area change (A_{n+1} − A_n)/A_n − tr B̄Δu to the next step as an
+/// imposed volumetric strain held this square to +0.011%, but it blew up on sliver cells
+/// (a defect of +12.8 in the weak-column test), and it left the weathering cliff's area
+/// drift unchanged: that drift is the tension cut-off's dilation of the debris, not turning.
+#[test]
+#[ignore = "fails: the linear position update grows a spinning body by ω²Δt per second (+1.0% here)"]
+fn a_spinning_body_keeps_its_area() {
+    let mut particles = block_particles([-1.0, -1.0], 2.0, 2.0, 0.0, 0.25);
+    let omega = 1.0;
+    for k in 0..particles.len() {
+        let x = particles.position[k];
+        particles.velocity[k] = [-omega * x[1], omega * x[0]];
+    }
+    let mut e = effects(Inertia::Dynamic, false);
+    e.gravity = false;
+    e.remeshing = Remeshing::Never;
+    let p = params(0.01, Scaling::for_body(2.0, 2000.0, G, 0.0));
+    let mut sim =
+        Simulation::new(particles, vec![elastic(2000.0, 1e8, 0.3)], vec![], e, p).unwrap();
+    let a0 = sim.cells().total_area();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    let growth = sim.cells().total_area() / a0 - 1.0;
+    eprintln!("the area grew by {:.4}%", 100.0 * growth);
+    assert!(growth.abs() < 0.001, "the area grew by {growth}");
 }
