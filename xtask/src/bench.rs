@@ -99,16 +99,7 @@ fn parse(args: &[String]) -> Result<Options> {
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--repeat" => {
-                o.repeat = it
-                    .next()
-                    .context("--repeat needs a number")?
-                    .parse()
-                    .context("--repeat needs a positive number")?;
-                if o.repeat == 0 {
-                    bail!("--repeat needs a positive number");
-                }
-            }
+            "--repeat" => o.repeat = positive(it.next(), "--repeat")?,
             "--quick" => o.quick = true,
             "--skip-cliff" => o.skip_cliff = true,
             "--cliff-very-fine-stepping" => o.cliff_very_fine_stepping = true,
@@ -116,20 +107,23 @@ fn parse(args: &[String]) -> Result<Options> {
             "--skip-front" => o.skip_front = true,
             "--front-coarse" => o.front_coarse = true,
             "--front-reuse" => o.front_reuse = true,
-            "--front-jobs" => {
-                o.front_jobs = it
-                    .next()
-                    .context("--front-jobs needs a number")?
-                    .parse()
-                    .context("--front-jobs needs a positive number")?;
-                if o.front_jobs == 0 {
-                    bail!("--front-jobs needs a positive number");
-                }
-            }
+            "--front-jobs" => o.front_jobs = positive(it.next(), "--front-jobs")?,
             other => bail!("bench-suite: unknown option {other} (usage: {USAGE})"),
         }
     }
     Ok(o)
+}
+
+/// The positive count that follows the option `name`.
+fn positive(value: Option<&String>, name: &str) -> Result<usize> {
+    let n: usize = value
+        .with_context(|| format!("{name} needs a number"))?
+        .parse()
+        .with_context(|| format!("{name} needs a positive number"))?;
+    if n == 0 {
+        bail!("{name} needs a positive number");
+    }
+    Ok(n)
 }
 
 fn load(root: &Path, name: &str) -> Result<Scene> {
@@ -583,4 +577,29 @@ fn append_ignored(out: &Path, text: &str, ok: bool) -> Result<()> {
     }
     md.push_str("```\n");
     std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(a: &[&str]) -> Vec<String> {
+        a.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn counts_are_positive_numbers() {
+        let o = parse(&args(&["--repeat", "5", "--front-jobs", "2"])).unwrap();
+        assert_eq!((o.repeat, o.front_jobs), (5, 2));
+        let o = parse(&[]).unwrap();
+        assert_eq!((o.repeat, o.front_jobs), (3, 1));
+        for bad in [
+            &["--front-jobs", "0"][..],
+            &["--front-jobs", "two"],
+            &["--repeat"],
+        ] {
+            let e = parse(&args(bad)).unwrap_err();
+            assert!(format!("{e:#}").contains(bad[0]), "{e:#}");
+        }
+    }
 }
