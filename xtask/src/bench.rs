@@ -69,6 +69,7 @@ pub struct CaseResult {
     pub max_penetration: f64,
 }
 
+#[derive(Debug)]
 struct Options {
     repeat: usize,
     quick: bool,
