@@ -529,8 +529,6 @@ fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
-/// Runs one case once and reads its summary and series; with `reuse`, a completed earlier
-/// run in the case's folder is read instead.
 /// Measures every case of `specs`, `jobs` at a time; the cases come back in the order of
 /// `specs`, so the report does not depend on which finished first. Each run is
 /// deterministic on its own.
@@ -575,6 +573,8 @@ fn in_parallel<T: Send>(n: usize, jobs: usize, f: impl Fn(usize) -> T + Sync) ->
         .collect()
 }
 
+/// Runs one case once and reads its summary and series; with `reuse`, a completed earlier
+/// run in the case's folder is read instead.
 fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
     let id = &spec.id;
     let dir = out.join("front").join(id);
