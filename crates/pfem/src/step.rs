@@ -75,6 +75,14 @@ pub struct StepParams {
     pub scaling: Scaling,
     /// The cone solver's settings.
     pub solver: Settings,
+    /// The smallest radius R (Pa) of a fixed-pressure cone ([`StepInput::mean_stress`]): a
+    /// cone narrower than this at its estimated mean stress is widened to it, ≥ 0. The
+    /// cylinder of a cohesionless particle at σ̂m = 0 (debris in flight, or at a free
+    /// surface) has R = 0 and no interior, and the interior-point solver takes about twice
+    /// its iterations on programs with such cones. The floor lets such a particle carry a
+    /// shear stress up to R at zero mean stress, a cohesion of about R / cos φ. A scene's
+    /// default is 10⁻⁶ ρ g H (`[solver] yield_radius_floor`); 0 writes the cones as they are.
+    pub yield_radius_floor: f64,
 }
 
 impl StepParams {
@@ -93,6 +101,15 @@ impl StepParams {
         }
         if !(self.gravity[0].is_finite() && self.gravity[1].is_finite()) {
             return Err(invalid("gravity", "must be finite"));
+        }
+        if !(self.yield_radius_floor >= 0.0 && self.yield_radius_floor.is_finite()) {
+            return Err(invalid(
+                "solver.yield_radius_floor",
+                format!(
+                    "must be non-negative and finite, got {}",
+                    self.yield_radius_floor
+                ),
+            ));
         }
         Ok(())
     }
@@ -472,13 +489,18 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
                 .mohr_coulomb()
                 .expect("plastic materials have a strength");
             let (a, rhs) = match mean_stress {
-                Some(mean) if fixed_pressure(k) => fixed_pressure_cone_rows(
-                    particles.cohesion[k],
-                    mc.sin_friction(),
-                    mc.cos_friction(),
-                    mc.dilation_rad().sin(),
-                    mean[k],
-                ),
+                Some(mean) if fixed_pressure(k) => {
+                    let (a, mut rhs) = fixed_pressure_cone_rows(
+                        particles.cohesion[k],
+                        mc.sin_friction(),
+                        mc.cos_friction(),
+                        mc.dilation_rad().sin(),
+                        mean[k],
+                    );
+                    // The first entry is 2R at σm = 0: at least twice the floor.
+                    rhs[0] = rhs[0].max(2.0 * params.yield_radius_floor);
+                    (a, rhs)
+                }
                 _ => {
                     let beta = mc.davis_factor();
                     let reduced = mc.davis_reduced();

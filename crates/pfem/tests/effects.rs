@@ -182,3 +182,62 @@ fn tension_cut_offs_only_for_fixed_pressure_cones() {
         assert!(layout.tension_cutoffs.is_none(), "{method:?}");
     }
 }
+
+/// The lagged-pressure cylinder of a cohesionless particle at zero mean stress has radius 0
+/// and no interior; `yield_radius_floor` widens it to the floor (first cone entry 2R, in
+/// scaled units 2R/S), and leaves a cone wider than the floor as it is.
+#[test]
+fn pressure_cones_are_no_narrower_than_the_radius_floor() {
+    use talus_pfem::NonAssociated;
+    let material = |c: f64| {
+        talus_material::MaterialParams::new(
+            2000.0,
+            talus_material::ElasticParams::new(1e8, 0.3).unwrap(),
+            Some(talus_material::MohrCoulombParams::new(c, 30.0, 0.0).unwrap()),
+        )
+        .unwrap()
+    };
+    let scaling = Scaling::for_body(1.0, 2000.0, G, 0.0);
+    // The first entries of the cones' right-hand sides, scaled: 2R/S.
+    let radii = |c: f64, floor: f64| {
+        let mut e = effects(Inertia::Dynamic, true);
+        e.plasticity = true;
+        let mut p = params(0.01, scaling);
+        p.non_associated = NonAssociated::LaggedPressure;
+        p.step.yield_radius_floor = floor;
+        let mut particles = block_particles([0.0, 0.0], 2.0, 1.0, 0.0, 0.25);
+        particles.cohesion.fill(c);
+        let sim = Simulation::new(
+            particles,
+            vec![material(c)],
+            vec![plane([0.0, 0.0], 0.0, talus_pfem::ContactLaw::Rough)],
+            e,
+            p,
+        )
+        .unwrap();
+        let (problem, layout) = sim.next_program().unwrap();
+        let cones = layout.yield_cones.unwrap();
+        assert!(cones.len() >= 3);
+        cones
+            .range()
+            .step_by(3)
+            .map(|row| problem.b()[row])
+            .collect::<Vec<f64>>()
+    };
+    let s = scaling.stress();
+    // The particles start stress-free: σ̂m = 0, so a cohesionless cylinder has R = 0.
+    assert!(radii(0.0, 0.0).iter().all(|&r| r == 0.0));
+    let floor = 1e-6 * s;
+    for r in radii(0.0, floor) {
+        assert!((r - 2.0 * floor / s).abs() < 1e-15, "{r}");
+    }
+    // A cohesive cylinder, R = c cos φ at σ̂m = 0, is wider than the floor and keeps its width.
+    let c = 1e3;
+    for r in radii(c, floor) {
+        let expected = 2.0 * c * 30f64.to_radians().cos() / s;
+        assert!(
+            (r - expected).abs() < 1e-12 * expected,
+            "{r} against {expected}"
+        );
+    }
+}

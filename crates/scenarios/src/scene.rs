@@ -574,6 +574,13 @@ pub struct SolverParams {
     /// Default 10⁻².
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pressure_tolerance: Option<f64>,
+    /// The smallest yield radius R (Pa) of the fixed- and lagged-pressure cones, ≥ 0: a
+    /// cohesionless particle at zero mean stress can carry a shear stress up to R (a cohesion
+    /// of about R / cos φ), and its cone keeps an interior for the solver. Default
+    /// 10⁻⁶ ρ_max g H, with ρ_max and H as in the default [`ScalingParams::stress`]; 0 for
+    /// none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub yield_radius_floor: Option<f64>,
 }
 
 /// The `[scaling]` table: the reference stress and length of the cone program (the answer
@@ -757,19 +764,7 @@ impl Scene {
         let stress = match self.scaling.stress {
             Some(s) => s,
             None => {
-                let mut lo = f64::INFINITY;
-                let mut hi = f64::NEG_INFINITY;
-                let mut density: f64 = 0.0;
-                for body in &self.bodies {
-                    for v in &body.polygon {
-                        lo = lo.min(v[1]);
-                        hi = hi.max(v[1]);
-                    }
-                    if let Some(m) = self.material_index(&body.material) {
-                        density = density.max(self.materials[m].density);
-                    }
-                }
-                let height = if hi > lo { hi - lo } else { 1.0 };
+                let (height, density) = self.height_and_density();
                 let material_cohesion = self
                     .materials
                     .iter()
@@ -784,6 +779,36 @@ impl Scene {
         };
         let length = self.scaling.length.unwrap_or(1.0);
         Scaling::new(stress, length).map_err(SceneError::from_pfem_input)
+    }
+
+    /// The bodies' height H (m; their bounding box in y, 1 if flat) and the largest density
+    /// ρ_max (kg/m³) of a body's material: the weight scale ρ_max g H of the defaults.
+    fn height_and_density(&self) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        let mut density: f64 = 0.0;
+        for body in &self.bodies {
+            for v in &body.polygon {
+                lo = lo.min(v[1]);
+                hi = hi.max(v[1]);
+            }
+            if let Some(m) = self.material_index(&body.material) {
+                density = density.max(self.materials[m].density);
+            }
+        }
+        let height = if hi > lo { hi - lo } else { 1.0 };
+        (height, density)
+    }
+
+    /// The smallest yield radius of the pressure cones (Pa): `[solver] yield_radius_floor`,
+    /// by default 10⁻⁶ ρ_max g H.
+    pub fn yield_radius_floor(&self) -> f64 {
+        self.solver.yield_radius_floor.unwrap_or_else(|| {
+            let (height, density) = self.height_and_density();
+            let g = self.gravity[0].hypot(self.gravity[1]);
+            let floor = 1e-6 * density * g * height;
+            if floor.is_finite() { floor } else { 0.0 }
+        })
     }
 
     /// The cone solver's settings: [`Settings::default`] with the `[solver]` table's
@@ -858,6 +883,7 @@ impl Scene {
             gravity: self.gravity,
             scaling: self.resolved_scaling()?,
             solver: self.solver_settings()?,
+            yield_radius_floor: self.yield_radius_floor(),
         });
         if let Some(alpha) = self.mesh.alpha {
             params.alpha = alpha;

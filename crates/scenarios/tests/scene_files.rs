@@ -629,7 +629,8 @@ fn the_parameters_reach_the_simulation() {
     let text = format!(
         "{BASE}\n[mesh]\nalpha = 1.4\n\n[solver]\ntolerance = 1e-9\nmax_iterations = 50\n\
          kkt = \"qdldl\"\nmax_halvings = 2\nfriction_iterations = 5\nslip_tolerance = 1e-4\n\
-         non_associated = \"lagged-pressure\"\npressure_tolerance = 0.05\n\n\
+         non_associated = \"lagged-pressure\"\npressure_tolerance = 0.05\n\
+         yield_radius_floor = 25.0\n\n\
          [scaling]\nstress = 1.0e4\nlength = 2.0\n"
     )
     .replacen("duration = 0.1", "duration = 0.1\ntheta2 = 0.5", 1);
@@ -651,6 +652,15 @@ fn the_parameters_reach_the_simulation() {
             1,
         ));
         assert!(e.contains("solver.pressure_tolerance"), "{e}");
+    }
+    assert_eq!(p.step.yield_radius_floor, 25.0);
+    for bad in ["-1.0", "nan", "inf"] {
+        let e = refused(&text.replacen(
+            "yield_radius_floor = 25.0",
+            &format!("yield_radius_floor = {bad}"),
+            1,
+        ));
+        assert!(e.contains("solver.yield_radius_floor"), "{e}");
     }
     let e = refused(&text.replacen("\"lagged-pressure\"", "\"mapped\"", 1));
     assert!(e.contains("non_associated"), "{e}");
@@ -696,6 +706,8 @@ fn the_documented_defaults_hold() {
     assert_eq!(p.step.solver.kkt_solver, KktSolver::DEFAULT);
     // The scaling: ρ g H with H = 1 m (the block's height), ρ = 2000 kg/m³, g = 9.81.
     assert_eq!(p.step.scaling, Scaling::for_body(1.0, 2000.0, 9.81, 0.0));
+    // The pressure cones' radius floor: 10⁻⁶ ρ g H.
+    assert_eq!(p.step.yield_radius_floor, 1e-6 * 2000.0 * 9.81 * 1.0);
     let _: &StepParams = &p.step;
 }
 

@@ -60,6 +60,9 @@ pub fn params(dt: f64, scaling: Scaling) -> SimulationParams {
         gravity: [0.0, -G],
         scaling,
         solver: Settings::default(),
+        // A scene's default, 10⁻⁶ ρ g H: 10⁻⁶ of the reference stress, which the tests
+        // take as ρ g H.
+        yield_radius_floor: 1e-6 * scaling.stress(),
     })
 }
 

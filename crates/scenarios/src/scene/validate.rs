@@ -342,6 +342,10 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
         );
     }
 
+    if let Some(r) = s.yield_radius_floor {
+        p.non_negative("solver.yield_radius_floor", r);
+    }
+
     // [scaling]
     if let Some(stress) = scene.scaling.stress {
         p.positive("scaling.stress", stress);
