@@ -131,6 +131,17 @@ fn gravity_off_leaves_a_block_at_rest() {
     }
 }
 
+/// A Mohr-Coulomb soil (ρ = 2000 kg/m³, E = 100 MPa, ν = 0.3, φ = 30°) of cohesion `c` (Pa)
+/// and dilation angle `psi` (degrees).
+fn soil(c: f64, psi: f64) -> talus_material::MaterialParams {
+    talus_material::MaterialParams::new(
+        2000.0,
+        talus_material::ElasticParams::new(1e8, 0.3).unwrap(),
+        Some(talus_material::MohrCoulombParams::new(c, 30.0, psi).unwrap()),
+    )
+    .unwrap()
+}
+
 /// Non-associated flow costs tension cut-offs only when written with fixed-pressure cones:
 /// the Davis method and associated materials build none; a material with ψ < φ under
 /// [`talus_pfem::NonAssociated::LaggedPressure`] or `FixedPressure` one per cone, and the same
@@ -138,14 +149,7 @@ fn gravity_off_leaves_a_block_at_rest() {
 #[test]
 fn tension_cut_offs_only_for_fixed_pressure_cones() {
     use talus_pfem::NonAssociated;
-    let material = |psi: f64| {
-        talus_material::MaterialParams::new(
-            2000.0,
-            talus_material::ElasticParams::new(1e8, 0.3).unwrap(),
-            Some(talus_material::MohrCoulombParams::new(1e4, 30.0, psi).unwrap()),
-        )
-        .unwrap()
-    };
+    let material = |psi: f64| soil(1e4, psi);
     let build = |psi: f64, method: NonAssociated| {
         let mut e = effects(Inertia::Dynamic, true);
         e.plasticity = true;
@@ -189,14 +193,7 @@ fn tension_cut_offs_only_for_fixed_pressure_cones() {
 #[test]
 fn pressure_cones_are_no_narrower_than_the_radius_floor() {
     use talus_pfem::NonAssociated;
-    let material = |c: f64| {
-        talus_material::MaterialParams::new(
-            2000.0,
-            talus_material::ElasticParams::new(1e8, 0.3).unwrap(),
-            Some(talus_material::MohrCoulombParams::new(c, 30.0, 0.0).unwrap()),
-        )
-        .unwrap()
-    };
+    let material = |c: f64| soil(c, 0.0);
     let scaling = Scaling::for_body(1.0, 2000.0, G, 0.0);
     // The first entries of the cones' right-hand sides, scaled: 2R/S.
     let radii = |c: f64, floor: f64| {
