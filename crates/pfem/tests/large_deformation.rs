@@ -426,9 +426,9 @@ fn a_cohesionless_heap_with_lagged_pressure_cones_collapses_stably() {
 /// Measured: it misses by a few hundredths of a second. The last particles (one on the
 /// heap's top at 0.11 m/s) stop at t = 3.04 s, and it stays at rest (below 0.003 m/s from
 /// t = 4 s to 4.5 s). Without the radius floor (`yield_radius_floor = 0`) it was at rest from
-/// 2.94 s; floors of 10⁻⁸ and 10⁻⁴ ρ g H left it at 0.12 and 0.28 m/s at 3 s. When the
-/// heap's last particles stop changes by about 0.1 s with perturbations this small, so the
-/// bar is met or missed by chance.
+/// 2.94 s; floors of 10⁻⁸ and 10⁻⁴ ρ g H left it at 0.12 and 0.28 m/s at 3 s. Perturbations
+/// this small shift the time its last particles stop by about 0.1 s, so the bar is met or
+/// missed by chance.
 #[test]
 #[ignore = "fails: at rest from t = 3.04 s, 0.04 s after the bar (2.94 s without the radius floor)"]
 fn a_cohesionless_heap_with_lagged_pressure_cones_comes_to_rest() {
