@@ -88,6 +88,19 @@ pub struct Settings {
     pub threads: u32,
     /// Clarabel's Ruiz equilibration of the data before solving. Default `true`.
     pub equilibrate: bool,
+    /// Clarabel's iterative refinement of each KKT solve (its own default: on, up to 10
+    /// refinement steps toward a residual of 10⁻¹³). Default `false`. Refinement corrects
+    /// the error that the static regularisation of the factorisation (10⁻⁸) leaves in a
+    /// search direction; the interior-point method does not need that accuracy in its
+    /// directions, and the termination tests are made on the unregularised problem, so a
+    /// solve reported `Solved` meets the tolerances either way. On talus's step programs the
+    /// refinement took 60% of the triangular solves and about a quarter of the wall time
+    /// (the 1.38 m cliff of the paper's section 6, 3 s, 301 steps: 21,640 refinement solves
+    /// of 36,054), for the same interior-point iterations (4,566 with it, 4,572 without)
+    /// and the same trajectory to six digits. Turn it on for answers accurate beyond about
+    /// 10⁻⁸ of their size: a free fall solved to a tolerance of 10⁻¹⁰ follows its discrete
+    /// solution to 4·10⁻⁹ without it and to better than 10⁻⁹ with it.
+    pub iterative_refinement: bool,
 }
 
 impl Default for Settings {
@@ -160,6 +173,7 @@ impl Settings {
             .direct_solve_method(self.kkt_solver.clarabel_name().to_owned())
             .max_threads(self.threads)
             .equilibrate_enable(self.equilibrate)
+            .iterative_refinement_enable(self.iterative_refinement)
             // The builder rejects infinite bounds, so there is nothing to presolve; keeping
             // presolve and zero-dropping off guarantees that data updates are accepted.
             .presolve_enable(false)
@@ -201,6 +215,7 @@ impl SettingsBuilder {
                 kkt_solver: KktSolver::DEFAULT,
                 threads: 1,
                 equilibrate: true,
+                iterative_refinement: false,
             },
         }
     }
@@ -277,6 +292,12 @@ impl SettingsBuilder {
     /// Sets [`Settings::equilibrate`].
     pub fn equilibrate(mut self, value: bool) -> Self {
         self.settings.equilibrate = value;
+        self
+    }
+
+    /// Sets [`Settings::iterative_refinement`].
+    pub fn iterative_refinement(mut self, value: bool) -> Self {
+        self.settings.iterative_refinement = value;
         self
     }
 

@@ -321,7 +321,10 @@ fn default_settings_are_valid_and_as_documented() {
         (1e-8, 1e-8, 1e-8, 1e-8, 1e-8)
     );
     assert_eq!((s.max_iter, s.max_time, s.verbose), (200, None, false));
-    assert_eq!((s.threads, s.equilibrate), (1, true));
+    assert_eq!(
+        (s.threads, s.equilibrate, s.iterative_refinement),
+        (1, true, false)
+    );
     assert_eq!(s.kkt_solver, KktSolver::DEFAULT);
     assert!(s.kkt_solver.is_available());
 }

@@ -284,6 +284,26 @@ fn socp_projection_with_qdldl_and_without_equilibration() {
     check_projection(60, &settings);
 }
 
+#[test]
+fn refinement_on_and_off_give_the_same_answer() {
+    assert!(!Settings::default().iterative_refinement);
+    let refined = Settings::builder()
+        .iterative_refinement(true)
+        .build()
+        .unwrap();
+    check_projection(60, &refined);
+    let problems = [lp().0, coupled_qp(0, 1.0).0];
+    for problem in &problems {
+        let a = solve(problem, &Settings::default()).unwrap();
+        let b = solve(problem, &refined).unwrap();
+        assert_eq!(a.status, SolveStatus::Solved);
+        assert_eq!(b.status, SolveStatus::Solved);
+        assert_close(&a.x, &b.x, 1e-8, "x");
+        assert_close(&a.z, &b.z, 1e-8, "z");
+        assert!((a.objective - b.objective).abs() <= 1e-8);
+    }
+}
+
 #[cfg(feature = "faer-sparse")]
 #[test]
 fn both_kkt_solvers_give_the_same_answer() {

@@ -351,9 +351,9 @@ fn check_heap_shape(left: f64, right: f64, hf: f64, mean: f64) {
 
 /// The heap on a frictional base (30°), checked for stability and shape.
 ///
-/// Measured: no step retried (668 solves in 300 steps), deepest penetration 3.9e-4 m (0.1%
-/// of the spacing); flanks 8.9° and 7.8°, height 3.21 m. The mean slope, 9.3°, and the half
-/// width, 19.5 m, are those of a few particles flung far out: the front leaves at up to
+/// Measured: no step retried (668 solves in 300 steps), deepest penetration 4.0e-4 m (0.1%
+/// of the spacing); flanks 8.0° and 9.6°, height 3.18 m. The mean slope, 9.6°, and the half
+/// width, 18.9 m, are those of a few particles flung far out: the front leaves at up to
 /// 10-11 m/s (free fall from the top of the column gives √(2gH) = 8.9 m/s), particles are
 /// launched upwards at up to 4 m/s near t = 0.9 s, and after 3 s some still slide at 6 m/s
 /// (in a longer run they pass the 20 m end of the base). The test of rest is the ignored
@@ -385,7 +385,7 @@ fn a_cohesionless_heap_comes_to_rest() {
 /// The heap on a rough base, the case of interest, with the shape bars. Plain substitution
 /// in the friction fixed point crawled here (the slip followed its estimate to within 1% per
 /// solve, so 10 solves left μ|slip − ŝ| = 1.8e-3 m at t = 0.38 s against a tolerance of
-/// 4e-4 m); with the secant step it converges (5 of 300 steps retried, 766 solves). Whether
+/// 4e-4 m); with the secant step it converges (8 of 300 steps retried, 858 solves). Whether
 /// it comes to rest is `a_cohesionless_heap_comes_to_rest`'s question: particles thrown out
 /// of the front still move at 7 m/s at t = 3 s.
 #[test]
@@ -405,32 +405,18 @@ fn a_cohesionless_heap_on_a_rough_base() {
 /// a runout of about 1.2 a L = 4.8 m beyond each side here, a half width of 6.8 m).
 ///
 /// Measured (lagged pressure, the default radius floor of the pressure cones, 10⁻⁶ ρ g H):
-/// flanks 11.2° and 13.0°, height 2.24 m, half width 8.26 m (Davis: still sliding at 7 m/s
-/// on this base, and a half width of 19.5 m on the frictional one); deepest penetration
-/// 4.0e-4 m; 11 of 300 steps retried, 906 solves; about 25 s on an idle machine.
-/// [`a_cohesionless_heap_with_lagged_pressure_cones_comes_to_rest`] holds the rest bar.
-#[test]
-fn a_cohesionless_heap_with_lagged_pressure_cones_collapses_stably() {
-    let (_, left, right, hf, mean) = collapse_heap_with(
-        ContactLaw::Rough,
-        "heap, rough base, lagged-pressure cones",
-        NonAssociated::LaggedPressure,
-    );
-    check_heap_shape(left, right, hf, mean);
-    let half = hf / mean.to_radians().tan();
-    assert!(half < 10.0, "half width {half} m");
-}
-
-/// The rest bar of the heap above: at rest by t = 3 s.
+/// flanks 9.5° and 12.2°, height 2.20 m, half width 8.26 m (Davis: still sliding at 7 m/s
+/// on this base, and a half width of 18.9 m on the frictional one); deepest penetration
+/// 3.9e-4 m; 9 of 300 steps retried, 864 solves; at rest from t = 2.86 s (6.7e-3 m/s at
+/// 3 s); about 25 s on an idle machine.
 ///
-/// Measured: it misses by a few hundredths of a second. The last particles (one on the
-/// heap's top at 0.11 m/s) stop at t = 3.04 s, and it stays at rest (below 0.003 m/s from
-/// t = 4 s to 4.5 s). Without the radius floor (`yield_radius_floor = 0`) it was at rest from
-/// 2.94 s; floors of 10⁻⁸ and 10⁻⁴ ρ g H left it at 0.12 and 0.28 m/s at 3 s. Perturbations
-/// this small shift the time its last particles stop by about 0.1 s, so the bar is met or
-/// missed by chance.
+/// The rest bar is met narrowly, and perturbations at the solver's tolerance move it: the
+/// time the last particles (one on the heap's top) stop shifts by about 0.1 s with them.
+/// With the cone solver's iterative refinement on it was at rest from 3.04 s, 0.04 s late
+/// (and stayed below 0.003 m/s from 4 s to 4.5 s); without the radius floor, from 2.94 s;
+/// floors of 10⁻⁸ and 10⁻⁴ ρ g H left it at 0.12 and 0.28 m/s at 3 s. A change that makes
+/// it miss by such a margin has not broken the heap; the shape bars are the stability test.
 #[test]
-#[ignore = "fails: at rest from t = 3.04 s, 0.04 s after the bar (2.94 s without the radius floor)"]
 fn a_cohesionless_heap_with_lagged_pressure_cones_comes_to_rest() {
     heap_comes_to_rest(
         "heap, rough base, lagged-pressure cones",

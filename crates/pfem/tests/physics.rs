@@ -10,11 +10,21 @@ use talus_pfem::{ContactLaw, Inertia, Remeshing, Scaling, Simulation};
 
 /// Free fall without contact follows the θ-method's exact discrete solution: with θ = 1,
 /// y_n = −½ g Δt² n(n + 1). This also pins the sign Δu = −z: the block moves down.
+///
+/// The bar, 10⁻⁹ of the displacement, is below what the factorisation's static
+/// regularisation (10⁻⁸) lets an unrefined solve deliver in the multipliers z: without
+/// iterative refinement (the default) the first step's displacement was off by 4.2·10⁻⁹
+/// of itself. The test asks for the accuracy it checks, a tolerance of 10⁻¹⁰ with the
+/// refinement on.
 #[test]
 fn free_fall_matches_the_discrete_solution() {
     let particles = block_particles([0.0, 0.0], 1.0, 1.0, 0.0, 0.25);
     let mut p = params(0.01, Scaling::for_body(1.0, 2000.0, G, 0.0));
-    p.step.solver = Settings::builder().tolerance(1e-10).build().unwrap();
+    p.step.solver = Settings::builder()
+        .tolerance(1e-10)
+        .iterative_refinement(true)
+        .build()
+        .unwrap();
     let mut sim = Simulation::new(
         particles,
         vec![elastic(2000.0, 1e8, 0.3)],

@@ -552,6 +552,11 @@ pub struct SolverParams {
     /// The KKT factorisation: `"faer"` or `"qdldl"`. Default `"faer"` when the build has it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kkt: Option<KktSolver>,
+    /// Clarabel's iterative refinement of each KKT solve. Default off
+    /// ([`Settings::iterative_refinement`]): the same iterations and answers for a quarter
+    /// less wall time on talus's step programs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iterative_refinement: Option<bool>,
     /// How many times a step that does not converge is retried with Δt halved, at most 20.
     /// Default 4.
     #[serde(skip_serializing_if = "Option::is_none")]

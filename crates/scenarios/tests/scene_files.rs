@@ -628,7 +628,7 @@ fn the_effect_switches_reach_the_simulation() {
 fn the_parameters_reach_the_simulation() {
     let text = format!(
         "{BASE}\n[mesh]\nalpha = 1.4\n\n[solver]\ntolerance = 1e-9\nmax_iterations = 50\n\
-         kkt = \"qdldl\"\nmax_halvings = 2\nfriction_iterations = 5\nslip_tolerance = 1e-4\n\
+         kkt = \"qdldl\"\niterative_refinement = true\nmax_halvings = 2\nfriction_iterations = 5\nslip_tolerance = 1e-4\n\
          non_associated = \"lagged-pressure\"\npressure_tolerance = 0.05\n\
          yield_radius_floor = 25.0\n\n\
          [scaling]\nstress = 1.0e4\nlength = 2.0\n"
@@ -674,6 +674,7 @@ fn the_parameters_reach_the_simulation() {
     );
     assert_eq!(s.max_iter, 50);
     assert_eq!(s.kkt_solver, KktSolver::Qdldl);
+    assert!(s.iterative_refinement);
 }
 
 /// The defaults the documentation states are pfem's and conic's.
@@ -704,6 +705,7 @@ fn the_documented_defaults_hold() {
     assert_eq!(p.step.solver.tol_gap_abs, 1e-8);
     assert_eq!(p.step.solver.max_iter, 200);
     assert_eq!(p.step.solver.kkt_solver, KktSolver::DEFAULT);
+    assert!(!p.step.solver.iterative_refinement);
     // The scaling: ρ g H with H = 1 m (the block's height), ρ = 2000 kg/m³, g = 9.81.
     assert_eq!(p.step.scaling, Scaling::for_body(1.0, 2000.0, 9.81, 0.0));
     // The pressure cones' radius floor: 10⁻⁶ ρ g H.

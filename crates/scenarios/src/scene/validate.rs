@@ -725,6 +725,9 @@ pub(super) fn solver_settings(s: &SolverParams) -> Result<Settings, SceneError> 
     if let Some(kkt) = s.kkt {
         builder = builder.kkt_solver(kkt);
     }
+    if let Some(on) = s.iterative_refinement {
+        builder = builder.iterative_refinement(on);
+    }
     builder.build().map_err(|e| match e {
         ConicError::BadSetting { name, reason } => {
             let field = match name {
