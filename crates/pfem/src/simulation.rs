@@ -172,6 +172,9 @@ pub struct Simulation {
     meshed_at: Vec<[f64; 2]>,
     /// The mesh area before and after the last remesh.
     last_remesh_area: Option<[f64; 2]>,
+    /// Each particle's acceleration over the last dynamic (sub-)step, (v_{n+1} − v_n)/Δt
+    /// (m/s²): the friction fixed point's first slip estimates extrapolate with it.
+    acceleration: Vec<[f64; 2]>,
 }
 
 impl Simulation {
@@ -253,6 +256,7 @@ impl Simulation {
         Ok(Self {
             meshed_at: particles.position.clone(),
             last_remesh_area: None,
+            acceleration: vec![[0.0; 2]; particles.len()],
             particles,
             materials,
             boundaries,
@@ -449,6 +453,11 @@ impl Simulation {
             return Err(invalid("remove", "would remove every particle"));
         }
         self.particles.retain(|k| !gone[k]);
+        let mut k = 0;
+        self.acceleration.retain(|_| {
+            k += 1;
+            !gone[k - 1]
+        });
         self.remesh()
     }
 
@@ -754,8 +763,8 @@ impl Simulation {
     }
 
     /// The potential contacts of a step of size `dt` from the current state, each with its
-    /// first slip estimate (the tangential motion of the last step). Empty unless the contact
-    /// effect is on.
+    /// first slip estimate (the tangential motion of the last step, extrapolated in a dynamic
+    /// step). Empty unless the contact effect is on.
     pub fn contacts(&self, dt: f64) -> Vec<Contact> {
         if !self.effects.contact {
             return Vec::new();
@@ -792,10 +801,45 @@ impl Simulation {
             let normal_free = (0..2).any(|d| !fixed[d] && c.normal[d].abs() > 1e-12);
             normal_free && (dynamic || self.cells.areas()[k] > 0.0)
         });
+        // The first slip estimate: the tangential motion of the step, |tᵀΔu| with
+        // Δu = Δt (θ2 v_{n+1} + (1 − θ2) v_n) and v_{n+1} extrapolated from the last
+        // sub-step's acceleration, v_n + a Δt (a slide that accelerates steadily, under
+        // gravity, is then estimated to well within the fixed point's tolerance, where v_n
+        // alone is a step behind and costs a re-solve). Only where the contact slid in both
+        // of the last two steps, in the same direction, by more than the fixed point's
+        // tolerance allows for (μ |v_t| Δt above it): extrapolating a contact that has just
+        // started to slip, or sticks, can select another converged answer of the fixed
+        // point (a thin weak column then stood where it falls). Elsewhere, where the
+        // extrapolation would stop or reverse the slide, and in a quasi-static step (no
+        // accelerations), v_n alone.
+        let th2 = self.params.step.theta2;
         for c in &mut contacts {
             let v = self.particles.velocity[c.particle];
             let t = c.tangent();
-            c.slip_estimate = (t[0] * v[0] + t[1] * v[1]).abs() * dt;
+            let vt = t[0] * v[0] + t[1] * v[1];
+            let vt = if dynamic {
+                let a = self
+                    .acceleration
+                    .get(c.particle)
+                    .copied()
+                    .unwrap_or([0.0; 2]);
+                let at = t[0] * a[0] + t[1] * a[1];
+                let ahead = vt + th2 * at * dt;
+                let before = vt - at * dt;
+                let mu = self.boundaries[c.boundary].law().friction_coefficient();
+                let floor = self.params.slip_tolerance * self.particles.spacing[c.particle];
+                let sliding = mu * vt.abs() * dt > floor
+                    && mu * before.abs() * dt > floor
+                    && before * vt > 0.0;
+                if sliding && ahead * vt > 0.0 {
+                    ahead
+                } else {
+                    vt
+                }
+            } else {
+                vt
+            };
+            c.slip_estimate = vt.abs() * dt;
         }
         contacts
     }
@@ -925,11 +969,14 @@ impl Simulation {
                 p.plastic_strain[k] += (ep[0] - ep[1]).hypot(ep[2]);
             }
         }
+        self.acceleration.resize(n, [0.0; 2]);
         for k in 0..n {
             let du = r.delta_u[k];
             for d in 0..2 {
                 // θ2 v_{n+1} + (1 − θ2) v_n = Δu/Δt (eq. 2).
-                p.velocity[k][d] = (du[d] / dt - (1.0 - th2) * p.velocity[k][d]) / th2;
+                let v = (du[d] / dt - (1.0 - th2) * p.velocity[k][d]) / th2;
+                self.acceleration[k][d] = (v - p.velocity[k][d]) / dt;
+                p.velocity[k][d] = v;
                 p.displacement[k][d] += du[d];
             }
             p.stress[k] = r.stress[k];

@@ -351,9 +351,9 @@ fn check_heap_shape(left: f64, right: f64, hf: f64, mean: f64) {
 
 /// The heap on a frictional base (30°), checked for stability and shape.
 ///
-/// Measured: no step retried (668 solves in 300 steps), deepest penetration 4.0e-4 m (0.1%
-/// of the spacing); flanks 8.0° and 9.6°, height 3.18 m. The mean slope, 9.6°, and the half
-/// width, 18.9 m, are those of a few particles flung far out: the front leaves at up to
+/// Measured: no step retried (660 solves in 300 steps), deepest penetration 4.0e-4 m (0.1%
+/// of the spacing); flanks 7.4° and 7.7°, height 3.13 m. The mean slope, 10.7°, and the half
+/// width, 16.6 m, are those of a few particles flung far out: the front leaves at up to
 /// 10-11 m/s (free fall from the top of the column gives √(2gH) = 8.9 m/s), particles are
 /// launched upwards at up to 4 m/s near t = 0.9 s, and after 3 s some still slide at 6 m/s
 /// (in a longer run they pass the 20 m end of the base). The test of rest is the ignored
@@ -385,7 +385,7 @@ fn a_cohesionless_heap_comes_to_rest() {
 /// The heap on a rough base, the case of interest, with the shape bars. Plain substitution
 /// in the friction fixed point crawled here (the slip followed its estimate to within 1% per
 /// solve, so 10 solves left μ|slip − ŝ| = 1.8e-3 m at t = 0.38 s against a tolerance of
-/// 4e-4 m); with the secant step it converges (8 of 300 steps retried, 858 solves). Whether
+/// 4e-4 m); with the secant step it converges (8 of 300 steps retried, 826 solves). Whether
 /// it comes to rest is `a_cohesionless_heap_comes_to_rest`'s question: particles thrown out
 /// of the front still move at 7 m/s at t = 3 s.
 #[test]
@@ -405,14 +405,14 @@ fn a_cohesionless_heap_on_a_rough_base() {
 /// a runout of about 1.2 a L = 4.8 m beyond each side here, a half width of 6.8 m).
 ///
 /// Measured (lagged pressure, the default radius floor of the pressure cones, 10⁻⁶ ρ g H):
-/// flanks 9.5° and 12.2°, height 2.20 m, half width 8.26 m (Davis: still sliding at 7 m/s
-/// on this base, and a half width of 18.9 m on the frictional one); deepest penetration
-/// 3.9e-4 m; 9 of 300 steps retried, 864 solves; at rest from t = 2.86 s (6.7e-3 m/s at
-/// 3 s); about 25 s on an idle machine.
+/// flanks 11.3° and 11.1°, height 2.18 m, half width 8.80 m (Davis: still sliding at 7 m/s
+/// on this base, and a half width of 16.6 m on the frictional one); 2 of 300 steps retried,
+/// 570 solves; at rest from t = 2.87 s; about 25 s on an idle machine.
 ///
 /// The rest bar is met narrowly, and perturbations at the solver's tolerance move it: the
 /// time the last particles (one on the heap's top) stop shifts by about 0.1 s with them.
-/// With the cone solver's iterative refinement on it was at rest from 3.04 s, 0.04 s late
+/// With the cone solver's iterative refinement on (and the first slip estimates not
+/// extrapolated) it was at rest from 3.04 s, 0.04 s late
 /// (and stayed below 0.003 m/s from 4 s to 4.5 s); without the radius floor, from 2.94 s;
 /// floors of 10⁻⁸ and 10⁻⁴ ρ g H left it at 0.12 and 0.28 m/s at 3 s. A change that makes
 /// it miss by such a margin has not broken the heap; the shape bars are the stability test.
@@ -648,7 +648,7 @@ fn thin_weak_columns_fall_over_and_come_to_rest() {
 /// The weak columns on a rough base. With plain substitution in the friction fixed point the
 /// 0.5 m column failed at t = 0.33 s (a slip mismatch of 6.4e-4 m after 10 solves, tolerance
 /// 2.5e-4 m, even with Δt halved four times); with the secant step both columns fall over and
-/// come to rest (11 and 3 of 300 steps retried; at rest from 2.26 s and 1.65 s).
+/// come to rest (14 and 3 of 300 steps retried; at rest from 2.38 s and 1.65 s).
 #[test]
 fn thin_weak_columns_on_a_rough_base() {
     weak_columns(ContactLaw::Rough);

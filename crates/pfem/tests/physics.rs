@@ -291,3 +291,25 @@ fn a_spinning_body_keeps_its_area() {
     eprintln!("the area grew by {:.4}%", 100.0 * growth);
     assert!(growth.abs() < 0.001, "the area grew by {growth}");
 }
+
+/// The friction fixed point's first slip estimate follows a slide that accelerates: the
+/// paper's block at β = 60° (φ = 20°, c = 0) slides at a constant a = g (sin β − cos β tan φ)
+/// = 6.84 m/s², so each step's slip exceeds the last one's by a Δt² = 0.68 mm. An estimate
+/// from v_n alone misses the slip by that, μ a Δt² = 0.25 mm of normal gap against the
+/// tolerance of 10⁻³ h = 0.125 mm, and every step needs a second solve (80 solves in these
+/// 40 steps); extrapolated with the last step's acceleration, as it is for a contact that
+/// slid in both of the last two steps, it is exact for a constant acceleration, and each
+/// step is one solve.
+#[test]
+fn a_steadily_sliding_block_takes_one_solve_per_step() {
+    let mut sim = sliding_block(60.0, 0.0, 0.125, 0.01, 1e9);
+    // The first steps: the block starts from rest and the contact forces settle.
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    let solves = sim.stats().solves;
+    for _ in 0..40 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.stats().solves - solves, 40, "solves in 40 steps");
+}
