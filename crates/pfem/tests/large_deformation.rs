@@ -635,10 +635,10 @@ fn weak_columns(law: ContactLaw) {
 
 /// The weak columns on a frictional base (30°).
 ///
-/// Measured: 0.5 m wide, final height 1.13 m, at rest from t = 2.27 s, peak kinetic energy
-/// 2.8e4 J/m at 0.80 s, penetration 2.4e-4 m; 0.25 m wide, final height 0.70 m, at rest
-/// from t = 1.71 s, penetration 2.1e-3 m (0.84% of the spacing, near the 1% bar); no step
-/// retried. The spreads, 16.7 m and 8.0 m, are again those of a few flung particles. About
+/// Measured: 0.5 m wide, final height 1.36 m, at rest from t = 2.27 s, peak kinetic energy
+/// 2.9e4 J/m at 0.78 s, penetration 2.5e-4 m; 0.25 m wide, final height 0.62 m, at rest
+/// from t = 2.12 s, penetration 1.9e-3 m (0.77% of the spacing, near the 1% bar); one step
+/// retried. The spreads, 15.8 m and 7.6 m, are again those of a few flung particles. About
 /// 15 s.
 #[test]
 fn thin_weak_columns_fall_over_and_come_to_rest() {
