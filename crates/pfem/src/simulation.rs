@@ -641,9 +641,26 @@ impl Simulation {
                 let t = c.tangent();
                 let slip = (t[0] * du[0] + t[1] * du[1]).abs();
                 let error = slip - c.slip_estimate;
+                let tolerance = self.params.slip_tolerance * self.particles.spacing[c.particle];
+                // A contact that the step leaves open is at its fixed point whatever its
+                // estimate. The gap after the step is g = g0 + nᵀΔu = z_p + μ(slip − ŝ)
+                // (step.rs, module docs): where g − μ(slip − ŝ) > 0 the contact carries
+                // no force (p = 0, by complementarity with z_p or with the friction cone's
+                // multiplier), and the same solution then solves the program with ŝ = slip
+                // as long as g ≥ 0, since ŝ enters it only as the cost μŝ p of a p that is
+                // zero. A particle of the debris in flight near the base is such a contact:
+                // its slip, the tangential motion of a particle that touches nothing, is no
+                // reason to re-solve (on the 1.38 m cliff, 33 of 38 re-solved steps of the
+                // first landslide were of this kind).
+                let gap = c.gap + c.normal[0] * du[0] + c.normal[1] * du[1];
+                if gap >= 0.0 && gap - mu * error > tolerance {
+                    previous[i] = Some((c.slip_estimate, slip));
+                    c.slip_estimate = slip;
+                    continue;
+                }
                 let mismatch = mu * error.abs();
                 worst = worst.max(mismatch);
-                if mismatch > self.params.slip_tolerance * self.particles.spacing[c.particle] {
+                if mismatch > tolerance {
                     converged = false;
                 }
                 // The secant step: with the slope σ = Δslip/Δŝ of the last two solves, the

@@ -313,3 +313,56 @@ fn a_steadily_sliding_block_takes_one_solve_per_step() {
     }
     assert_eq!(sim.stats().solves - solves, 40, "solves in 40 steps");
 }
+
+/// A contact that the step leaves open needs no second solve of the friction fixed point:
+/// its slip, the tangential motion of a particle that touches nothing, cannot change the
+/// answer. A block thrown up past a rough wall 5 cm away (inside the contact window of
+/// h/2 + reach, so its side particles are contacts of the wall in every step) rises,
+/// stops and falls back. Near the top its tangential velocity reverses, the first slip
+/// estimate |v_t|Δt then misses the slip by about g Δt², and μ = 10 turns that into a
+/// mismatch of 10⁻² m against the tolerance of 10⁻³ h = 0.25 mm: with the mismatch checked
+/// on every contact, these 60 steps took 64 solves. The block must fly freely, one solve a
+/// step, on the θ-method's discrete path (θ = 1: v_n = v_0 − g n Δt, y_n = y_0 + Δt Σ v_k).
+#[test]
+fn a_block_flying_past_a_rough_wall_takes_one_solve_per_step() {
+    let particles = block_particles([0.05, 0.0], 1.0, 1.0, 0.0, 0.25);
+    let v0 = 3.0;
+    let mut particles = particles;
+    for v in &mut particles.velocity {
+        *v = [0.0, v0];
+    }
+    let wall =
+        talus_pfem::RigidBoundary::new("wall", vec![[0.0, 20.0], [0.0, -20.0]], ContactLaw::Rough)
+            .unwrap();
+    let dt = 0.01;
+    let mut sim = Simulation::new(
+        particles,
+        vec![elastic(2000.0, 1e9, 0.2)],
+        vec![wall],
+        effects(Inertia::Dynamic, true),
+        params(dt, Scaling::for_body(1.0, 2000.0, G, 0.0)),
+    )
+    .unwrap();
+    let y0 = sim.particles().centre_of_mass()[1];
+    let steps = 60;
+    let mut min_contacts = usize::MAX;
+    for _ in 0..steps {
+        let report = sim.step().unwrap();
+        min_contacts = min_contacts.min(report.contacts);
+    }
+    assert!(
+        min_contacts >= 5,
+        "the wall's contacts: at least {min_contacts} a step"
+    );
+    assert_eq!(sim.stats().solves, steps as u64, "solves in {steps} steps");
+    // v_k = v0 − g k Δt after step k; y_n = y0 + Δt Σ_{k=1..n} v_k.
+    let n = steps as f64;
+    let exact = y0 + dt * (n * v0 - G * dt * n * (n + 1.0) / 2.0);
+    let y = sim.particles().centre_of_mass()[1];
+    assert!((y - exact).abs() < 1e-6, "y = {y} against {exact}");
+    let x = sim.particles().centre_of_mass()[0];
+    assert!(
+        (x - 0.55).abs() < 1e-6,
+        "the block drifted sideways to x = {x}"
+    );
+}
