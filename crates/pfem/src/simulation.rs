@@ -650,8 +650,8 @@ impl Simulation {
                 // as long as g ≥ 0, since ŝ enters it only as the cost μŝ p of a p that is
                 // zero. A particle of the debris in flight near the base is such a contact:
                 // its slip, the tangential motion of a particle that touches nothing, is no
-                // reason to re-solve (on the 1.38 m cliff, 33 of 38 re-solved steps of the
-                // first landslide were of this kind).
+                // reason to re-solve (on the 1.38 m cliff, 33 of the 38 steps re-solved in
+                // its first 3 s, the first landslide's, were of this kind).
                 let gap = c.gap + c.normal[0] * du[0] + c.normal[1] * du[1];
                 if gap >= 0.0 && gap - mu * error > tolerance {
                     previous[i] = Some((c.slip_estimate, slip));
