@@ -199,6 +199,12 @@ pub struct FrontCase {
     pub weathering_time: f64,
     /// Simulated time in dynamic phases (s).
     pub dynamic_time: f64,
+    /// The largest particle speed at the end (m/s; absent in a summary that predates it).
+    pub final_max_speed: Option<f64>,
+    /// Whether the deposit was at rest at the end (every particle of the body slower than
+    /// the motion thresholds' stop speed); a scree measured on a deposit that still flows is
+    /// a snapshot, not an angle of repose.
+    pub final_at_rest: Option<bool>,
     /// The final deposit, absent if it could not be analysed.
     pub deposit: Option<FrontDeposit>,
     /// Why the deposit could not be analysed.
@@ -474,6 +480,10 @@ struct FrontRecord {
     #[serde(deserialize_with = "nan_if_null")]
     dynamic_time: f64,
     motions: Vec<serde_json::Value>,
+    #[serde(default)]
+    final_max_speed: Option<f64>,
+    #[serde(default)]
+    final_at_rest: Option<bool>,
     deposit: Option<DepositRecord>,
     deposit_error: Option<String>,
     balance: BalanceRecord,
@@ -660,6 +670,8 @@ fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
         landslides: f.motions.len(),
         weathering_time: f.weathering_time,
         dynamic_time: f.dynamic_time,
+        final_max_speed: f.final_max_speed,
+        final_at_rest: f.final_at_rest,
         deposit: f.deposit.map(|d| FrontDeposit {
             scree_angle_deg: d.scree_angle_deg,
             face_angle_deg: d.face_angle_deg,
@@ -693,13 +705,17 @@ fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
         curve,
     };
     eprintln!(
-        "  {id}: {} at t = {:.2} s, WF/H = {:.3}, CR/H = {}, {} landslide(s), scree {}°, {:.1} s",
+        "  {id}: {} at t = {:.2} s, WF/H = {:.3}, CR/H = {}, {} landslide(s), scree {}°{}, {:.1} s",
         case.status,
         case.simulated_time,
         case.final_wf_over_h,
         opt(case.final_crest_retreat_ratio, 3),
         case.landslides,
         opt(case.deposit.as_ref().and_then(|d| d.scree_angle_deg), 1),
+        match (case.final_at_rest, case.final_max_speed) {
+            (Some(false), Some(v)) => format!(" (still moving at {v:.2} m/s)"),
+            _ => String::new(),
+        },
         case.cost.wall_time
     );
     Ok(case)
@@ -841,13 +857,21 @@ pub fn report_section(r: &FrontResults) -> String {
     }
 
     md.push_str("\n### Final deposit (figs. 12-14)\n\n");
-    md.push_str("| case | scree (°) | free face (°) | bulking k | core distance mean / H | debris particles |\n");
-    md.push_str(&format!("|{}\n", " --- |".repeat(6)));
+    md.push_str("At rest: every particle of the body slower than the stop speed of the motion thresholds at the end; a scree that still flows is a snapshot of the flow, not its angle of repose.\n\n");
+    md.push_str("| case | at rest (max speed, m/s) | scree (°) | free face (°) | bulking k | core distance mean / H | debris particles |\n");
+    md.push_str(&format!("|{}\n", " --- |".repeat(7)));
     for c in &r.cases {
         let d = c.deposit.as_ref();
+        let rest = match c.final_at_rest {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "-",
+        };
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} ({}) | {} | {} | {} | {} | {} |\n",
             c.id,
+            rest,
+            opt(c.final_max_speed, 2),
             opt(d.and_then(|d| d.scree_angle_deg), 1),
             opt(d.and_then(|d| d.face_angle_deg), 1),
             opt(d.and_then(|d| d.bulking), 3),

@@ -61,10 +61,19 @@ fn check_balance(f: &FrontSummary) {
 fn the_coarse_short_run_conserves_mass_keeps_the_clock_and_matches_its_snapshot() {
     let name = "nonuniform-weathering-coarse-short";
     let scene = Scene::from_file(fixture(name)).unwrap();
-    let (summary, _) = run_scene(name, &scene);
+    let (summary, series) = run_scene(name, &scene);
     let f = front(&summary);
     check_balance(f);
     let b = &f.balance;
+
+    // The state at the end is the series' last row, and at 1.5 s the first landslide is
+    // still running: the deposit is not at rest.
+    let last = |c: &str| *series.column(c).unwrap().last().unwrap();
+    assert_eq!(f.final_max_speed, last("max_speed"));
+    assert_eq!(f.final_body_max_speed, last("body_max_speed"));
+    assert_eq!(f.final_kinetic_energy, last("kinetic_energy"));
+    assert!(f.final_body_max_speed > 0.05, "{f:?}");
+    assert!(!f.final_at_rest, "{f:?}");
 
     // The clock: real time is κ times the simulated time, whatever moved, and the front is
     // v_front times that.
@@ -136,4 +145,22 @@ fn with_the_paused_clock_a_landslide_stops_the_front() {
             );
         }
     }
+}
+
+/// Before the first landslide (0.3 s) the weathering cliff stands: no motion has started,
+/// and the summary calls the final state at rest, with the speeds of the series' last row.
+#[test]
+fn before_the_first_landslide_the_cliff_is_at_rest() {
+    let name = "nonuniform-weathering-coarse-short";
+    let text = std::fs::read_to_string(fixture(name)).unwrap();
+    let text = text.replacen("duration = 1.5 ", "duration = 0.3 ", 1);
+    assert!(text.contains("duration = 0.3 "));
+    let scene = Scene::from_toml_str(&text).unwrap();
+    let (summary, series) = run_scene("at-rest", &scene);
+    let f = front(&summary);
+    assert!(f.motions.is_empty(), "{:?}", f.motions);
+    let last = |c: &str| *series.column(c).unwrap().last().unwrap();
+    assert_eq!(f.final_body_max_speed, last("body_max_speed"));
+    assert!(f.final_body_max_speed < 0.05, "{f:?}");
+    assert!(f.final_at_rest, "{f:?}");
 }

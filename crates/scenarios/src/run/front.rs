@@ -158,6 +158,18 @@ pub struct FrontSummary {
     pub dynamic_time: f64,
     /// The landslides.
     pub motions: Vec<MotionSummary>,
+    /// The largest speed of any particle at the end (m/s): whether the final deposit is at
+    /// rest, which a scree angle measured on it assumes.
+    pub final_max_speed: f64,
+    /// The largest speed at the end of a particle in some triangle of the mesh (m/s), what
+    /// the motion detector watches.
+    pub final_body_max_speed: f64,
+    /// The kinetic energy at the end (J per metre).
+    pub final_kinetic_energy: f64,
+    /// Whether the deposit was at rest at the end: every particle of the body slower than the
+    /// motion thresholds' `stop_speed`. A deposit that still flows has no angle of repose
+    /// yet; its scree angle is that of a snapshot.
+    pub final_at_rest: bool,
     /// The final deposit against the Fisher-Lehmann model (absent if it could not be
     /// analysed, with the reason in `deposit_error`).
     pub deposit: Option<crate::deposit::DepositSummary>,
@@ -535,6 +547,10 @@ pub(super) fn run_front(
         weathering_time: clock.weathering_time(),
         dynamic_time: tracker.dynamic_time,
         motions: tracker.motions,
+        final_max_speed: sim.particles().max_speed(),
+        final_body_max_speed: body_max_speed(&sim),
+        final_kinetic_energy: sim.particles().kinetic_energy(),
+        final_at_rest: body_max_speed(&sim) < clock.params().motion.stop_speed,
         deposit,
         deposit_error,
         balance: BalanceSummary {
