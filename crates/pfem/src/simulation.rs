@@ -749,7 +749,8 @@ impl Simulation {
         let areas = self.cells.areas();
         let mut worst = 0.0f64;
         for k in 0..self.particles.len() {
-            if areas[k] == 0.0 {
+            let density = self.materials[self.particles.material[k]].density();
+            if !crate::step::carries_stress(areas[k], self.particles.mass[k], density) {
                 continue;
             }
             let Some(mc) = self.materials[self.particles.material[k]].mohr_coulomb() else {
@@ -816,7 +817,10 @@ impl Simulation {
             let k = c.particle;
             let fixed = self.particles.fixed[k];
             let normal_free = (0..2).any(|d| !fixed[d] && c.normal[d].abs() > 1e-12);
-            normal_free && (dynamic || self.cells.areas()[k] > 0.0)
+            let density = self.materials[self.particles.material[k]].density();
+            let stressed =
+                crate::step::carries_stress(self.cells.areas()[k], self.particles.mass[k], density);
+            normal_free && (dynamic || stressed)
         });
         // The first slip estimate: the tangential motion of the step, |tᵀΔu| with
         // Δu = Δt (θ2 v_{n+1} + (1 − θ2) v_n) and v_{n+1} extrapolated from the last
@@ -974,7 +978,12 @@ impl Simulation {
             let du: Vec<f64> = r.delta_u.iter().flat_map(|d| [d[0], d[1]]).collect();
             for k in 0..n {
                 let material = &self.materials[p.material[k]];
-                if material.mohr_coulomb().is_none() || self.cells.areas()[k] == 0.0 {
+                let stressed = crate::step::carries_stress(
+                    self.cells.areas()[k],
+                    p.mass[k],
+                    material.density(),
+                );
+                if material.mohr_coulomb().is_none() || !stressed {
                     continue;
                 }
                 let total = self.cells.strain(k, &du);

@@ -154,7 +154,8 @@ pub struct StepResult {
     pub status: SolveStatus,
     /// The displacement increment Δu of every particle (m).
     pub delta_u: Vec<[f64; 2]>,
-    /// The stress σ_{n+1} of every particle (Pa); zero for particles in no triangle.
+    /// The stress σ_{n+1} of every particle (Pa); zero for particles in no triangle or on a
+    /// degenerate cell (below 10⁻⁶ of its nominal area m/ρ).
     pub stress: Vec<[f64; 3]>,
     /// Per contact: the normal force p_I and the tangential force q_I on the body (N/m).
     pub contact_forces: Vec<[f64; 2]>,
@@ -202,6 +203,28 @@ pub struct StepLayout {
 }
 
 const NONE: usize = usize::MAX;
+
+/// A particle's cell counts as degenerate, and the particle as carrying no stress, when its
+/// area is below this fraction of the particle's nominal area m/ρ.
+///
+/// The stress σ_k of a particle enters the program only through its cell area A_k (the
+/// energy ½ A_k Δσᵀ C Δσ and the internal force A_k B̄_kᵀ σ_k). Where the particles that
+/// span a cell lie almost on top of each other (debris in flight meets no mesh until it is
+/// meshed again, and two grains may land on the same spot), A_k is next to nothing and σ_k is
+/// not determined: the interior-point method leaves it deep inside its cone, along the axis.
+/// A thin column that fell over met a cell of 3.4·10⁻²⁰ m² with a particle of nominal area
+/// 0.026 m², whose stress came out at −2.1 MPa isotropic (the column's weight makes 40 kPa);
+/// on the cell of normal size it had after the step that stress held 9.4 kJ/m of elastic
+/// energy, a quarter of all the energy the fall dissipated, released as a kick. Below 10⁻⁶ of the
+/// nominal area (the grains within a thousandth of a spacing) the particle is treated as in
+/// no triangle: it moves with its inertia and carries no stress.
+const DEGENERATE_CELL: f64 = 1e-6;
+
+/// Whether a particle of `mass` (kg/m) and material `density` (kg/m³) with cell `area`
+/// (m²/m) carries stress in a step: its cell is not degenerate ([`DEGENERATE_CELL`]).
+pub(crate) fn carries_stress(area: f64, mass: f64, density: f64) -> bool {
+    area > DEGENERATE_CELL * mass / density
+}
 
 /// Assembles the step's cone program (scaled; see [`crate::scaling`]).
 pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayout), PfemError> {
@@ -262,7 +285,8 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
     let mut cell_of = vec![NONE; n];
     let mut n_cells = 0;
     for k in 0..n {
-        if areas[k] > 0.0 {
+        let density = materials[particles.material[k]].density();
+        if carries_stress(areas[k], particles.mass[k], density) {
             cell_of[k] = n_cells;
             n_cells += 1;
         }
@@ -270,9 +294,10 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
     let mut row_of = vec![NONE; 2 * n];
     let mut n_rows = 0;
     for k in 0..n {
-        // Quasi-static steps hold particles that are in no triangle, and those asked to be.
+        // Quasi-static steps hold particles that carry no stress (in no triangle, or on a
+        // degenerate cell), and those asked to be.
         let is_held = !dynamic && held.get(k).copied().unwrap_or(false);
-        let active = particles.mass[k] > 0.0 && (dynamic || areas[k] > 0.0) && !is_held;
+        let active = particles.mass[k] > 0.0 && (dynamic || cell_of[k] != NONE) && !is_held;
         for d in 0..2 {
             if active && !particles.fixed[k][d] {
                 row_of[2 * k + d] = n_rows;
@@ -382,8 +407,8 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
         let mut err = None;
         cells.for_each_internal_force_entry(|dof, col, w| {
             let row = row_of[dof];
-            if row != NONE && err.is_none() {
-                let (k, comp) = (col / 3, col % 3);
+            let (k, comp) = (col / 3, col % 3);
+            if row != NONE && cell_of[k] != NONE && err.is_none() {
                 if let Err(e) =
                     b.add_coefficient(equilibrium, row, sv, 3 * cell_of[k] + comp, w / l_ref)
                 {

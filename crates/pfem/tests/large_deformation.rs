@@ -97,6 +97,8 @@ struct Run {
     max_speed: Vec<f64>,
     /// The vertical force on the base after each step (N/m).
     base_force: Vec<f64>,
+    /// The energy [`energy`] at the start and after each step (J/m).
+    energy: Vec<f64>,
 }
 
 impl Run {
@@ -109,6 +111,21 @@ impl Run {
             Some(i) if i + 1 < self.max_speed.len() => Some(DT * (i + 1) as f64),
             Some(_) => None,
         }
+    }
+
+    /// The largest rise of the energy over one step (J/m, 0 if it never rises) and the time
+    /// at the end of that step (s).
+    fn largest_energy_rise(&self) -> (f64, f64) {
+        self.energy
+            .windows(2)
+            .enumerate()
+            .fold((0.0, 0.0), |(r, t), (i, w)| {
+                if w[1] - w[0] > r {
+                    (w[1] - w[0], DT * (i + 1) as f64)
+                } else {
+                    (r, t)
+                }
+            })
     }
 
     /// The peak kinetic energy (J/m) and when it occurred (s).
@@ -132,6 +149,7 @@ fn run(sim: &mut Simulation, steps: usize, label: &str) -> Run {
     let mass = sim.particles().total_mass();
     let h = sim.particles().spacing[0];
     let mut out = Run::default();
+    out.energy.push(energy(sim));
     for step in 0..steps {
         let report = sim
             .step()
@@ -157,9 +175,31 @@ fn run(sim: &mut Simulation, steps: usize, label: &str) -> Run {
         out.kinetic.push(p.kinetic_energy());
         out.max_speed.push(p.max_speed());
         out.base_force.push(report.boundary_forces[0][1]);
+        out.energy.push(energy(sim));
     }
     assert_eq!(sim.stats().steps, steps as u64);
     out
+}
+
+/// The mechanical energy of the body (J/m): kinetic, gravitational (above y = 0) and elastic,
+/// ½ Σ_k A_k σ_kᵀ C σ_k over the current cells. Every step minimises a program whose optimum
+/// dissipates (θ = 1, plasticity and friction only take energy out), so on one mesh the
+/// energy can only fall; what the remeshing and the update of the cells to the new positions
+/// change in it is small where the cells change little.
+fn energy(sim: &Simulation) -> f64 {
+    let p = sim.particles();
+    let areas = sim.cells().areas();
+    let mut e = p.kinetic_energy();
+    for k in 0..p.len() {
+        e += p.mass[k] * G * p.position[k][1];
+        let c = sim.materials()[p.material[k]].elastic().compliance();
+        let s = p.stress[k];
+        let w: f64 = (0..3)
+            .map(|i| (0..3).map(|j| s[i] * c[i][j] * s[j]).sum::<f64>())
+            .sum();
+        e += 0.5 * w * areas[k];
+    }
+    e
 }
 
 fn summary(label: &str, sim: &Simulation, r: &Run, start: Instant) {
@@ -624,7 +664,12 @@ fn thin_elastic_columns_stand_and_settle_elastically() {
 /// Bars: it collapses (its highest particle ends below half the 4 m), it spreads (its base
 /// ends wider than twice the original width), and it comes to rest (every particle slower
 /// than 0.05 m/s at the end).
-fn weak_columns(law: ContactLaw) {
+///
+/// Gives, per column, its label, the largest rise of its energy over one step
+/// ([`Run::largest_energy_rise`], J/m), the time of that step (s) and the energy at the start
+/// (J/m).
+fn weak_columns(law: ContactLaw) -> Vec<(String, f64, f64, f64)> {
+    let mut rises = Vec::new();
     let start = Instant::now();
     let (h, height, c) = (0.25, 4.0, 1e3);
     for width in [0.5, 0.25] {
@@ -649,6 +694,14 @@ fn weak_columns(law: ContactLaw) {
         let spread =
             xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min);
         eprintln!("{label}: final height {top:.2} m, spread {spread:.2} m");
+        let (rise, at) = r.largest_energy_rise();
+        eprintln!(
+            "{label}: energy {:.4e} -> {:.4e} J/m, largest rise in a step {rise:.3e} J/m at \
+             t = {at:.2} s",
+            r.energy[0],
+            r.energy.last().unwrap()
+        );
+        rises.push((label.clone(), rise, at, r.energy[0]));
         assert!(top < 0.5 * height, "{label}: still {top} m high");
         assert!(spread > 2.0 * width, "{label}: spread over {spread} m");
         assert!(
@@ -657,18 +710,38 @@ fn weak_columns(law: ContactLaw) {
             r.max_speed.last().unwrap()
         );
     }
+    rises
+}
+
+/// The energy bar of the weak columns: no step raises the energy by more than 10⁻⁴ of its
+/// value at the start, the size of what updating the cells to the new positions may add.
+fn check_energy(rises: &[(String, f64, f64, f64)]) {
+    for (label, rise, at, e0) in rises {
+        assert!(
+            *rise <= 1e-4 * e0,
+            "{label}: the energy rose by {rise} J/m (of {e0} J/m) in the step to t = {at} s"
+        );
+    }
 }
 
 /// The weak columns on a frictional base (30°).
 ///
+/// And the energy never rises by more than 10⁻⁴ of its start in a step ([`check_energy`]).
+/// It did, by 9.2 kJ/m (23% of the 40 kJ/m at the start) at t = 1.52 s in the 0.25 m column,
+/// while its grains landed on top of each other and a particle's cell shrank to 10⁻¹⁸ of its
+/// nominal area: the program left that particle's undetermined stress at −2.1 MPa, and the
+/// next steps released it as a kick. A particle on such a degenerate cell now carries no
+/// stress (`talus_pfem::step`).
+///
 /// Measured: 0.5 m wide, final height 1.29 m, at rest from t = 2.38 s, peak kinetic energy
-/// 2.9e4 J/m at 0.78 s, penetration 2.5e-4 m, 532 solves; 0.25 m wide, final height 0.62 m,
-/// at rest from t = 2.82 s, penetration 1.8e-3 m (0.72% of the spacing, near the 1% bar),
-/// 463 solves; no step retried. The spreads, 16.8 m and 7.6 m, are again those of a few
-/// flung particles. About 15 s.
+/// 2.9e4 J/m at 0.78 s, penetration 2.5e-4 m, 532 solves, largest energy rise 0.34 J/m
+/// (4·10⁻⁶ of the start); 0.25 m wide, final height 0.62 m, at rest from t = 1.72 s,
+/// penetration 2.5e-4 m, 447 solves, the energy never rising (with the undetermined stress:
+/// at rest from 2.82 s, penetration 1.8e-3 m, 463 solves); no step retried. The spreads,
+/// 16.8 m and 7.6 m, are again those of a few flung particles. About 15 s.
 #[test]
 fn thin_weak_columns_fall_over_and_come_to_rest() {
-    weak_columns(ContactLaw::Frictional { friction_deg: 30.0 });
+    check_energy(&weak_columns(ContactLaw::Frictional { friction_deg: 30.0 }));
 }
 
 /// The weak columns on a rough base. With plain substitution in the friction fixed point the
@@ -680,6 +753,21 @@ fn thin_weak_columns_fall_over_and_come_to_rest() {
 #[test]
 fn thin_weak_columns_on_a_rough_base() {
     weak_columns(ContactLaw::Rough);
+}
+
+/// The weak columns on a rough base against the energy bar ([`check_energy`]).
+///
+/// Measured: it fails in the 0.25 m column, whose energy rises by 393 J/m (1% of its start)
+/// in the step to t = 0.60 s (the 0.5 m column: 1.05 J/m at 2.29 s, within the bar). One
+/// particle's cell, squashed to 1/37 of its nominal area under a stress of −0.8 MPa, grows
+/// 97-fold in that step as its neighbours part: the stress carried over to the grown cell
+/// holds 1.7 kJ/m more elastic energy than the program saw. Not degenerate by the step's
+/// rule, and not fixed: it is the hypo-elastic carrying of the stress from one configuration
+/// to the next over a change of area that no step should make.
+#[test]
+#[ignore = "fails: the 0.25 m column's energy rises by 393 J/m (1% of its start) at t = 0.60 s"]
+fn thin_weak_columns_on_a_rough_base_gain_no_energy() {
+    check_energy(&weak_columns(ContactLaw::Rough));
 }
 
 /// A 1 m × 0.5 m elastic block released 2 m above a 4 m × 1 m elastic block resting on a
