@@ -408,12 +408,13 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
         cells.for_each_internal_force_entry(|dof, col, w| {
             let row = row_of[dof];
             let (k, comp) = (col / 3, col % 3);
-            if row != NONE && cell_of[k] != NONE && err.is_none() {
-                if let Err(e) =
+            if row != NONE
+                && cell_of[k] != NONE
+                && err.is_none()
+                && let Err(e) =
                     b.add_coefficient(equilibrium, row, sv, 3 * cell_of[k] + comp, w / l_ref)
-                {
-                    err = Some(e);
-                }
+            {
+                err = Some(e);
             }
         });
         if let Some(e) = err {
