@@ -7,7 +7,10 @@
 //! Every case checks, at every step: the step converged (a step retried with Δt halved
 //! internally counts as converged; the retries are reported), every position, velocity and
 //! stress is finite, no particle lies below the base by more than 1% of the spacing, and the
-//! particle count and total mass are exactly those of the start.
+//! particle count and total mass are exactly those of the start. And every case but the
+//! weak columns on a rough base (an ignored test says why) checks that no step raises the
+//! mechanical energy, kinetic, gravitational and elastic, by more than 10⁻⁴ of its start:
+//! each step's program dissipates, so energy that appears is a numerical artefact.
 
 mod common;
 
@@ -181,6 +184,22 @@ fn run(sim: &mut Simulation, steps: usize, label: &str) -> Run {
     out
 }
 
+/// The energy bar of every hard case: no step raises the energy ([`energy`]) by more than
+/// 10⁻⁴ of its value at the start (gravity measured from the base), the size of what
+/// remeshing and updating the cells to the new positions may add to it.
+fn check_energy_rise(label: &str, r: &Run) {
+    let (rise, at) = r.largest_energy_rise();
+    energy_bar(label, rise, at, r.energy[0]);
+}
+
+fn energy_bar(label: &str, rise: f64, at: f64, e0: f64) {
+    eprintln!("{label}: largest energy rise in a step {rise:.3e} J/m (start {e0:.4e} J/m)");
+    assert!(
+        rise <= 1e-4 * e0,
+        "{label}: the energy rose by {rise} J/m (of {e0} J/m) in the step to t = {at} s"
+    );
+}
+
 /// The mechanical energy of the body (J/m): kinetic, gravitational (above y = 0) and elastic,
 /// ½ Σ_k A_k σ_kᵀ C σ_k over the current cells. Every step minimises a program whose optimum
 /// dissipates (θ = 1, plasticity and friction only take energy out), so on one mesh the
@@ -258,6 +277,7 @@ fn a_block_falling_10_m_comes_to_rest_on_the_base() {
     let weight = 2000.0 * G * 2.0;
     let steps = 141 + 200;
     let r = run(&mut sim, steps, "falling block");
+    check_energy_rise("falling block", &r);
     summary("falling block", &sim, &r, start);
     let impact = r
         .base_force
@@ -366,6 +386,7 @@ fn collapse_heap_with(
         method,
     );
     let r = run(&mut sim, 300, label);
+    check_energy_rise(label, &r);
     summary(label, &sim, &r, start);
     let (left, right, hf, half) = heap_slopes(&sim, h);
     let mean = (hf / half).atan().to_degrees();
@@ -546,6 +567,7 @@ fn cohesionless_slope(beta: f64, method: NonAssociated, label: &str) -> (Run, f6
         method,
     );
     let r = run(&mut sim, 150, label);
+    check_energy_rise(label, &r);
     summary(label, &sim, &r, start);
     let moved = sim
         .particles()
@@ -627,6 +649,7 @@ fn thin_elastic_columns_stand_and_settle_elastically() {
             0.0,
         );
         let r = run(&mut sim, 100, &label);
+        check_energy_rise(&label, &r);
         summary(&label, &sim, &r, start);
         let p = sim.particles();
         let drift = p
@@ -713,14 +736,10 @@ fn weak_columns(law: ContactLaw) -> Vec<(String, f64, f64, f64)> {
     rises
 }
 
-/// The energy bar of the weak columns: no step raises the energy by more than 10⁻⁴ of its
-/// value at the start, the size of what updating the cells to the new positions may add.
+/// The weak columns against the energy bar of [`check_energy_rise`].
 fn check_energy(rises: &[(String, f64, f64, f64)]) {
     for (label, rise, at, e0) in rises {
-        assert!(
-            *rise <= 1e-4 * e0,
-            "{label}: the energy rose by {rise} J/m (of {e0} J/m) in the step to t = {at} s"
-        );
+        energy_bar(label, *rise, *at, *e0);
     }
 }
 
@@ -800,6 +819,7 @@ fn a_small_block_falls_onto_a_larger_one_and_rests_on_it() {
     );
     let is_upper = |k: usize| k >= lower;
     let r = run(&mut sim, 200, "two blocks");
+    check_energy_rise("two blocks", &r);
     summary("two blocks", &sim, &r, start);
     let bottom = min_y(&sim, is_upper);
     let p = sim.particles();
