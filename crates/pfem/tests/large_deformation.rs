@@ -782,7 +782,11 @@ fn thin_weak_columns_on_a_rough_base() {
 /// 97-fold in that step as its neighbours part: the stress carried over to the grown cell
 /// holds 1.7 kJ/m more elastic energy than the program saw. Not degenerate by the step's
 /// rule, and not fixed: it is the hypo-elastic carrying of the stress from one configuration
-/// to the next over a change of area that no step should make.
+/// to the next over a change of area that no step should make. Retrying with Δt halved any
+/// step that changes a stressed cell's area more than 4-fold (or 2-fold) on the step's own
+/// triangles did not catch it (at 2-fold it made the frictional 0.25 m column gain 1.2 kJ/m
+/// instead), so the step most likely turned a triangle inside out, which a scene that
+/// remeshes accepts by meshing the particles anew where they are.
 #[test]
 #[ignore = "fails: the 0.25 m column's energy rises by 393 J/m (1% of its start) at t = 0.60 s"]
 fn thin_weak_columns_on_a_rough_base_gain_no_energy() {
