@@ -568,7 +568,7 @@ impl Simulation {
         report.iterations += u64::from(result.iterations);
         report.contacts = result.contact_forces.len();
         let failure = match outcome {
-            None => match self.apply(dt, &result)? {
+            None => match self.apply(dt, &result, self.can_halve(depth))? {
                 None => {
                     report.substeps += 1;
                     report.min_dt = report.min_dt.min(dt);
@@ -578,10 +578,7 @@ impl Simulation {
             },
             Some(failure) => failure,
         };
-        // A quasi-static program does not contain Δt: halving it would solve the same
-        // program again.
-        let quasi_static = self.effects.inertia == crate::effects::Inertia::QuasiStatic;
-        if depth >= self.params.max_halvings || quasi_static {
+        if !self.can_halve(depth) {
             return Err(PfemError::StepFailed {
                 time: self.time,
                 dt,
@@ -591,6 +588,14 @@ impl Simulation {
         }
         self.advance(0.5 * dt, depth + 1, report)?;
         self.advance(0.5 * dt, depth + 1, report)
+    }
+
+    /// Whether a sub-step at `depth` halvings may be retried as two of half the size: not at
+    /// `max_halvings`, and not in a quasi-static step, whose program does not contain Δt
+    /// (halving it would solve the same program again).
+    fn can_halve(&self, depth: u32) -> bool {
+        depth < self.params.max_halvings
+            && self.effects.inertia != crate::effects::Inertia::QuasiStatic
     }
 
     /// Assembles and solves the programs of a sub-step `dt` from the current state: one, or
@@ -940,11 +945,21 @@ impl Simulation {
     }
 
     /// Updates the particles with a converged step (DESIGN.md §3, item 4) and rebuilds the
-    /// cells at the new positions.
-    fn apply(&mut self, dt: f64, r: &StepResult) -> Result<Option<StepFailure>, PfemError> {
+    /// cells at the new positions. `may_retry`: whether a failure here would be retried with
+    /// Δt halved ([`Self::can_halve`]).
+    fn apply(
+        &mut self,
+        dt: f64,
+        r: &StepResult,
+        may_retry: bool,
+    ) -> Result<Option<StepFailure>, PfemError> {
         // Phase 1: the cells at the new positions, before anything is committed. A triangle
-        // turned inside out is a failed sub-step (retried smaller), unless the scene remeshes,
-        // in which case the particles are meshed anew where they now are.
+        // turned inside out is a failed sub-step, retried smaller: the step's small-strain
+        // increment has moved a particle across its triangle. Where the scene remeshes and
+        // the sub-step cannot be halved any more, the particles are meshed anew where they
+        // now are. (Accepting such steps at once, as talus did, let a thin weak column gain
+        // 393 J/m, 1% of its energy, in one step: a squashed cell grew 97-fold and the stress
+        // carried to it held that much more than the program had seen.)
         let start = Instant::now();
         let moved: Vec<[f64; 2]> = self
             .particles
@@ -959,7 +974,7 @@ impl Simulation {
         )) {
             Ok(cells) => Some(cells),
             Err(talus_smoothing::SmoothingError::NonPositiveArea { triangle, .. }) => {
-                if self.effects.remeshing == crate::effects::Remeshing::Never {
+                if self.effects.remeshing == crate::effects::Remeshing::Never || may_retry {
                     self.stats.remesh_time += start.elapsed().as_secs_f64();
                     return Ok(Some(StepFailure::InvertedTriangle { triangle }));
                 }

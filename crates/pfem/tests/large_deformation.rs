@@ -7,10 +7,10 @@
 //! Every case checks, at every step: the step converged (a step retried with Δt halved
 //! internally counts as converged; the retries are reported), every position, velocity and
 //! stress is finite, no particle lies below the base by more than 1% of the spacing, and the
-//! particle count and total mass are exactly those of the start. And every case but the
-//! weak columns on a rough base (an ignored test says why) checks that no step raises the
-//! mechanical energy, kinetic, gravitational and elastic, by more than 10⁻⁴ of its start:
-//! each step's program dissipates, so energy that appears is a numerical artefact.
+//! particle count and total mass are exactly those of the start. And every case checks that
+//! no step raises the mechanical energy, kinetic, gravitational and elastic, by more than
+//! 10⁻⁴ of its start: each step's program dissipates, so energy that appears is a numerical
+//! artefact.
 
 mod common;
 
@@ -753,11 +753,14 @@ fn check_energy(rises: &[(String, f64, f64, f64)]) {
 /// stress (`talus_pfem::step`).
 ///
 /// Measured: 0.5 m wide, final height 1.29 m, at rest from t = 2.38 s, peak kinetic energy
-/// 2.9e4 J/m at 0.78 s, penetration 2.5e-4 m, 532 solves, largest energy rise 0.34 J/m
-/// (4·10⁻⁶ of the start); 0.25 m wide, final height 0.62 m, at rest from t = 1.72 s,
-/// penetration 2.5e-4 m, 447 solves, the energy never rising (with the undetermined stress:
-/// at rest from 2.82 s, penetration 1.8e-3 m, 463 solves); no step retried. The spreads,
-/// 16.8 m and 7.6 m, are again those of a few flung particles. About 15 s.
+/// 2.9e4 J/m at 0.78 s, penetration 2.5e-4 m, 532 solves, no step retried, largest energy
+/// rise 0.34 J/m (4·10⁻⁶ of the start); 0.25 m wide, final height 0.45 m, at rest from
+/// t = 2.38 s, penetration 2.5e-4 m, largest rise 0.052 J/m, and 3,004 solves with 94 of
+/// the 300 steps retried: its grains turn triangles inside out often, and such a step is
+/// retried with Δt halved (see the rough base below). With the undetermined stress it was
+/// at rest from 2.82 s, penetration 1.8e-3 m, 463 solves; with the stress zeroed but
+/// inverted steps accepted, at rest from 1.72 s, 447 solves, final height 0.62 m. The
+/// spreads, 16.8 m and 11.3 m, are again those of a few flung particles. About 15 s.
 #[test]
 fn thin_weak_columns_fall_over_and_come_to_rest() {
     check_energy(&weak_columns(ContactLaw::Frictional { friction_deg: 30.0 }));
@@ -769,27 +772,20 @@ fn thin_weak_columns_fall_over_and_come_to_rest() {
 /// come to rest (one step of 300 retried in each, 558 and 416 solves; at rest from 2.32 s
 /// and 1.77 s, final heights 1.30 m and 0.56 m; 914 and 539 solves, 14 and 3 steps retried,
 /// while the fixed point also re-solved for contacts the step left open).
+///
+/// And the energy bar ([`check_energy`]). The 0.25 m column missed it while a step that
+/// turned a triangle inside out was accepted and the particles remeshed where they were: its
+/// energy rose by 393 J/m (1% of its start) at t = 0.60 s, where a particle's cell, squashed
+/// to 1/37 of its nominal area under −0.8 MPa, grew 97-fold in the step and the stress carried
+/// to it held 1.7 kJ/m more than the program had seen. A guard on the area change of cells
+/// that stay the right way round (4-fold, 2-fold) did not catch it. Such a step is now
+/// retried with Δt halved, and accepted and remeshed only at the deepest halving.
+///
+/// Measured: 0.5 m wide as above (558 solves, one step retried, largest energy rise
+/// 1.05 J/m); 0.25 m wide, 955 solves, 26 steps retried, at rest from 2.13 s, final height
+/// 0.64 m, largest energy rise 1.8·10⁻⁶ J/m.
 #[test]
 fn thin_weak_columns_on_a_rough_base() {
-    weak_columns(ContactLaw::Rough);
-}
-
-/// The weak columns on a rough base against the energy bar ([`check_energy`]).
-///
-/// Measured: it fails in the 0.25 m column, whose energy rises by 393 J/m (1% of its start)
-/// in the step to t = 0.60 s (the 0.5 m column: 1.05 J/m at 2.29 s, within the bar). One
-/// particle's cell, squashed to 1/37 of its nominal area under a stress of −0.8 MPa, grows
-/// 97-fold in that step as its neighbours part: the stress carried over to the grown cell
-/// holds 1.7 kJ/m more elastic energy than the program saw. Not degenerate by the step's
-/// rule, and not fixed: it is the hypo-elastic carrying of the stress from one configuration
-/// to the next over a change of area that no step should make. Retrying with Δt halved any
-/// step that changes a stressed cell's area more than 4-fold (or 2-fold) on the step's own
-/// triangles did not catch it (at 2-fold it made the frictional 0.25 m column gain 1.2 kJ/m
-/// instead), so the step most likely turned a triangle inside out, which a scene that
-/// remeshes accepts by meshing the particles anew where they are.
-#[test]
-#[ignore = "fails: the 0.25 m column's energy rises by 393 J/m (1% of its start) at t = 0.60 s"]
-fn thin_weak_columns_on_a_rough_base_gain_no_energy() {
     check_energy(&weak_columns(ContactLaw::Rough));
 }
 
