@@ -215,9 +215,9 @@ const NONE: usize = usize::MAX;
 /// A thin column that fell over met a cell of 3.4·10⁻²⁰ m² with a particle of nominal area
 /// 0.026 m², whose stress came out at −2.1 MPa isotropic (the column's weight makes 40 kPa);
 /// on the cell of normal size it had after the step that stress held 9.4 kJ/m of elastic
-/// energy, a quarter of all the energy the fall dissipated, released as a kick. Below 10⁻⁶ of the
-/// nominal area (the grains within a thousandth of a spacing) the particle is treated as in
-/// no triangle: it moves with its inertia and carries no stress.
+/// energy, a quarter of all the energy the fall dissipated, released as a kick. Below 10⁻⁶
+/// of the nominal area (the grains within a thousandth of a spacing) the particle is treated
+/// as in no triangle: it moves with its inertia and carries no stress.
 const DEGENERATE_CELL: f64 = 1e-6;
 
 /// Whether a particle of `mass` (kg/m) and material `density` (kg/m³) with cell `area`

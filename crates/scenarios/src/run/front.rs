@@ -531,6 +531,7 @@ pub(super) fn run_front(
         tracker.area0,
     );
     let final_pen = penetration(&sim);
+    let final_body_speed = body_max_speed(&sim);
     summary.front = Some(FrontSummary {
         time_scale: clock.params().time_scale,
         clock: clock.params().clock,
@@ -548,9 +549,9 @@ pub(super) fn run_front(
         dynamic_time: tracker.dynamic_time,
         motions: tracker.motions,
         final_max_speed: sim.particles().max_speed(),
-        final_body_max_speed: body_max_speed(&sim),
+        final_body_max_speed: final_body_speed,
         final_kinetic_energy: sim.particles().kinetic_energy(),
-        final_at_rest: body_max_speed(&sim) < clock.params().motion.stop_speed,
+        final_at_rest: final_body_speed < clock.params().motion.stop_speed,
         deposit,
         deposit_error,
         balance: BalanceSummary {
