@@ -23,7 +23,8 @@ pub struct SimulationParams {
     /// The alpha-shape parameter α: triangles with circumradius above α·h are dropped.
     /// Default 1.3 (DESIGN.md §3 gives 1.2-1.5).
     pub alpha: f64,
-    /// How many times a step that does not converge is retried with Δt halved. Default 4.
+    /// The smallest sub-step is Δt/2^`max_halvings`: a step that does not converge, or turns
+    /// a triangle inside out, is retried in smaller sub-steps down to it. Default 4.
     pub max_halvings: u32,
     /// The most solves of one sub-step in the friction fixed point, and in the mean-stress
     /// fixed point of [`NonAssociated::FixedPressure`] (the two iterate together). Default 10.
@@ -400,8 +401,10 @@ impl Simulation {
     }
 
     /// Advances by one time step Δt. A sub-step whose program is not `Solved` is retried as
-    /// two sub-steps of half the size, at most `max_halvings` deep; if that fails the state
-    /// stays at the last sub-step that converged and the error says why. A quasi-static step
+    /// two sub-steps of half the size, down to Δt/2^`max_halvings`; if that fails the state
+    /// stays at the last sub-step that converged and the error says why. One that turns a
+    /// triangle inside out is retried smaller at once, and accepted at the smallest size by
+    /// meshing the particles anew where the scene remeshes (see [`Self::advance`]). A quasi-static step
     /// is not retried (its program does not contain Δt): it fails at once, e.g. with
     /// `PrimalInfeasible` when no statically admissible stress field exists.
     pub fn step(&mut self) -> Result<StepReport, PfemError> {
@@ -421,7 +424,14 @@ impl Simulation {
             remeshes: 0,
             remesh_area: None,
         };
-        self.advance(dt, 0, &mut report)?;
+        let mut left = dt;
+        loop {
+            let cover = self.advance(left, 0, &mut report)?;
+            if !cover.stopped || cover.rest <= 0.0 {
+                break;
+            }
+            left = cover.rest;
+        }
         report.remeshes = self.stats.remeshes - remeshes;
         if report.remeshes > 0 {
             report.remesh_area = self.last_remesh_area;
@@ -562,23 +572,38 @@ impl Simulation {
         self.last_remesh_area
     }
 
-    /// One attempt at a sub-step of size `dt`, halving on failure.
-    fn advance(&mut self, dt: f64, depth: u32, report: &mut StepReport) -> Result<(), PfemError> {
+    /// Covers `dt` of the step from the current state: in one sub-step, or, when that cannot
+    /// be accepted, in smaller ones. A failed sub-step is retried as two halves, except that
+    /// one that turns a triangle inside out goes at once to the size at which the triangle
+    /// would still be the right way round ([`inversion_fraction`]), down to the smallest
+    /// sub-step Δt/2^`max_halvings`, and then covers the rest whole. When a sub-step had to
+    /// be accepted by meshing the particles anew (a triangle inverted at the smallest size),
+    /// the cover stops there: the reason for the small sub-steps is gone with the old mesh,
+    /// and [`Self::step`] tries what is left of Δt as a whole.
+    fn advance(
+        &mut self,
+        dt: f64,
+        depth: u32,
+        report: &mut StepReport,
+    ) -> Result<Cover, PfemError> {
         let (result, outcome) = self.solve(dt)?;
         report.iterations += u64::from(result.iterations);
         report.contacts = result.contact_forces.len();
-        let failure = match outcome {
-            None => match self.apply(dt, &result, self.can_halve(depth))? {
-                None => {
+        let (failure, halvings) = match outcome {
+            None => match self.apply(dt, &result, self.halvings_left(dt))? {
+                Applied::Accepted { remeshed } => {
                     report.substeps += 1;
                     report.min_dt = report.min_dt.min(dt);
-                    return Ok(());
+                    return Ok(Cover {
+                        rest: 0.0,
+                        stopped: remeshed,
+                    });
                 }
-                Some(failure) => failure,
+                Applied::Failed { failure, halvings } => (failure, halvings),
             },
-            Some(failure) => failure,
+            Some(failure) => (failure, 1),
         };
-        if !self.can_halve(depth) {
+        if !self.can_halve(dt) {
             return Err(PfemError::StepFailed {
                 time: self.time,
                 dt,
@@ -586,16 +611,38 @@ impl Simulation {
                 reason: failure,
             });
         }
-        self.advance(0.5 * dt, depth + 1, report)?;
-        self.advance(0.5 * dt, depth + 1, report)
+        let first = dt * 0.5f64.powi(halvings as i32);
+        let cover = self.advance(first, depth + halvings, report)?;
+        if cover.stopped {
+            return Ok(Cover {
+                rest: cover.rest + (dt - first),
+                stopped: true,
+            });
+        }
+        // dt − dt/2 is dt/2 exactly: a plain halving gives two equal sub-steps.
+        self.advance(dt - first, depth + 1, report)
     }
 
-    /// Whether a sub-step at `depth` halvings may be retried as two of half the size: not at
-    /// `max_halvings`, and not in a quasi-static step, whose program does not contain Δt
+    /// Whether a sub-step of size `dt` may be retried as two of half the size: not below
+    /// Δt/2^`max_halvings`, and not in a quasi-static step, whose program does not contain Δt
     /// (halving it would solve the same program again).
-    fn can_halve(&self, depth: u32) -> bool {
-        depth < self.params.max_halvings
-            && self.effects.inertia != crate::effects::Inertia::QuasiStatic
+    fn can_halve(&self, dt: f64) -> bool {
+        self.halvings_left(dt) > 0
+    }
+
+    /// How many more times a sub-step of size `dt` may be halved before it is smaller than
+    /// Δt/2^`max_halvings` (0 where [`Self::can_halve`] says no).
+    fn halvings_left(&self, dt: f64) -> u32 {
+        if self.effects.inertia == crate::effects::Inertia::QuasiStatic {
+            return 0;
+        }
+        let smallest = self.params.step.dt * 0.5f64.powi(self.params.max_halvings as i32);
+        let mut k = 0;
+        // The margin keeps Δt/2^k at exactly k halvings from round-off.
+        while dt * 0.5f64.powi(k as i32 + 1) >= smallest * (1.0 - 1e-9) {
+            k += 1;
+        }
+        k
     }
 
     /// Assembles and solves the programs of a sub-step `dt` from the current state: one, or
@@ -945,14 +992,9 @@ impl Simulation {
     }
 
     /// Updates the particles with a converged step (DESIGN.md §3, item 4) and rebuilds the
-    /// cells at the new positions. `may_retry`: whether a failure here would be retried with
-    /// Δt halved ([`Self::can_halve`]).
-    fn apply(
-        &mut self,
-        dt: f64,
-        r: &StepResult,
-        may_retry: bool,
-    ) -> Result<Option<StepFailure>, PfemError> {
+    /// cells at the new positions. `halvings_left`: how many more times a failure here may be
+    /// retried with Δt halved ([`Self::halvings_left`]).
+    fn apply(&mut self, dt: f64, r: &StepResult, halvings_left: u32) -> Result<Applied, PfemError> {
         // Phase 1: the cells at the new positions, before anything is committed. A triangle
         // turned inside out is a failed sub-step, retried smaller: the step's small-strain
         // increment has moved a particle across its triangle. Where the scene remeshes and
@@ -974,9 +1016,15 @@ impl Simulation {
         )) {
             Ok(cells) => Some(cells),
             Err(talus_smoothing::SmoothingError::NonPositiveArea { triangle, .. }) => {
-                if self.effects.remeshing == crate::effects::Remeshing::Never || may_retry {
+                let never = self.effects.remeshing == crate::effects::Remeshing::Never;
+                if never || halvings_left > 0 {
                     self.stats.remesh_time += start.elapsed().as_secs_f64();
-                    return Ok(Some(StepFailure::InvertedTriangle { triangle }));
+                    let s =
+                        inversion_fraction(&self.particles.position, &r.delta_u, &self.triangles);
+                    return Ok(Applied::Failed {
+                        failure: StepFailure::InvertedTriangle { triangle },
+                        halvings: halvings_needed(s).clamp(1, halvings_left.max(1)),
+                    });
                 }
                 None
             }
@@ -1027,12 +1075,79 @@ impl Simulation {
         self.time += dt;
         // Phase 3: the cells follow the particles (an updated Lagrangian mesh), or the
         // particles are meshed anew.
+        let remeshed = cells.is_none();
         match cells {
             Some(cells) => self.cells = cells,
             None => self.remesh()?,
         }
-        Ok(None)
+        Ok(Applied::Accepted { remeshed })
     }
+}
+
+/// How much of a sub-step [`Simulation::advance`] left uncovered.
+#[derive(Debug, Clone, Copy)]
+struct Cover {
+    /// The time not covered (s), 0 when all was.
+    rest: f64,
+    /// Whether the cover stopped at a sub-step accepted by remeshing (the rest is to be tried
+    /// whole on the new mesh).
+    stopped: bool,
+}
+
+/// What [`Simulation::apply`] made of a converged sub-step.
+#[derive(Debug, Clone, Copy)]
+enum Applied {
+    /// Committed; `remeshed` when a triangle inverted and the particles were meshed anew.
+    Accepted {
+        /// Whether the particles were meshed anew.
+        remeshed: bool,
+    },
+    /// Not committed: why, and how many halvings the retry should take at once.
+    Failed {
+        /// Why.
+        failure: StepFailure,
+        /// Halvings of the retry's first sub-step (1 but for an inverted triangle).
+        halvings: u32,
+    },
+}
+
+/// The smallest fraction s ∈ (0, 1] of the displacement increments `du` at which a triangle
+/// of `triangles` (counter-clockwise at `start`) that is inside out at s = 1 reaches zero
+/// area; 1 if none is. The signed area of a triangle whose vertices move along x + s Δu is a
+/// quadratic in s, positive at s = 0; one that is not positive at s = 1 crosses zero once in
+/// between (an odd number of roots, at most two), found by bisection.
+fn inversion_fraction(start: &[[f64; 2]], du: &[[f64; 2]], triangles: &[[usize; 3]]) -> f64 {
+    let area = |t: &[usize; 3], s: f64| {
+        let p = t.map(|k| [start[k][0] + s * du[k][0], start[k][1] + s * du[k][1]]);
+        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1])
+    };
+    let mut first = 1.0f64;
+    for t in triangles {
+        if area(t, 1.0) > 0.0 {
+            continue;
+        }
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if area(t, mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        first = first.min(hi);
+    }
+    first
+}
+
+/// How many halvings make a sub-step's first part shorter than the fraction `s` of it, the
+/// least k with 2⁻ᵏ < s.
+fn halvings_needed(s: f64) -> u32 {
+    let mut k = 0;
+    while 0.5f64.powi(k as i32) >= s && k < 64 {
+        k += 1;
+    }
+    k
 }
 
 /// For each of `queries`, the index of the nearest of `points` (ties to the lower index),
@@ -1118,7 +1233,30 @@ fn secant_factor(previous: Option<(f64, f64)>, estimate: f64, value: f64) -> f64
 
 #[cfg(test)]
 mod tests {
-    use super::nearest_particles;
+    use super::{halvings_needed, inversion_fraction, nearest_particles};
+
+    /// A vertex moving straight across the opposite edge: the area is linear in s and
+    /// vanishes where the vertex meets the edge's line.
+    #[test]
+    fn the_inversion_fraction_is_where_the_area_vanishes() {
+        let start = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [5.0, 5.0]];
+        let tri = [[0, 1, 2]];
+        // Vertex 2 goes from y = 1 to y = −3: it crosses y = 0 a quarter of the way.
+        let du = [[0.0, 0.0], [0.0, 0.0], [0.0, -4.0], [0.0, 0.0]];
+        let s = inversion_fraction(&start, &du, &tri);
+        assert!((s - 0.25).abs() < 1e-12, "s = {s}");
+        assert_eq!(halvings_needed(s), 3, "1/8 < 0.25 ≤ 1/4");
+        // The smallest root of a quadratic area: vertices 1 and 2 both move, towards and
+        // then past each other's lines. 2A(s) = (1 − s)(1 − s) − (s)(s) = 1 − 2s: s = 0.5.
+        let du = [[0.0, 0.0], [-1.0, 1.0], [1.0, -1.0], [0.0, 0.0]];
+        let s = inversion_fraction(&start, &du, &tri);
+        assert!((s - 0.5).abs() < 1e-12, "s = {s}");
+        assert_eq!(halvings_needed(s), 2);
+        // Nothing inverts: 1.
+        let du = [[0.0; 2]; 4];
+        assert_eq!(inversion_fraction(&start, &du, &tri), 1.0);
+        assert_eq!(halvings_needed(1.0), 1);
+    }
 
     #[test]
     fn nearest_particles_match_a_brute_force_search() {

@@ -297,3 +297,45 @@ fn a_particle_falling_into_a_corner_stops_on_the_floor() {
     }
     assert!(highest < 0.2, "bounced up to {highest} m");
 }
+
+/// A step that turned a triangle inside out at every sub-step size was halved four times
+/// (four failed attempts), accepted at Δt/16 by meshing the particles anew, and then went on
+/// in the ladder Δt/16, Δt/8, Δt/4, Δt/2 that the halving had left: five sub-steps, though
+/// the new mesh no longer had the triangle. On the fine cliff of section 6 such steps were
+/// 60 of 1,600 and a sixth of the run's iterations. The retry now goes to the size at which
+/// the triangle would still be the right way round at once, and the rest of Δt after the
+/// remesh is tried whole.
+#[test]
+fn a_step_remeshed_at_the_smallest_sub_step_does_the_rest_whole() {
+    // A soft block (its stiffness is far below m/Δt²) whose centre particle is thrown
+    // sideways at 1 km/s: it crosses its triangles within a few hundredths of the step.
+    let mut fx = effects(Inertia::Dynamic, false);
+    fx.remeshing = talus_pfem::Remeshing::EveryStep;
+    let dt = 0.01;
+    let mut sim = Simulation::new(
+        block_particles([0.0, 0.0], 1.0, 1.0, 0.0, 0.25),
+        vec![elastic(2000.0, 1e4, 0.3)],
+        Vec::new(),
+        fx,
+        params(dt, Scaling::for_body(1.0, 2000.0, G, 0.0)),
+    )
+    .unwrap();
+    let off_centre = |k: usize| {
+        let x = sim.particles().position[k];
+        (x[0] - 0.5).hypot(x[1] - 0.5)
+    };
+    let centre = (0..sim.particles().len())
+        .min_by(|&a, &b| off_centre(a).total_cmp(&off_centre(b)))
+        .unwrap();
+    assert!(off_centre(centre) < 0.2, "no particle near the centre");
+    sim.particles_mut().velocity[centre] = [1000.0, 0.0];
+    let report = sim.step().unwrap();
+    assert!(report.remeshes >= 1, "the step did not remesh: {report:?}");
+    assert_eq!(report.min_dt, dt / 16.0, "{report:?}");
+    assert!(
+        report.substeps < 5,
+        "{} sub-steps: the halvings' ladder was kept after the remesh",
+        report.substeps
+    );
+    assert!((sim.time() - dt).abs() < 1e-15, "t = {}", sim.time());
+}
