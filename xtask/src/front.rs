@@ -106,6 +106,9 @@ pub struct FrontDeposit {
     pub scree_angle_deg: Option<f64>,
     /// The free face's angle over the horizontal (degrees).
     pub face_angle_deg: Option<f64>,
+    /// The rock face's angle (degrees): the undisturbed zone's face in the upper half of
+    /// the cliff, exposed or under debris.
+    pub rock_face_angle_deg: Option<f64>,
     /// The bulking k.
     pub bulking: Option<f64>,
     /// The core's mean distance to the Fisher-Lehmann core over H.
@@ -530,6 +533,7 @@ struct DepositRecord {
     debris_particles: Option<usize>,
     scree_angle_deg: Option<f64>,
     face_angle_deg: Option<f64>,
+    rock_face_angle_deg: Option<f64>,
     bulking: Option<f64>,
     core_distance_mean_over_h: Option<f64>,
 }
@@ -539,6 +543,7 @@ impl From<DepositRecord> for FrontDeposit {
         Self {
             scree_angle_deg: d.scree_angle_deg,
             face_angle_deg: d.face_angle_deg,
+            rock_face_angle_deg: d.rock_face_angle_deg,
             bulking: d.bulking,
             core_distance_mean_over_h: d.core_distance_mean_over_h,
             debris_particles: d.debris_particles,
@@ -911,8 +916,9 @@ pub fn report_section(r: &FrontResults) -> String {
 
     md.push_str("\n### Final deposit (figs. 12-14)\n\n");
     md.push_str("At rest: every particle of the body slower than the stop speed of the motion thresholds at the end; a scree that still flows is a snapshot of the flow, not its angle of repose.\n\n");
-    md.push_str("| case | at rest (max speed, m/s) | scree (°) | free face (°) | bulking k | core distance mean / H | debris particles |\n");
-    md.push_str(&format!("|{}\n", " --- |".repeat(7)));
+    md.push_str("Rock face: the face of the undisturbed zone in the upper half of the cliff, exposed or under debris sliding over it (the free face is only the exposed part).\n\n");
+    md.push_str("| case | at rest (max speed, m/s) | scree (°) | free face (°) | rock face (°) | bulking k | core distance mean / H | debris particles |\n");
+    md.push_str(&format!("|{}\n", " --- |".repeat(8)));
     for c in &r.cases {
         let d = c.deposit.as_ref();
         let rest = match c.final_at_rest {
@@ -921,12 +927,13 @@ pub fn report_section(r: &FrontResults) -> String {
             None => "-",
         };
         md.push_str(&format!(
-            "| {} | {} ({}) | {} | {} | {} | {} | {} |\n",
+            "| {} | {} ({}) | {} | {} | {} | {} | {} | {} |\n",
             c.id,
             rest,
             opt(c.final_max_speed, 2),
             opt(d.and_then(|d| d.scree_angle_deg), 1),
             opt(d.and_then(|d| d.face_angle_deg), 1),
+            opt(d.and_then(|d| d.rock_face_angle_deg), 1),
             opt(d.and_then(|d| d.bulking), 3),
             opt(d.and_then(|d| d.core_distance_mean_over_h), 4),
             d.and_then(|d| d.debris_particles)
@@ -942,13 +949,13 @@ pub fn report_section(r: &FrontResults) -> String {
     if r.cases.iter().any(|c| !c.snapshots.is_empty()) {
         md.push_str("\n### The frames (figs. 12-13)\n\n");
         md.push_str("The deposit measured as the final one is, at each of the paper's frame times: the face can be judged before the scree has buried it.\n\n");
-        md.push_str("| case | t (s) | phase (body max speed, m/s) | WF/H | CR/H | scree (°) | free face (°) | core distance mean / H | debris particles |\n");
-        md.push_str(&format!("|{}\n", " --- |".repeat(9)));
+        md.push_str("| case | t (s) | phase (body max speed, m/s) | WF/H | CR/H | scree (°) | free face (°) | rock face (°) | core distance mean / H | debris particles |\n");
+        md.push_str(&format!("|{}\n", " --- |".repeat(10)));
         for c in &r.cases {
             for x in &c.snapshots {
                 let d = x.deposit.as_ref();
                 md.push_str(&format!(
-                    "| {} | {:.1} | {} ({}) | {} | {} | {} | {} | {} | {} |\n",
+                    "| {} | {:.1} | {} ({}) | {} | {} | {} | {} | {} | {} | {} |\n",
                     c.id,
                     x.time,
                     if x.dynamic { "landslide" } else { "weathering" },
@@ -957,6 +964,7 @@ pub fn report_section(r: &FrontResults) -> String {
                     opt(x.crest_retreat_ratio, 3),
                     opt(d.and_then(|d| d.scree_angle_deg), 1),
                     opt(d.and_then(|d| d.face_angle_deg), 1),
+                    opt(d.and_then(|d| d.rock_face_angle_deg), 1),
                     opt(d.and_then(|d| d.core_distance_mean_over_h), 4),
                     d.and_then(|d| d.debris_particles)
                         .map_or("-".into(), |n| n.to_string()),

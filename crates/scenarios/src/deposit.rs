@@ -41,6 +41,13 @@
 //!   height is dropped at both ends (the crest's corner and the foot against the scree
 //!   round off) and a line is fitted as for the scree. Absent when fewer than
 //!   [`MIN_FIT_POINTS`] remain: the scree covers the face, or there is no crest.
+//! - **Rock face**: the face of the undisturbed zone in the upper half of the cliff, exposed
+//!   or covered: in y-bins of width h from H/2 to the crest (the top level without a crest),
+//!   the leftmost meshed undisturbed particle, the end [`TRIM_FRACTION`] of that height
+//!   dropped at both ends and a line fitted as for the scree. Where the debris of the face
+//!   slides down over the rock as a skin, the free face above is covered (absent) while the
+//!   rock face beneath it is still there; the paper's fig. 12 draws the sliding mass over
+//!   it. Absent when fewer than [`MIN_FIT_POINTS`] remain.
 //! - **Bulking** k: the current area of the meshed debris over its initial area
 //!   (mass/density). Debris particles in no triangle (thrown clear of the mesh) have no
 //!   current cell and are left out of both sums; they are counted in
@@ -209,6 +216,9 @@ pub struct Deposit {
     pub scree_top: f64,
     /// The exposed free face of the undisturbed zone above the scree, if there is one.
     pub face: Option<LineFit>,
+    /// The face of the undisturbed zone in the upper half of the cliff, exposed or under
+    /// debris, if there is one.
+    pub rock_face: Option<LineFit>,
     /// The crest (m), if an undisturbed free-boundary particle lies at the top level.
     pub crest: Option<Point>,
     /// The horizontal distance of the crest behind the original crest (m).
@@ -263,6 +273,11 @@ pub struct DepositSummary {
     pub face_fit_rms: Option<f64>,
     /// The number of points of the face fit (0 without a face).
     pub face_points: usize,
+    /// The rock face's angle over the horizontal (degrees): the face of the undisturbed zone
+    /// in the upper half of the cliff, exposed or under debris.
+    pub rock_face_angle_deg: Option<f64>,
+    /// The number of points of the rock face fit (0 without one).
+    pub rock_face_points: usize,
     /// The crest retreat (m), if there is a crest.
     pub crest_retreat: Option<f64>,
     /// The bulking k.
@@ -354,6 +369,8 @@ impl Deposit {
             face_angle_deg: self.face_angle_deg(),
             face_fit_rms: self.face.as_ref().map(|f| f.rms),
             face_points: self.face.as_ref().map_or(0, |f| f.points.len()),
+            rock_face_angle_deg: self.rock_face.as_ref().map(|f| f.angle_deg),
+            rock_face_points: self.rock_face.as_ref().map_or(0, |f| f.points.len()),
             crest_retreat: self.crest_retreat,
             bulking: self.bulking,
             debris_area: self.debris_area,
@@ -483,6 +500,30 @@ pub fn analyse(
         fit_line(&points, h)
     });
 
+    // The rock face: the leftmost meshed rock in y-bins over the upper half of the cliff.
+    let rock_face = {
+        let (low, high) = (
+            input.base_level + 0.5 * input.height,
+            crest.map_or(top, |c| c[1]),
+        );
+        let mut leftmost: BTreeMap<i64, usize> = BTreeMap::new();
+        for i in
+            (0..n).filter(|&i| !debris[i] && meshed[i] && pos[i][1] >= low && pos[i][1] <= high)
+        {
+            let e = leftmost.entry(y_bin(pos[i])).or_insert(i);
+            if pos[i][0] < pos[*e][0] {
+                *e = i;
+            }
+        }
+        let trim = TRIM_FRACTION * (high - low);
+        let points: Vec<Point> = leftmost
+            .values()
+            .map(|&i| pos[i])
+            .filter(|p| p[1] >= low + trim && p[1] <= high - trim)
+            .collect();
+        fit_line(&points, h)
+    };
+
     // The core: in each y-bin below the scree top, the leftmost rock particle that shares a
     // triangle with debris.
     let mut against_debris = vec![false; n];
@@ -547,6 +588,7 @@ pub fn analyse(
         scree,
         scree_top,
         face,
+        rock_face,
         crest,
         crest_retreat,
         bulking,

@@ -346,6 +346,58 @@ fn a_leaning_face_and_a_steeper_scree_are_measured() {
         "crest retreat",
     );
     assert!(deposit.core_distance_mean_over_h.unwrap() < 0.02);
+    // The scree stops below H/2: the rock face is the exposed face.
+    near(
+        deposit.summary().rock_face_angle_deg.unwrap(),
+        80.0,
+        2.0,
+        "rock face angle",
+    );
+}
+
+/// The face's outer 2 m slides as a skin of debris over the rock, from the scree top to the
+/// crest: no free face is exposed, and the rock face beneath keeps the face's angle.
+#[test]
+fn a_face_under_a_sliding_skin_has_a_rock_face_but_no_free_face() {
+    let shape = Shape {
+        scree_top: 12.0,
+        scree_deg: 30.0,
+        bulking: 1.2,
+        face_deg: 84.0,
+        shift: 0.0,
+    };
+    let mut fixture = Fixture::new(shape);
+    let (j, skin) = (fixture.junction, 2.0);
+    let face_x = |y: f64| j[0] + (y - j[1]) * cot(shape.face_deg);
+    for i in 0..fixture.position.len() {
+        let p = fixture.position[i];
+        if p[1] > j[1] && p[0] < face_x(p[1]) + skin {
+            fixture.debris[i] = true;
+            fixture.displacement[i] = [-4.0, -3.0];
+        }
+    }
+    let deposit = fixture.analyse();
+    assert!(
+        deposit.face.is_none(),
+        "an exposed face: {:?}",
+        deposit.face
+    );
+    let summary = deposit.summary();
+    near(
+        summary.rock_face_angle_deg.unwrap(),
+        84.0,
+        2.0,
+        "rock face angle",
+    );
+    assert!(summary.rock_face_points >= 10, "{summary:?}");
+    // The rock face lies behind the skin.
+    let rock = deposit.rock_face.as_ref().unwrap();
+    for p in &rock.points {
+        assert!(
+            p[0] >= face_x(p[1]) + skin - 1e-9,
+            "a rock face point {p:?} in the skin"
+        );
+    }
 }
 
 #[test]
