@@ -403,8 +403,9 @@ impl Simulation {
     /// Advances by one time step Δt. A sub-step whose program is not `Solved` is retried as
     /// two sub-steps of half the size, down to Δt/2^`max_halvings`; if that fails the state
     /// stays at the last sub-step that converged and the error says why. One that turns a
-    /// triangle inside out is retried smaller at once, and accepted at the smallest size by
-    /// meshing the particles anew where the scene remeshes (see [`Self::advance`]). A quasi-static step
+    /// triangle inside out is retried at once at the size at which the triangle would stay
+    /// the right way round; where the scene remeshes, it is accepted at the smallest size by
+    /// meshing the particles anew, and the rest of Δt is tried whole. A quasi-static step
     /// is not retried (its program does not contain Δt): it fails at once, e.g. with
     /// `PrimalInfeasible` when no statically admissible stress field exists.
     pub fn step(&mut self) -> Result<StepReport, PfemError> {
