@@ -577,7 +577,8 @@ impl Simulation {
     /// be accepted, in smaller ones. A failed sub-step is retried as two halves, except that
     /// one that turns a triangle inside out goes at once to the size at which the triangle
     /// would still be the right way round ([`inversion_fraction`]), down to the smallest
-    /// sub-step Δt/2^`max_halvings`, and then covers the rest whole. When a sub-step had to
+    /// sub-step Δt/2^`max_halvings`, and then covers the rest whole (one that turns only
+    /// slivers over is accepted with a remesh: [`only_slivers_inverted`]). When a sub-step had to
     /// be accepted by meshing the particles anew (a triangle inverted at the smallest size),
     /// the cover stops there: the reason for the small sub-steps is gone with the old mesh,
     /// and [`Self::step`] tries what is left of Δt as a whole.
@@ -1018,7 +1019,15 @@ impl Simulation {
             Ok(cells) => Some(cells),
             Err(talus_smoothing::SmoothingError::NonPositiveArea { triangle, .. }) => {
                 let never = self.effects.remeshing == crate::effects::Remeshing::Never;
-                if never || halvings_left > 0 {
+                // A sub-step that turned only slivers over is accepted, with a remesh: see
+                // `only_slivers_inverted`.
+                let slivers = only_slivers_inverted(
+                    &self.particles.position,
+                    &r.delta_u,
+                    &self.triangles,
+                    &self.particles.spacing,
+                );
+                if never || (!slivers && halvings_left > 0) {
                     self.stats.remesh_time += start.elapsed().as_secs_f64();
                     let s =
                         inversion_fraction(&self.particles.position, &r.delta_u, &self.triangles);
@@ -1141,6 +1150,50 @@ fn inversion_fraction(start: &[[f64; 2]], du: &[[f64; 2]], triangles: &[[usize; 
     first
 }
 
+/// Start area, as a fraction of h²/2 (h the mean spacing of its vertices), under which a
+/// triangle is a sliver for [`only_slivers_inverted`]. A regular triangle of the particle
+/// clouds has about 0.87 h²/2; the slivers of particles that meet on the cliff of section 6
+/// had 10⁻⁵ to 2·10⁻⁴ of h²/2, and the next smallest triangles of those meshes 10⁻² or more.
+const SLIVER_AREA: f64 = 1e-3;
+
+/// Whether every triangle of `triangles` that the increments `du` turn inside out (or flat)
+/// started as a sliver (area under [`SLIVER_AREA`] h²/2), and at least one did.
+///
+/// Two particles that come within 10⁻⁴-10⁻³ h of each other (debris that meets) make such
+/// triangles, and any relative motion of the pair turns one over: halving the sub-step does
+/// not cure it, and the remesh keeps the pair together, so every later sub-step turned one
+/// over again (6-11 sub-steps a step on the fine cliff). A sliver's cells carry a share of
+/// its area, at most a thousandth of a regular triangle's, so a sub-step that turns only
+/// slivers over has not deformed the mesh beyond what its strains describe, and it is
+/// accepted with a remesh. A sub-step that turns any other triangle over is still retried,
+/// its size set by all the inverted triangles, slivers included (sizing it by the others
+/// alone let the frictional 0.25 m column of the hard cases press a particle 5.8 mm into its
+/// base, where it stays within 2.5 mm).
+fn only_slivers_inverted(
+    start: &[[f64; 2]],
+    du: &[[f64; 2]],
+    triangles: &[[usize; 3]],
+    spacing: &[f64],
+) -> bool {
+    let twice_area = |t: &[usize; 3], s: f64| {
+        let p = t.map(|k| [start[k][0] + s * du[k][0], start[k][1] + s * du[k][1]]);
+        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1])
+    };
+    let mut any = false;
+    for t in triangles {
+        if twice_area(t, 1.0) > 0.0 {
+            continue;
+        }
+        let h = t.iter().map(|&k| spacing[k]).sum::<f64>() / 3.0;
+        // Twice the area against twice SLIVER_AREA h²/2.
+        if twice_area(t, 0.0) >= SLIVER_AREA * h * h {
+            return false;
+        }
+        any = true;
+    }
+    any
+}
+
 /// How many halvings make a sub-step's first part shorter than the fraction `s` of it, the
 /// least k with 2⁻ᵏ < s.
 fn halvings_needed(s: f64) -> u32 {
@@ -1234,7 +1287,7 @@ fn secant_factor(previous: Option<(f64, f64)>, estimate: f64, value: f64) -> f64
 
 #[cfg(test)]
 mod tests {
-    use super::{halvings_needed, inversion_fraction, nearest_particles};
+    use super::{halvings_needed, inversion_fraction, nearest_particles, only_slivers_inverted};
 
     /// A vertex moving straight across the opposite edge: the area is linear in s and
     /// vanishes where the vertex meets the edge's line.
@@ -1257,6 +1310,40 @@ mod tests {
         let du = [[0.0; 2]; 4];
         assert_eq!(inversion_fraction(&start, &du, &tri), 1.0);
         assert_eq!(halvings_needed(1.0), 1);
+    }
+
+    #[test]
+    fn only_slivers_inverted_tells_a_sliver_from_a_regular_triangle() {
+        // A regular triangle (area 1/2 at h = 1) and a sliver (area 2.5·10⁻⁵, 5·10⁻⁵ of
+        // h²/2) beside it, sharing no vertex.
+        let start = [
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.0, 1.0],
+            [5.0, 0.0],
+            [5.0 + 5e-5, 0.0],
+            [5.0, 1.0],
+        ];
+        let tri = [[0, 1, 2], [3, 4, 5]];
+        let h = [1.0; 6];
+        let still = [[0.0; 2]; 6];
+        // Nothing inverts: not a sliver-only sub-step.
+        assert!(!only_slivers_inverted(&start, &still, &tri, &h));
+        // The sliver's second vertex moves 10⁻⁴ to the left, past the first: only it inverts.
+        let mut du = still;
+        du[4] = [-1e-4, 0.0];
+        assert!(only_slivers_inverted(&start, &du, &tri, &h));
+        // The regular triangle inverts as well: a sub-step to retry.
+        du[2] = [0.0, -2.0];
+        assert!(!only_slivers_inverted(&start, &du, &tri, &h));
+        // The regular one alone.
+        du[4] = [0.0, 0.0];
+        assert!(!only_slivers_inverted(&start, &du, &tri, &h));
+        // The threshold scales with h²: at h = 0.1 the same small triangle is 5·10⁻³ of
+        // h²/2, no sliver.
+        let mut du = still;
+        du[4] = [-1e-4, 0.0];
+        assert!(!only_slivers_inverted(&start, &du, &tri, &[0.1; 6]));
     }
 
     #[test]

@@ -757,7 +757,11 @@ fn check_energy(rises: &[(String, f64, f64, f64)]) {
 /// rise 0.34 J/m (4·10⁻⁶ of the start); 0.25 m wide, final height 0.45 m, at rest from
 /// t = 2.38 s, penetration 2.5e-4 m, largest rise 0.052 J/m, and 3,004 solves with 94 of
 /// the 300 steps retried: its grains turn triangles inside out often, and such a step is
-/// retried with Δt halved (see the rough base below). With the undetermined stress it was
+/// retried with Δt halved (see the rough base below). With the retry sized to the inverted
+/// triangle, 1,337 solves and 43 steps retried; with a sub-step that turns only slivers over
+/// accepted and remeshed (grains that land on each other), 515 solves, 5 steps retried, at
+/// rest from 1.93 s, final height 0.69 m, penetration 2.5e-4 m, largest rise 0.14 J/m
+/// (3.5·10⁻⁶ of the start). With the undetermined stress it was
 /// at rest from 2.82 s, penetration 1.8e-3 m, 463 solves; with the stress zeroed but
 /// inverted steps accepted, at rest from 1.72 s, 447 solves, final height 0.62 m. The
 /// spreads, 16.8 m and 11.3 m, are again those of a few flung particles. About 15 s.
@@ -783,7 +787,10 @@ fn thin_weak_columns_fall_over_and_come_to_rest() {
 ///
 /// Measured: 0.5 m wide as above (558 solves, one step retried, largest energy rise
 /// 1.05 J/m); 0.25 m wide, 955 solves, 26 steps retried, at rest from 2.13 s, final height
-/// 0.64 m, largest energy rise 1.8·10⁻⁶ J/m.
+/// 0.64 m, largest energy rise 1.8·10⁻⁶ J/m; with the retry sized to the inverted triangle,
+/// 601 solves and 12 steps retried; with a sub-step that turns only slivers over accepted
+/// and remeshed, 528 solves, 9 steps retried, at rest from 2.24 s, final height 0.65 m, no
+/// step raising the energy.
 #[test]
 fn thin_weak_columns_on_a_rough_base() {
     check_energy(&weak_columns(ContactLaw::Rough));

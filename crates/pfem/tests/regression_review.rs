@@ -339,3 +339,63 @@ fn a_step_remeshed_at_the_smallest_sub_step_does_the_rest_whole() {
     );
     assert!((sim.time() - dt).abs() < 1e-15, "t = {}", sim.time());
 }
+
+/// Two particles 10⁻⁴ h apart make sliver triangles (10⁻⁴ of a regular one) that any
+/// relative motion of the pair turns inside out. Halving Δt cannot cure that, and the remesh
+/// keeps the pair together, so every sub-step turned a sliver over again: on the fine cliff
+/// of section 6 a step with such a pair took 6-11 sub-steps. A sub-step whose inverted
+/// triangles were all slivers is now accepted at once, with a remesh.
+#[test]
+fn a_pair_of_particles_that_meet_does_not_halve_the_step() {
+    let mut fx = effects(Inertia::Dynamic, false);
+    fx.remeshing = talus_pfem::Remeshing::EveryStep;
+    let dt = 0.01;
+    let h = 0.25;
+    let mut particles = block_particles([0.0, 0.0], 1.0, 1.0, 0.0, h);
+    let off_centre = |x: [f64; 2]| (x[0] - 0.5).hypot(x[1] - 0.5);
+    let centre = (0..particles.len())
+        .min_by(|&a, &b| {
+            off_centre(particles.position[a]).total_cmp(&off_centre(particles.position[b]))
+        })
+        .unwrap();
+    assert!(
+        off_centre(particles.position[centre]) < 0.2,
+        "no particle near the centre"
+    );
+    // A second particle 10⁻⁴ h to the right of the centre one.
+    let mut position = particles.position.clone();
+    let x = position[centre];
+    position.push([x[0] + 1e-4 * h, x[1]]);
+    let n = position.len();
+    particles = talus_pfem::Particles::new(position, vec![h; n], vec![0; n], vec![0.0; n]).unwrap();
+    let mut sim = Simulation::new(
+        particles,
+        vec![elastic(2000.0, 1e4, 0.3)],
+        Vec::new(),
+        fx,
+        params(dt, Scaling::for_body(1.0, 2000.0, G, 0.0)),
+    )
+    .unwrap();
+    // The pair moves apart vertically by about 1 mm in the step, 40 times their distance.
+    sim.particles_mut().velocity[centre] = [0.0, 0.05];
+    sim.particles_mut().velocity[n - 1] = [0.0, -0.05];
+    let energy = |sim: &Simulation| {
+        let p = sim.particles();
+        p.kinetic_energy()
+            + (0..p.len())
+                .map(|k| p.mass[k] * G * p.position[k][1])
+                .sum::<f64>()
+    };
+    let before = energy(&sim);
+    let report = sim.step().unwrap();
+    assert!(report.remeshes >= 1, "the step did not remesh: {report:?}");
+    assert_eq!(report.substeps, 1, "{report:?}");
+    assert_eq!(report.min_dt, dt, "{report:?}");
+    assert!((sim.time() - dt).abs() < 1e-15, "t = {}", sim.time());
+    // Kinetic plus potential energy does not grow (the strain energy it feeds is ≥ 0).
+    let after = energy(&sim);
+    assert!(
+        after <= before + 1e-9 * before.abs(),
+        "energy {before} -> {after}"
+    );
+}

@@ -558,8 +558,9 @@ pub struct SolverParams {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub iterative_refinement: Option<bool>,
     /// The smallest sub-step is Δt/2^`max_halvings`: a step that does not converge, or that
-    /// would turn a triangle inside out, is retried in smaller sub-steps down to it. At most
-    /// 20. Default 4.
+    /// would turn a triangle inside out, is retried in smaller sub-steps down to it (a
+    /// sub-step that turns only slivers over, under 10⁻³ of h²/2, is accepted with a remesh
+    /// instead). At most 20. Default 4.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_halvings: Option<u32>,
     /// The most solves of one sub-step in the friction fixed point, at least 1. Default 10.
