@@ -1121,16 +1121,20 @@ enum Applied {
     },
 }
 
+/// Twice the signed area (m², positive counter-clockwise) of triangle `t` with its vertices
+/// moved to x + s Δu, from positions `start` and increments `du`.
+fn twice_area_along(start: &[[f64; 2]], du: &[[f64; 2]], t: &[usize; 3], s: f64) -> f64 {
+    let p = t.map(|k| [start[k][0] + s * du[k][0], start[k][1] + s * du[k][1]]);
+    (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1])
+}
+
 /// The smallest fraction s ∈ (0, 1] of the displacement increments `du` at which a triangle
 /// of `triangles` (counter-clockwise at `start`) that is inside out at s = 1 reaches zero
 /// area; 1 if none is. The signed area of a triangle whose vertices move along x + s Δu is a
 /// quadratic in s, positive at s = 0; one that is not positive at s = 1 crosses zero once in
 /// between (an odd number of roots, at most two), found by bisection.
 fn inversion_fraction(start: &[[f64; 2]], du: &[[f64; 2]], triangles: &[[usize; 3]]) -> f64 {
-    let area = |t: &[usize; 3], s: f64| {
-        let p = t.map(|k| [start[k][0] + s * du[k][0], start[k][1] + s * du[k][1]]);
-        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1])
-    };
+    let area = |t: &[usize; 3], s: f64| twice_area_along(start, du, t, s);
     let mut first = 1.0f64;
     for t in triangles {
         if area(t, 1.0) > 0.0 {
@@ -1175,10 +1179,7 @@ fn only_slivers_inverted(
     triangles: &[[usize; 3]],
     spacing: &[f64],
 ) -> bool {
-    let twice_area = |t: &[usize; 3], s: f64| {
-        let p = t.map(|k| [start[k][0] + s * du[k][0], start[k][1] + s * du[k][1]]);
-        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1])
-    };
+    let twice_area = |t: &[usize; 3], s: f64| twice_area_along(start, du, t, s);
     let mut any = false;
     for t in triangles {
         if twice_area(t, 1.0) > 0.0 {
