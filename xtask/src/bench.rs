@@ -15,7 +15,9 @@
 //! fine mesh); `--front-reuse` (read a front case's completed earlier run from its folder
 //! under `target/bench-suite/front/` instead of running it again); `--front-jobs N` (run N
 //! front cases at a time; each solve uses one core, so 2 on two cores saves a third of the
-//! time, with each run's wall time measured beside another).
+//! time, with each run's wall time measured beside another); `--front-cost-runs N` (run the
+//! fine κ = 1.0 × 10¹⁰ front case N times in all, the repeats alone after the other cases,
+//! and hold the median of its wall times against the cost goal).
 
 use std::path::{Path, PathBuf};
 
@@ -80,10 +82,11 @@ struct Options {
     front_coarse: bool,
     front_reuse: bool,
     front_jobs: usize,
+    front_cost_runs: usize,
 }
 
 /// The options, for the usage line.
-pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]";
+pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N] [--front-cost-runs N]";
 
 fn parse(args: &[String]) -> Result<Options> {
     let mut o = Options {
@@ -96,6 +99,7 @@ fn parse(args: &[String]) -> Result<Options> {
         front_coarse: false,
         front_reuse: false,
         front_jobs: 1,
+        front_cost_runs: 1,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -109,6 +113,9 @@ fn parse(args: &[String]) -> Result<Options> {
             "--front-coarse" => o.front_coarse = true,
             "--front-reuse" => o.front_reuse = true,
             "--front-jobs" => o.front_jobs = positive(it.next(), "--front-jobs")?,
+            "--front-cost-runs" => {
+                o.front_cost_runs = positive(it.next(), "--front-cost-runs")?;
+            }
             other => bail!("bench-suite: unknown option {other} (usage: {USAGE})"),
         }
     }
@@ -298,6 +305,7 @@ pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
                 coarse: options.front_coarse,
                 reuse: options.front_reuse,
                 jobs: options.front_jobs,
+                cost_runs: options.front_cost_runs,
             },
         )?)
     };
@@ -590,14 +598,23 @@ mod tests {
 
     #[test]
     fn counts_are_positive_numbers() {
-        let o = parse(&args(&["--repeat", "5", "--front-jobs", "2"])).unwrap();
-        assert_eq!((o.repeat, o.front_jobs), (5, 2));
+        let o = parse(&args(&[
+            "--repeat",
+            "5",
+            "--front-jobs",
+            "2",
+            "--front-cost-runs",
+            "3",
+        ]))
+        .unwrap();
+        assert_eq!((o.repeat, o.front_jobs, o.front_cost_runs), (5, 2, 3));
         let o = parse(&[]).unwrap();
-        assert_eq!((o.repeat, o.front_jobs), (3, 1));
+        assert_eq!((o.repeat, o.front_jobs, o.front_cost_runs), (3, 1, 1));
         for bad in [
             &["--front-jobs", "0"][..],
             &["--front-jobs", "two"],
             &["--repeat"],
+            &["--front-cost-runs", "0"],
         ] {
             let e = parse(&args(bad)).unwrap_err();
             assert!(format!("{e:#}").contains(bad[0]), "{e:#}");

@@ -4,7 +4,12 @@
 //! The cases are the fine fixtures `nonuniform-weathering-k{0.50,1.00,1.58}e10` (16 s
 //! simulated, about an hour each), or with `--quick` the coarse fixture
 //! `nonuniform-weathering-coarse-k1.00e10` at the same three κ and 4 s simulated. They run one
-//! after another, once each, into `front/<case>/` (no frames).
+//! after another, once each, into `front/<case>/` (no frames). The fine κ = 1.0 × 10¹⁰ case,
+//! whose wall time is held against the goal, runs `--front-cost-runs N` times in all
+//! (default 1): the repeats come after every case, one at a time, into
+//! `front/<case>-run<k>/`; its cost is the median of the runs' wall times, and each repeat
+//! must give the first run's numbers bit for bit (every column of `series.csv` but the wall
+//! time), which the report checks.
 //!
 //! The report shows each run's crest retreat, landslides, final deposit, mass and area
 //! balance and cost, and compares (without asserting) the results with the paper's:
@@ -85,6 +90,9 @@ pub struct FrontOptions {
     /// uses one core, so two jobs on two cores finish the three runs in about two thirds of
     /// the time; each run's wall time is then measured with the other core busy.
     pub jobs: usize,
+    /// How many times the fine κ = 1.0 × 10¹⁰ case runs for its cost
+    /// (`--front-cost-runs N`, default 1); the repeats run alone, after the cases.
+    pub cost_runs: usize,
 }
 
 /// One case to run.
@@ -292,12 +300,65 @@ pub struct FrontChecks {
 pub struct CostCheck {
     /// The case.
     pub case: String,
-    /// Its wall time (s).
+    /// The median of `wall_times` (s).
     pub wall_time: f64,
+    /// The wall time of each run (s), the first run first.
+    pub wall_times: Vec<f64>,
     /// The goal (s).
     pub goal: f64,
-    /// `wall_time` ≤ `goal`.
+    /// Where a repeat's `series.csv` first differs from the first run's (the wall time
+    /// aside), one entry per repeat that differs; empty when every repeat gave the same
+    /// numbers bit for bit.
+    pub differences: Vec<String>,
+    /// Every run completed and `wall_time` ≤ `goal`.
     pub pass: bool,
+}
+
+impl CostCheck {
+    /// The check of `case` from its runs: each run's wall time and whether it completed,
+    /// and the repeats' differences from the first run.
+    fn new(case: &str, runs: &[(f64, bool)], differences: Vec<String>) -> Self {
+        let wall_times: Vec<f64> = runs.iter().map(|r| r.0).collect();
+        let wall_time = crate::bench::median(&wall_times);
+        let completed = !runs.is_empty() && runs.iter().all(|r| r.1);
+        Self {
+            case: case.to_owned(),
+            wall_time,
+            wall_times,
+            goal: COST_GOAL,
+            differences,
+            pass: completed && wall_time <= COST_GOAL,
+        }
+    }
+}
+
+/// Where the series `b` first differs from `a` in any column but those named in `skip`:
+/// `None` when they hold the same columns, rows and values bit for bit (NaN equal to NaN).
+fn series_difference(
+    a: &talus_scenarios::output::SeriesTable,
+    b: &talus_scenarios::output::SeriesTable,
+    skip: &[&str],
+) -> Option<String> {
+    if a.names != b.names {
+        return Some("the columns differ".into());
+    }
+    if a.rows() != b.rows() {
+        return Some(format!("{} rows against {}", b.rows(), a.rows()));
+    }
+    let t = a.column("t");
+    for row in 0..a.rows() {
+        for (j, name) in a.names.iter().enumerate() {
+            if skip.contains(&name.as_str()) {
+                continue;
+            }
+            let (x, y) = (a.columns[j][row], b.columns[j][row]);
+            if x.to_bits() != y.to_bits() && !(x.is_nan() && y.is_nan()) {
+                let at = t.map_or(String::new(), |t| format!(" (t = {} s)", t[row]));
+                return Some(format!("row {row}{at}, column `{name}`: {y} against {x}"));
+            }
+        }
+    }
+    None
 }
 
 /// Everything the front part of the suite measured.
@@ -395,16 +456,25 @@ pub fn run_front(root: &Path, out: &Path, options: &FrontOptions) -> Result<Fron
             specs.len()
         );
     }
-    run_cases(out, &specs, options.quick, options.reuse, jobs)
+    run_cases(
+        out,
+        &specs,
+        options.quick,
+        options.reuse,
+        jobs,
+        options.cost_runs.max(1),
+    )
 }
 
-/// Runs `specs` into `out/front/<id>/`, `jobs` of them at a time, and compares them.
+/// Runs `specs` into `out/front/<id>/`, `jobs` of them at a time, and compares them; the
+/// fine κ = 1.0 × 10¹⁰ case runs `cost_runs` times in all, its repeats alone after the cases.
 pub fn run_cases(
     out: &Path,
     specs: &[FrontSpec],
     quick: bool,
     reuse: bool,
     jobs: usize,
+    cost_runs: usize,
 ) -> Result<FrontResults> {
     let cases = measure_all(out, specs, reuse, jobs)?;
     let find = |k: f64| {
@@ -444,15 +514,13 @@ pub fn run_cases(
         ),
     };
     let checks = cases.iter().map(checks).collect();
-    let cost = cases
+    let cost = match cases
         .iter()
-        .find(|c| c.mesh == "fine" && (c.time_scale - KAPPAS[1]).abs() <= 1e-9 * KAPPAS[1])
-        .map(|c| CostCheck {
-            case: c.id.clone(),
-            wall_time: c.cost.wall_time,
-            goal: COST_GOAL,
-            pass: c.status == "completed" && c.cost.wall_time <= COST_GOAL,
-        });
+        .position(|c| c.mesh == "fine" && (c.time_scale - KAPPAS[1]).abs() <= 1e-9 * KAPPAS[1])
+    {
+        Some(i) => Some(measure_cost(out, &specs[i], &cases[i], reuse, cost_runs)?),
+        None => None,
+    };
     if let Some(a) = &crest_agreement {
         eprintln!(
             "  κ {} vs {}: max |ΔCR/H| = {:.3} at WF/H = {:.3} over WF/H in [0, {:.3}] {}",
@@ -473,6 +541,56 @@ pub fn run_cases(
         cost,
         paper_wall_time_hours: PAPER_HOURS,
     })
+}
+
+/// The cost check of the case `first` (the run of `spec`): `runs − 1` more runs of it, one
+/// at a time into `front/<id>-run<k>/` (or, with `reuse`, their completed earlier runs),
+/// the median of all the wall times, and each repeat's series compared with the first's.
+fn measure_cost(
+    out: &Path,
+    spec: &FrontSpec,
+    first: &FrontCase,
+    reuse: bool,
+    runs: usize,
+) -> Result<CostCheck> {
+    let series = |id: &str| {
+        let path = out.join("front").join(id).join("series.csv");
+        read_csv(&path).with_context(|| format!("reading {}", path.display()))
+    };
+    let mut walls = vec![(first.cost.wall_time, first.status == "completed")];
+    let mut differences = Vec::new();
+    if runs > 1 {
+        eprintln!(
+            "  {}: {} more run(s) for its cost, one at a time",
+            first.id,
+            runs - 1
+        );
+        let reference = series(&first.id)?;
+        for k in 2..=runs {
+            let repeat = FrontSpec {
+                id: format!("{}-run{k}", spec.id),
+                mesh: spec.mesh.clone(),
+                fixture: spec.fixture.clone(),
+                scene: spec.scene.clone(),
+            };
+            let case = measure(out, &repeat, reuse)?;
+            walls.push((case.cost.wall_time, case.status == "completed"));
+            if let Some(d) = series_difference(&reference, &series(&repeat.id)?, &["wall_time"]) {
+                eprintln!("  {}: differs from {}: {d}", repeat.id, first.id);
+                differences.push(format!("{}: {d}", repeat.id));
+            }
+        }
+    }
+    let check = CostCheck::new(&first.id, &walls, differences);
+    eprintln!(
+        "  {}: cost {:.1} s (median of {} run(s)) against {:.0} s {}",
+        check.case,
+        check.wall_time,
+        walls.len(),
+        check.goal,
+        pass(check.pass)
+    );
+    Ok(check)
 }
 
 /// `summary.json` as far as the bench reads it (non-finite numbers are written as `null`).
@@ -1095,8 +1213,32 @@ pub fn report_section(r: &FrontResults) -> String {
         COST_GOAL / 3600.0
     ));
     match &r.cost {
+        Some(c) if c.wall_times.len() > 1 => {
+            let each: Vec<String> = c.wall_times.iter().map(|t| format!("{t:.0}")).collect();
+            md.push_str(&format!(
+                "{} took {:.0} s = {:.2} h, the median of {} runs ({} s; the repeats one at a \
+                 time, after the other cases): **{}**. ",
+                c.case,
+                c.wall_time,
+                c.wall_time / 3600.0,
+                c.wall_times.len(),
+                each.join(", "),
+                pass(c.pass)
+            ));
+            if c.differences.is_empty() {
+                md.push_str(
+                    "Every repeat gave the first run's numbers bit for bit (`series.csv` but \
+                     the wall time).\n",
+                );
+            } else {
+                md.push_str(&format!(
+                    "**Not deterministic**: {}.\n",
+                    c.differences.join("; ")
+                ));
+            }
+        }
         Some(c) => md.push_str(&format!(
-            "{} took {:.0} s = {:.2} h: **{}**.\n",
+            "{} took {:.0} s = {:.2} h, one run: **{}**.\n",
             c.case,
             c.wall_time,
             c.wall_time / 3600.0,
@@ -1207,6 +1349,64 @@ mod tests {
         assert_eq!(in_parallel(5, 2, f), expected);
         assert_eq!(in_parallel(5, 8, f), expected);
         assert!(in_parallel(0, 2, f).is_empty());
+    }
+
+    #[test]
+    fn repeats_are_compared_bit_for_bit_but_the_skipped_columns() {
+        use talus_scenarios::output::parse_csv;
+        let a = parse_csv("t,cr,wall_time\n0,0.5,1.0\n0.01,NaN,2.0\n").unwrap();
+        // The same numbers, another wall time: the same run.
+        let b = parse_csv("t,cr,wall_time\n0,0.5,1.5\n0.01,NaN,2.5\n").unwrap();
+        assert_eq!(series_difference(&a, &b, &["wall_time"]), None);
+        assert!(
+            series_difference(&a, &b, &[])
+                .unwrap()
+                .contains("wall_time")
+        );
+        // One ulp off in a later row.
+        let c = parse_csv("t,cr,wall_time\n0,0.5000000000000001,1.0\n0.01,NaN,2.0\n").unwrap();
+        let d = series_difference(&a, &c, &["wall_time"]).unwrap();
+        assert!(d.contains("row 0") && d.contains("`cr`"), "{d}");
+        let e = parse_csv("t,cr,wall_time\n0,0.5,1.0\n").unwrap();
+        assert!(
+            series_difference(&a, &e, &["wall_time"])
+                .unwrap()
+                .contains("rows")
+        );
+        let f = parse_csv("t,crest,wall_time\n0,0.5,1.0\n0.01,NaN,2.0\n").unwrap();
+        assert!(
+            series_difference(&a, &f, &["wall_time"])
+                .unwrap()
+                .contains("columns")
+        );
+    }
+
+    #[test]
+    fn the_cost_is_the_median_of_the_runs() {
+        let c = CostCheck::new(
+            "fine",
+            &[(3655.0, true), (3500.0, true), (3700.0, true)],
+            vec![],
+        );
+        assert_eq!(c.wall_time, 3655.0);
+        assert_eq!(c.wall_times, vec![3655.0, 3500.0, 3700.0]);
+        assert!(!c.pass);
+        let c = CostCheck::new(
+            "fine",
+            &[(3655.0, true), (3500.0, true), (3590.0, true)],
+            vec![],
+        );
+        assert_eq!(c.wall_time, 3590.0);
+        assert!(c.pass);
+        // A run that stopped fails the check whatever the times.
+        let c = CostCheck::new(
+            "fine",
+            &[(100.0, true), (100.0, false), (100.0, true)],
+            vec![],
+        );
+        assert!(!c.pass);
+        let c = CostCheck::new("fine", &[(3000.0, true)], vec![]);
+        assert!(c.pass && c.wall_time == 3000.0);
     }
 
     #[test]
