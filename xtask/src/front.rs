@@ -1363,7 +1363,7 @@ mod tests {
                 .unwrap()
                 .contains("wall_time")
         );
-        // One ulp off in a later row.
+        // One ulp off in the first row.
         let c = parse_csv("t,cr,wall_time\n0,0.5000000000000001,1.0\n0.01,NaN,2.0\n").unwrap();
         let d = series_difference(&a, &c, &["wall_time"]).unwrap();
         assert!(d.contains("row 0") && d.contains("`cr`"), "{d}");
