@@ -184,6 +184,7 @@ pub struct ProblemBuilder {
     p_rows: Vec<usize>,
     p_cols: Vec<usize>,
     p_vals: Vec<f64>,
+    row_coords: Vec<(usize, [f64; 2])>,
 }
 
 impl ProblemBuilder {
@@ -692,6 +693,35 @@ impl ProblemBuilder {
             cones,
             vars: self.vars,
             cons: self.cons,
+            row_coords: self.row_coords,
         })
+    }
+
+    /// Attaches a point to row `r` of the equality block `con`: the place in space of what
+    /// the row balances (a node's coordinates, in a finite-element program). Only the
+    /// structured backend's nested-dissection ordering reads them; rows without a point, or
+    /// a program where some equality row has none, are ordered by AMD.
+    pub fn set_row_coordinates(
+        &mut self,
+        con: ConBlock,
+        r: usize,
+        point: [f64; 2],
+    ) -> Result<(), ConicError> {
+        let row = self.row(con, r)?;
+        let meta = self.con_meta(con)?;
+        if meta.handle.kind != ConeKind::Zero {
+            return Err(ConicError::BadBlock {
+                block: meta.name.clone(),
+                reason: "coordinates belong to equality rows only".into(),
+            });
+        }
+        if !(point[0].is_finite() && point[1].is_finite()) {
+            return Err(ConicError::BadBlock {
+                block: meta.name.clone(),
+                reason: format!("the coordinates of row {r} are not finite: {point:?}"),
+            });
+        }
+        self.row_coords.push((row, point));
+        Ok(())
     }
 }

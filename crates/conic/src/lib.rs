@@ -78,9 +78,10 @@ mod error;
 mod problem;
 mod settings;
 mod solve;
+mod structured;
 
 pub use builder::{ConBlock, ConeKind, ProblemBuilder, VarBlock};
 pub use error::ConicError;
 pub use problem::{CscRef, Problem, ProblemCounts};
-pub use settings::{KktSolver, Settings, SettingsBuilder};
+pub use settings::{Backend, KktSolver, Settings, SettingsBuilder, SolveOrdering};
 pub use solve::{Solution, SolveStatus, Solver, solve};

@@ -95,6 +95,8 @@ pub struct Problem {
     pub(crate) cones: Vec<SupportedConeT<f64>>,
     pub(crate) vars: Vec<VarMeta>,
     pub(crate) cons: Vec<ConMeta>,
+    /// Points attached to equality rows (global row, point), in the order given.
+    pub(crate) row_coords: Vec<(usize, [f64; 2])>,
 }
 
 impl Problem {
@@ -179,6 +181,30 @@ impl Problem {
             .get(c.id)
             .filter(|m| m.handle == c)
             .map(|m| m.name.as_str())
+    }
+
+    /// The point of every equality row, in row order, when each has one (the last given
+    /// wins); `None` otherwise.
+    pub(crate) fn eq_coordinates(&self) -> Option<Vec<[f64; 2]>> {
+        if self.row_coords.is_empty() {
+            return None;
+        }
+        let mut by_row: Vec<Option<[f64; 2]>> = vec![None; self.b.len()];
+        for &(r, p) in &self.row_coords {
+            by_row[r] = Some(p);
+        }
+        let mut out = Vec::new();
+        let mut row = 0;
+        for meta in &self.cons {
+            let len = meta.handle.len;
+            if meta.handle.kind == ConeKind::Zero {
+                for r in row..row + len {
+                    out.push(by_row[r]?);
+                }
+            }
+            row += len;
+        }
+        Some(out)
     }
 
     /// Sizes of the program.

@@ -45,6 +45,34 @@ impl KktSolver {
     }
 }
 
+/// The interior-point implementation that solves a program.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// Clarabel on the whole KKT system (its LDLᵀ factorisation of
+    /// `[P, Aᵀ; A, −W²]`).
+    Clarabel,
+    /// The structured method of this crate: Clarabel's algorithm on the Newton system
+    /// reduced block by block to `S = E H⁻¹ Eᵀ` over the equality rows, factored by a sparse
+    /// Cholesky. It needs `P` block diagonal and every cone inside one block (blocks of at
+    /// most 24 variables), as in finite-element step programs. A program without that
+    /// structure, and a solve that ends in anything but solved or a certificate of
+    /// infeasibility, is solved again by Clarabel ([`Solution::fallback`](crate::Solution)).
+    Structured,
+}
+
+/// The fill-reducing ordering of the structured backend's reduced system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveOrdering {
+    /// Approximate minimum degree.
+    Amd,
+    /// Nested dissection by coordinate bisection, from the coordinates attached to the
+    /// equality rows ([`ProblemBuilder::set_row_coordinates`](crate::ProblemBuilder)); AMD
+    /// where none are attached.
+    NestedDissection,
+}
+
 /// Settings of one solve. Every default is stated on its field and set in
 /// [`SettingsBuilder::new`]; [`Default`] goes through the builder.
 ///
@@ -101,6 +129,11 @@ pub struct Settings {
     /// 10⁻⁸ of their size: a free fall solved to a tolerance of 10⁻¹⁰ follows its discrete
     /// solution to 4·10⁻⁹ without it and to better than 10⁻⁹ with it.
     pub iterative_refinement: bool,
+    /// The interior-point implementation. Default [`Backend::Clarabel`].
+    pub backend: Backend,
+    /// The ordering of the structured backend's reduced system. Default
+    /// [`SolveOrdering::Amd`]. Clarabel ignores it.
+    pub ordering: SolveOrdering,
 }
 
 impl Default for Settings {
@@ -216,6 +249,8 @@ impl SettingsBuilder {
                 threads: 1,
                 equilibrate: true,
                 iterative_refinement: false,
+                backend: Backend::Clarabel,
+                ordering: SolveOrdering::Amd,
             },
         }
     }
@@ -298,6 +333,18 @@ impl SettingsBuilder {
     /// Sets [`Settings::iterative_refinement`].
     pub fn iterative_refinement(mut self, value: bool) -> Self {
         self.settings.iterative_refinement = value;
+        self
+    }
+
+    /// Sets [`Settings::backend`].
+    pub fn backend(mut self, value: Backend) -> Self {
+        self.settings.backend = value;
+        self
+    }
+
+    /// Sets [`Settings::ordering`].
+    pub fn ordering(mut self, value: SolveOrdering) -> Self {
+        self.settings.ordering = value;
         self
     }
 

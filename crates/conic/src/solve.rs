@@ -6,7 +6,8 @@ use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus};
 use serde::{Deserialize, Serialize};
 
 use crate::builder::{ConBlock, ConMeta, VarBlock, VarMeta};
-use crate::{ConicError, Problem, Settings};
+use crate::structured::{self, IpmResult, Prepared};
+use crate::{Backend, ConicError, Problem, Settings};
 
 /// How a solve ended. Callers must match on it: only [`Solved`](SolveStatus::Solved) (and, if
 /// the caller accepts reduced accuracy, [`AlmostSolved`](SolveStatus::AlmostSolved)) carries an
@@ -116,6 +117,24 @@ pub struct Solution {
     pub primal_residual: f64,
     /// Clarabel's final dual residual (relative).
     pub dual_residual: f64,
+    /// The backend that produced this solution: [`Backend::Clarabel`] also when the
+    /// structured backend was asked for and fell back.
+    pub backend: Backend,
+    /// Whether the structured backend was asked for and Clarabel solved the program again
+    /// (a program without the block structure, or a structured solve that ended in anything
+    /// but solved or a certificate of infeasibility).
+    pub fallback: bool,
+    /// The structured solve's status when it fell back; `None` if it did not run or did not
+    /// fall back. A program without the structure gives `None` too.
+    pub structured_status: Option<SolveStatus>,
+    /// Seconds in factorisations of the Newton system (structured backend; 0 for Clarabel,
+    /// whose factorisations are inside `solve_time`).
+    pub factor_time: f64,
+    /// Factorisations of the Newton system (structured backend; 0 for Clarabel).
+    pub factorizations: u32,
+    /// Seconds in solves with the factors, refinement included (structured backend; 0 for
+    /// Clarabel).
+    pub kkt_solve_time: f64,
 }
 
 impl Solution {
@@ -187,34 +206,63 @@ impl Structure {
 /// numeric values are replaced by those of a problem of the same structure
 /// ([`update`](Solver::update)), reusing the KKT system's symbolic analysis.
 pub struct Solver {
-    inner: DefaultSolver<f64>,
+    inner: Inner,
     structure: Structure,
     pending_setup_time: f64,
+}
+
+enum Inner {
+    Clarabel(Box<DefaultSolver<f64>>),
+    Structured {
+        problem: Box<Problem>,
+        settings: Box<Settings>,
+        prepared: Option<Box<Prepared>>,
+    },
 }
 
 impl std::fmt::Debug for Solver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Solver")
-            .field("variables", &self.inner.data.n)
-            .field("rows", &self.inner.data.m)
+            .field(
+                "variables",
+                &self
+                    .structure
+                    .vars
+                    .iter()
+                    .map(|v| v.handle.len)
+                    .sum::<usize>(),
+            )
+            .field(
+                "rows",
+                &self
+                    .structure
+                    .cons
+                    .iter()
+                    .map(|c| c.handle.len)
+                    .sum::<usize>(),
+            )
             .finish_non_exhaustive()
     }
 }
 
 impl Solver {
-    /// Validates `settings` and sets Clarabel up for `problem` (copies the data,
-    /// equilibrates it, analyses the KKT system's sparsity).
+    /// Validates `settings` and sets the backend up for `problem`: Clarabel copies the data,
+    /// equilibrates them and analyses the KKT system's sparsity; the structured backend finds
+    /// the blocks and analyses the reduced system (a program without the structure is set up
+    /// for the fallback to Clarabel at its first solve).
     pub fn new(problem: &Problem, settings: &Settings) -> Result<Self, ConicError> {
-        let clarabel_settings = settings.to_clarabel()?;
         let start = Instant::now();
-        let inner = DefaultSolver::new(
-            &problem.p,
-            &problem.c,
-            &problem.a,
-            &problem.b,
-            &problem.cones,
-            clarabel_settings,
-        )?;
+        let inner = match settings.backend {
+            Backend::Clarabel => Inner::Clarabel(Box::new(clarabel_solver(problem, settings)?)),
+            Backend::Structured => {
+                settings.validate()?;
+                Inner::Structured {
+                    problem: Box::new(problem.clone()),
+                    settings: Box::new(settings.clone()),
+                    prepared: Prepared::new(problem, settings).ok().map(Box::new),
+                }
+            }
+        };
         Ok(Solver {
             inner,
             structure: Structure::of(problem),
@@ -224,40 +272,141 @@ impl Solver {
 
     /// Replaces all numeric data (`P`, `c`, `A`, `b`) by those of `problem`, which must have
     /// the structure the solver was set up with (same blocks, cones and sparsity patterns;
-    /// see [`Problem::same_structure`]). Equilibration keeps the scaling computed at setup.
+    /// see [`Problem::same_structure`]). Clarabel's equilibration keeps the scaling computed
+    /// at setup; the structured backend equilibrates each solve's data afresh.
     pub fn update(&mut self, problem: &Problem) -> Result<(), ConicError> {
         if let Some(what) = self.structure.difference(problem) {
             return Err(ConicError::StructureChanged(what.to_owned()));
         }
         let start = Instant::now();
-        self.inner
-            .update_data(&problem.p.nzval, &problem.c, &problem.a.nzval, &problem.b)?;
+        match &mut self.inner {
+            Inner::Clarabel(inner) => {
+                inner.update_data(&problem.p.nzval, &problem.c, &problem.a.nzval, &problem.b)?
+            }
+            Inner::Structured { problem: p, .. } => **p = problem.clone(),
+        }
         self.pending_setup_time += start.elapsed().as_secs_f64();
         Ok(())
     }
 
     /// Runs the interior-point method on the current data.
     pub fn solve(&mut self) -> Solution {
-        let start = Instant::now();
-        self.inner.solve();
-        // Clarabel's own `solve_time` also counts its setup; time the iterations here.
-        let solve_time = start.elapsed().as_secs_f64();
-        let sol = &self.inner.solution;
         let setup_time = std::mem::take(&mut self.pending_setup_time);
-        Solution {
-            status: SolveStatus::from_clarabel(sol.status),
-            x: sol.x.clone(),
-            z: sol.z.clone(),
-            s: sol.s.clone(),
-            objective: sol.obj_val,
-            dual_objective: sol.obj_val_dual,
-            iterations: sol.iterations,
-            setup_time,
-            solve_time,
-            primal_residual: sol.r_prim,
-            dual_residual: sol.r_dual,
+        match &mut self.inner {
+            Inner::Clarabel(inner) => {
+                let mut sol = run_clarabel(inner);
+                sol.setup_time += setup_time;
+                sol
+            }
+            Inner::Structured {
+                problem,
+                settings,
+                prepared,
+            } => {
+                let attempt = prepared.as_mut().map(|p| {
+                    let t0 = Instant::now();
+                    let r = p.solve(problem, settings);
+                    (r, t0.elapsed().as_secs_f64())
+                });
+                let mut sol = accept_or_fall_back(problem, settings, attempt);
+                sol.setup_time += setup_time;
+                sol
+            }
         }
     }
+}
+
+fn clarabel_solver(
+    problem: &Problem,
+    settings: &Settings,
+) -> Result<DefaultSolver<f64>, ConicError> {
+    let clarabel_settings = settings.to_clarabel()?;
+    Ok(DefaultSolver::new(
+        &problem.p,
+        &problem.c,
+        &problem.a,
+        &problem.b,
+        &problem.cones,
+        clarabel_settings,
+    )?)
+}
+
+fn run_clarabel(inner: &mut DefaultSolver<f64>) -> Solution {
+    let start = Instant::now();
+    inner.solve();
+    // Clarabel's own `solve_time` also counts its setup; time the iterations here.
+    let solve_time = start.elapsed().as_secs_f64();
+    let sol = &inner.solution;
+    Solution {
+        status: SolveStatus::from_clarabel(sol.status),
+        x: sol.x.clone(),
+        z: sol.z.clone(),
+        s: sol.s.clone(),
+        objective: sol.obj_val,
+        dual_objective: sol.obj_val_dual,
+        iterations: sol.iterations,
+        setup_time: 0.0,
+        solve_time,
+        primal_residual: sol.r_prim,
+        dual_residual: sol.r_dual,
+        backend: Backend::Clarabel,
+        fallback: false,
+        structured_status: None,
+        factor_time: 0.0,
+        factorizations: 0,
+        kkt_solve_time: 0.0,
+    }
+}
+
+/// A structured result that is solved or a certificate stands; anything else (or no
+/// attempt, for a program without the structure) is solved again by Clarabel.
+fn accept_or_fall_back(
+    problem: &Problem,
+    settings: &Settings,
+    attempt: Option<(IpmResult, f64)>,
+) -> Solution {
+    if let Some((r, time)) = &attempt
+        && matches!(
+            r.status,
+            SolveStatus::Solved | SolveStatus::PrimalInfeasible | SolveStatus::DualInfeasible
+        )
+    {
+        return Solution {
+            status: r.status,
+            x: r.x.clone(),
+            z: r.z.clone(),
+            s: r.s.clone(),
+            objective: r.objective,
+            dual_objective: r.dual_objective,
+            iterations: r.iterations,
+            setup_time: 0.0,
+            solve_time: *time,
+            primal_residual: r.primal_residual,
+            dual_residual: r.dual_residual,
+            backend: Backend::Structured,
+            fallback: false,
+            structured_status: None,
+            factor_time: r.factor_time,
+            factorizations: r.factorizations,
+            kkt_solve_time: r.kkt_solve_time,
+        };
+    }
+    let start = Instant::now();
+    let mut sol = match clarabel_solver(problem, settings) {
+        Ok(mut inner) => run_clarabel(&mut inner),
+        Err(e) => unreachable!("settings validated before: {e}"),
+    };
+    sol.setup_time = start.elapsed().as_secs_f64() - sol.solve_time;
+    sol.fallback = true;
+    if let Some((r, time)) = attempt {
+        sol.structured_status = Some(r.status);
+        sol.solve_time += time;
+        sol.iterations += r.iterations;
+        sol.factor_time = r.factor_time;
+        sol.factorizations = r.factorizations;
+        sol.kkt_solve_time = r.kkt_solve_time;
+    }
+    sol
 }
 
 /// Solves `problem` once with `settings`.
@@ -265,7 +414,23 @@ impl Solver {
 /// Errors are bad settings or a setup Clarabel refuses; an infeasible, unbounded or
 /// unfinished solve is a [`SolveStatus`] of the returned [`Solution`], never an error.
 pub fn solve(problem: &Problem, settings: &Settings) -> Result<Solution, ConicError> {
-    Ok(Solver::new(problem, settings)?.solve())
+    match settings.backend {
+        Backend::Clarabel => Ok(Solver::new(problem, settings)?.solve()),
+        Backend::Structured => {
+            settings.validate()?;
+            let t0 = Instant::now();
+            let attempt = structured::solve(problem, settings).ok();
+            let elapsed = t0.elapsed().as_secs_f64();
+            let setup = attempt.as_ref().map_or(elapsed, |(_, c)| c.setup_time);
+            let mut sol = accept_or_fall_back(
+                problem,
+                settings,
+                attempt.map(|(r, _)| (r, elapsed - setup)),
+            );
+            sol.setup_time += setup;
+            Ok(sol)
+        }
+    }
 }
 
 #[cfg(test)]

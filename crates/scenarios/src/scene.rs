@@ -65,7 +65,7 @@ mod validate;
 use std::path::Path;
 
 use serde::{Deserialize, Deserializer, Serialize};
-use talus_pfem::conic::{KktSolver, Settings};
+use talus_pfem::conic::{Backend, KktSolver, Settings, SolveOrdering};
 use talus_pfem::material::MaterialParams;
 use talus_pfem::recession::{RecessionParams, Resurface, Search};
 use talus_pfem::{ContactLaw, Effects, Inertia, Remeshing, Scaling, SimulationParams, StepParams};
@@ -557,6 +557,16 @@ pub struct SolverParams {
     /// less wall time on talus's step programs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub iterative_refinement: Option<bool>,
+    /// The interior-point backend: `"clarabel"` (Clarabel on the whole KKT system) or
+    /// `"structured"` (the same method on the system reduced to the equilibrium rows, with
+    /// Clarabel solving again any step it does not end as solved or certified infeasible).
+    /// Default `"clarabel"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub backend: Option<Backend>,
+    /// The ordering of the structured backend's reduced system: `"amd"` or
+    /// `"nested_dissection"` (from the particles' coordinates). Default `"amd"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ordering: Option<SolveOrdering>,
     /// The smallest sub-step is Δt/2^`max_halvings`: a step that does not converge, or that
     /// would turn a triangle inside out, is retried in smaller sub-steps down to it (a
     /// sub-step that turns only slivers over, under 10⁻³ of h²/2, is accepted with a remesh

@@ -728,6 +728,12 @@ pub(super) fn solver_settings(s: &SolverParams) -> Result<Settings, SceneError> 
     if let Some(on) = s.iterative_refinement {
         builder = builder.iterative_refinement(on);
     }
+    if let Some(backend) = s.backend {
+        builder = builder.backend(backend);
+    }
+    if let Some(ordering) = s.ordering {
+        builder = builder.ordering(ordering);
+    }
     builder.build().map_err(|e| match e {
         ConicError::BadSetting { name, reason } => {
             let field = match name {

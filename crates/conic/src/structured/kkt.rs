@@ -1,0 +1,580 @@
+//! The Newton system of one interior-point iteration, reduced block by block.
+//!
+//! The system, for `A = [E; G]` (equality rows `E`, cone rows `G`), regularised on `P` and on
+//! the equalities as Clarabel's is (static ε = 10⁻⁸):
+//!
+//! ```text
+//! [ P + εI    Eᵀ     Gᵀ  ] [Δx]   [r_x]
+//! [ E        −εI     0   ] [Δy] = [r_y]
+//! [ G         0    −W²   ] [Δz]   [r_z]
+//! ```
+//!
+//! Each block b of variables with its cones has the local system
+//! `K_b = [P_b + εI, G_bᵀ; G_b, −W_b²]`, which is small (a node's stress with its yield cone
+//! is 6 × 6) and is factored by an LU with partial pivoting: backward stable however extreme
+//! the scalings get near the end of a solve, where forming `W⁻²` (entries of 10¹⁷ on an
+//! active cone) loses every digit of Δz. Eliminating (Δx_b, Δz_b) leaves
+//! `S Δy = Σ_b E_b t_b − r_y` with `S = Σ_b E_b H_b⁻¹ E_bᵀ + εI`, `H_b⁻¹` the leading block
+//! of `K_b⁻¹` and `t_b` the x-part of `K_b⁻¹ (r_x,b, r_z,b)`; S is symmetric positive
+//! definite and is factored by faer's supernodal Cholesky (`../SOLVER.md`). Then
+//! `(Δx_b, Δz_b) = K_b⁻¹ (r_x,b − E_bᵀ Δy, r_z,b)`. A few steps of iterative refinement
+//! against the whole system follow each solve.
+
+use faer24::dyn_stack::{MemBuffer, MemStack};
+use faer24::linalg::cholesky::llt::factor::LltRegularization;
+use faer24::sparse::SparseColMatRef;
+use faer24::sparse::SymbolicSparseColMatRef;
+use faer24::sparse::linalg::cholesky::LltRef;
+use faer24::{Conj, MatMut, Par, Side};
+use rayon::prelude::*;
+
+use super::blocks::{Analysis, MAX_BLOCK, NONE};
+use super::cones::Scaling;
+
+/// The regularisation ε of the Newton system: Clarabel's static regularisation,
+/// `1e-8 + ε_mach² · max |diag|`.
+const STATIC_REG: f64 = 1e-8;
+const STATIC_REG_PROPORTIONAL: f64 = f64::EPSILON * f64::EPSILON;
+
+/// Numeric state of the reduced system.
+pub(crate) struct Kkt {
+    /// Per block, the LU factors of its local system `K_b` (row-major, unit lower and upper
+    /// in one array) and their row pivots.
+    block_lu: Vec<Vec<f64>>,
+    block_piv: Vec<Vec<usize>>,
+    /// Per block, the lower triangle of `E_b H_b⁻¹ E_bᵀ` in the order of `Block::s_pos`.
+    block_s: Vec<Vec<f64>>,
+    /// Per cone, `W²` (row-major).
+    cone_hs: Vec<Vec<f64>>,
+    /// `S`'s lower-triangle values.
+    s_values: Vec<f64>,
+    /// The Cholesky factor's values.
+    l_values: Vec<f64>,
+    mem: MemBuffer,
+    /// The regularisation of the current factorisation.
+    pub eps: f64,
+    work_x: Vec<f64>,
+    work_y: Vec<f64>,
+    res_x: Vec<f64>,
+    res_z: Vec<f64>,
+    dx: Vec<f64>,
+    dz: Vec<f64>,
+    /// Refinement steps taken since the last factorisation.
+    pub refinements: u32,
+}
+
+/// The matrices of the (equilibrated) program, by reference.
+#[derive(Clone, Copy)]
+pub(crate) struct Mats<'a> {
+    /// `P`'s upper triangle: column pointers, rows, values.
+    pub p_colptr: &'a [usize],
+    /// Rows of `P`'s entries.
+    pub p_rowval: &'a [usize],
+    /// Values of `P`'s entries.
+    pub p: &'a [f64],
+    /// `A`: column pointers.
+    pub a_colptr: &'a [usize],
+    /// Rows of `A`'s entries.
+    pub a_rowval: &'a [usize],
+    /// Values of `A`'s entries.
+    pub a: &'a [f64],
+}
+
+/// Refinement of each solve against the regularised system: at most this many steps, each
+/// taken while the residual exceeds `REFINE_ABS + REFINE_REL · ‖rhs‖∞` and falls by at least
+/// [`REFINE_STOP_RATIO`]. The reduced system loses accuracy where the cones' scalings are
+/// extreme (near the end of a solve), which an unreduced LDLᵀ does not; one or two steps
+/// give the direction back to the accuracy of a backward-stable solve.
+const REFINE_MAX: u32 = 10;
+const REFINE_ABS: f64 = 1e-12;
+const REFINE_REL: f64 = 1e-13;
+const REFINE_STOP_RATIO: f64 = 2.0;
+
+/// LU factorisation with partial pivoting in place of a row-major `n × n` matrix:
+/// `P A = L U`, `piv[k]` the row swapped into row `k` at step `k`. `false` if singular.
+fn dense_lu(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].abs();
+        for i in k + 1..n {
+            let v = a[i * n + k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > 0.0) || !best.is_finite() {
+            return false;
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let d = a[k * n + k];
+        for i in k + 1..n {
+            let f = a[i * n + k] / d;
+            a[i * n + k] = f;
+            if f != 0.0 {
+                for j in k + 1..n {
+                    a[i * n + j] -= f * a[k * n + j];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// `x ← A⁻¹ x` with the factors of [`dense_lu`].
+fn lu_solve(lu: &[f64], piv: &[usize], n: usize, x: &mut [f64]) {
+    for k in 0..n {
+        x.swap(k, piv[k]);
+    }
+    for i in 0..n {
+        let mut v = x[i];
+        for k in 0..i {
+            v -= lu[i * n + k] * x[k];
+        }
+        x[i] = v;
+    }
+    for i in (0..n).rev() {
+        let mut v = x[i];
+        for k in i + 1..n {
+            v -= lu[i * n + k] * x[k];
+        }
+        x[i] = v / lu[i * n + i];
+    }
+}
+
+/// The largest local system: a block of [`MAX_BLOCK`] variables with as many cone rows.
+const MAX_LOCAL: usize = 2 * MAX_BLOCK;
+
+impl Kkt {
+    /// Buffers for `analysis`.
+    pub fn new(an: &Analysis) -> Self {
+        let ne = an.eq_rows.len();
+        let req = an
+            .symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(an.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        let local = |b: &super::blocks::Block| -> usize {
+            b.vars.len() + b.cones.iter().map(|&c| an.cones[c].cone.dim).sum::<usize>()
+        };
+        Kkt {
+            block_lu: an
+                .blocks
+                .iter()
+                .map(|b| vec![0.0; local(b) * local(b)])
+                .collect(),
+            block_piv: an.blocks.iter().map(|b| vec![0; local(b)]).collect(),
+            block_s: an.blocks.iter().map(|b| vec![0.0; b.s_pos.len()]).collect(),
+            cone_hs: an
+                .cones
+                .iter()
+                .map(|c| vec![0.0; c.cone.dim * c.cone.dim])
+                .collect(),
+            s_values: vec![0.0; an.s_rowidx.len()],
+            l_values: vec![0.0; an.symbolic.len_val()],
+            mem: MemBuffer::new(req),
+            eps: STATIC_REG,
+            work_x: vec![0.0; an.n],
+            work_y: vec![0.0; ne],
+            res_x: vec![0.0; an.n],
+            res_z: vec![0.0; an.m],
+            dx: vec![0.0; an.n],
+            dz: vec![0.0; an.m],
+            refinements: 0,
+        }
+    }
+
+    /// Forms and factors the system for the scalings `sc` of the cones, on the values
+    /// `p` (upper triangle of `P`) and `a` (of `A`). `false` on a numerical failure.
+    pub fn update(&mut self, an: &Analysis, sc: &[Scaling], p: &[f64], a: &[f64]) -> bool {
+        // W² per cone, and ε from the largest diagonal entry of [P, −W²].
+        let mut maxdiag = 0.0f64;
+        for b in &an.blocks {
+            let bs = b.vars.len();
+            for i in 0..bs {
+                let k = b.p_idx[i * bs + i];
+                if k != NONE {
+                    maxdiag = maxdiag.max(p[k].abs());
+                }
+            }
+        }
+        for ((h, c), s) in self.cone_hs.iter_mut().zip(&an.cones).zip(sc) {
+            let d = c.cone.dim;
+            c.cone.hs_dense(s, 0.0, h);
+            for i in 0..d {
+                maxdiag = maxdiag.max(h[i * d + i].abs());
+            }
+        }
+        if !self.cone_hs.iter().flatten().all(|v| v.is_finite()) {
+            return false;
+        }
+        let eps = STATIC_REG + STATIC_REG_PROPORTIONAL * maxdiag;
+        self.eps = eps;
+        self.refinements = 0;
+
+        // K_b, its LU and E_b H_b⁻¹ E_bᵀ per block.
+        let cone_hs = &self.cone_hs;
+        let ok = self
+            .block_lu
+            .par_iter_mut()
+            .zip(self.block_piv.par_iter_mut())
+            .zip(self.block_s.par_iter_mut())
+            .zip(an.blocks.par_iter())
+            .map(|(((lu, piv), sb), b)| {
+                let bs = b.vars.len();
+                let nl = piv.len();
+                lu.fill(0.0);
+                for i in 0..bs {
+                    for j in 0..bs {
+                        let k = b.p_idx[i * bs + j];
+                        if k != NONE {
+                            lu[i * nl + j] = p[k];
+                        }
+                    }
+                    lu[i * nl + i] += eps;
+                }
+                let mut off = bs;
+                for &ci in &b.cones {
+                    let c = &an.cones[ci];
+                    let d = c.cone.dim;
+                    for r in 0..d {
+                        for j in 0..bs {
+                            let k = c.g_idx[r * bs + j];
+                            if k != NONE {
+                                lu[(off + r) * nl + j] = a[k];
+                                lu[j * nl + off + r] = a[k];
+                            }
+                        }
+                        for q in 0..d {
+                            lu[(off + r) * nl + off + q] = -cone_hs[ci][r * d + q];
+                        }
+                    }
+                    off += d;
+                }
+                if !dense_lu(lu, nl, piv) {
+                    return false;
+                }
+                // X = H_b⁻¹ E_bᵀ, a column per row of the block, then S_b = E_b X.
+                let nr = b.rows.len();
+                let mut y = vec![0.0; nr * bs];
+                let mut col = [0.0; MAX_LOCAL];
+                for r in 0..nr {
+                    col[..nl].fill(0.0);
+                    for j in 0..bs {
+                        let k = b.e_idx[r * bs + j];
+                        if k != NONE {
+                            col[j] = a[k];
+                        }
+                    }
+                    lu_solve(lu, piv, nl, &mut col[..nl]);
+                    y[r * bs..(r + 1) * bs].copy_from_slice(&col[..bs]);
+                }
+                let mut t = 0;
+                for r in 0..nr {
+                    for q in 0..=r {
+                        let mut v = 0.0;
+                        for j in 0..bs {
+                            let k = b.e_idx[r * bs + j];
+                            if k != NONE {
+                                v += a[k] * y[q * bs + j];
+                            }
+                        }
+                        sb[t] = v;
+                        t += 1;
+                    }
+                }
+                true
+            })
+            .all(|x| x);
+        if !ok {
+            return false;
+        }
+
+        // S, summed in block order (deterministic), and factored.
+        self.s_values.fill(0.0);
+        for (b, sb) in an.blocks.iter().zip(&self.block_s) {
+            for (&pos, &v) in b.s_pos.iter().zip(sb) {
+                self.s_values[pos] += v;
+            }
+        }
+        for &d in &an.s_diag {
+            self.s_values[d] += eps;
+        }
+        let ne = an.eq_rows.len();
+        if ne == 0 {
+            return true;
+        }
+        let pattern =
+            SymbolicSparseColMatRef::new_checked(ne, ne, &an.s_colptr, None, &an.s_rowidx);
+        let s = SparseColMatRef::new(pattern, &self.s_values);
+        an.symbolic
+            .factorize_numeric_llt(
+                &mut self.l_values,
+                s,
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut self.mem),
+                Default::default(),
+            )
+            .is_ok()
+    }
+
+    /// Solves the regularised system for `(r_x, r_z)` (`r_z` over all rows, equalities
+    /// included) into `(x, z)`, with refinement. `false` if the result is not finite.
+    pub fn solve(
+        &mut self,
+        an: &Analysis,
+        mats: Mats<'_>,
+        rx: &[f64],
+        rz: &[f64],
+        x: &mut [f64],
+        z: &mut [f64],
+    ) -> bool {
+        if !self.solve_once(an, mats, rx, rz, x, z) {
+            return false;
+        }
+        let norm_rhs = rx.iter().chain(rz).fold(0.0f64, |m, v| m.max(v.abs()));
+        let tol = REFINE_ABS + REFINE_REL * norm_rhs;
+        let mut res = self.residual(an, mats, rx, rz, x, z);
+        for _ in 0..REFINE_MAX {
+            if !(res > tol) {
+                break;
+            }
+            let (mut res_x, mut res_z) = (
+                std::mem::take(&mut self.res_x),
+                std::mem::take(&mut self.res_z),
+            );
+            let (mut dx, mut dz) = (std::mem::take(&mut self.dx), std::mem::take(&mut self.dz));
+            let ok = self.solve_once(an, mats, &res_x, &res_z, &mut dx, &mut dz);
+            if ok {
+                for (a, b) in dx.iter_mut().zip(x.iter()) {
+                    *a += b;
+                }
+                for (a, b) in dz.iter_mut().zip(z.iter()) {
+                    *a += b;
+                }
+            }
+            self.res_x = std::mem::take(&mut res_x);
+            self.res_z = std::mem::take(&mut res_z);
+            let new = if ok {
+                self.residual(an, mats, rx, rz, &dx, &dz)
+            } else {
+                f64::INFINITY
+            };
+            self.refinements += 1;
+            if new < res {
+                x.copy_from_slice(&dx);
+                z.copy_from_slice(&dz);
+            }
+            self.dx = dx;
+            self.dz = dz;
+            if !(new * REFINE_STOP_RATIO < res) {
+                if new >= res {
+                    // Restore the residual of the kept point for the caller's next use.
+                    let _ = self.residual(an, mats, rx, rz, x, z);
+                }
+                break;
+            }
+            res = new;
+        }
+        x.iter().all(|v| v.is_finite()) && z.iter().all(|v| v.is_finite())
+    }
+
+    /// `(res_x, res_z) = (r_x, r_z) − K (x, z)` with the regularised `K`; returns its
+    /// largest entry.
+    fn residual(
+        &mut self,
+        an: &Analysis,
+        mats: Mats<'_>,
+        rx: &[f64],
+        rz: &[f64],
+        x: &[f64],
+        z: &[f64],
+    ) -> f64 {
+        let eps = self.eps;
+        let (res_x, res_z) = (&mut self.res_x, &mut self.res_z);
+        for j in 0..an.n {
+            res_x[j] = rx[j] - eps * x[j];
+        }
+        res_z.copy_from_slice(rz);
+        for j in 0..an.n {
+            for k in mats.p_colptr[j]..mats.p_colptr[j + 1] {
+                let i = mats.p_rowval[k];
+                let v = mats.p[k];
+                res_x[i] -= v * x[j];
+                if i != j {
+                    res_x[j] -= v * x[i];
+                }
+            }
+            let mut acc = 0.0;
+            for k in mats.a_colptr[j]..mats.a_colptr[j + 1] {
+                let r = mats.a_rowval[k];
+                acc += mats.a[k] * z[r];
+                res_z[r] -= mats.a[k] * x[j];
+            }
+            res_x[j] -= acc;
+        }
+        for &row in &an.eq_rows {
+            res_z[row] -= eps * z[row];
+        }
+        for (c, h) in an.cones.iter().zip(&self.cone_hs) {
+            let d = c.cone.dim;
+            let s = c.cone.start;
+            for r in 0..d {
+                let v: f64 = (0..d).map(|q| h[r * d + q] * z[s + q]).sum();
+                res_z[s + r] += v;
+            }
+        }
+        res_x.iter().chain(res_z.iter()).fold(0.0f64, |m, v| {
+            if v.is_nan() { f64::NAN } else { m.max(v.abs()) }
+        })
+    }
+
+    /// One solve with the factors, without refinement.
+    fn solve_once(
+        &mut self,
+        an: &Analysis,
+        mats: Mats<'_>,
+        rx: &[f64],
+        rz: &[f64],
+        x: &mut [f64],
+        z: &mut [f64],
+    ) -> bool {
+        let (a_colptr, a_rowval, a) = (mats.a_colptr, mats.a_rowval, mats.a);
+        // t_b, the x-part of K_b⁻¹ (r_x,b, r_z,b) (x holds it for now).
+        self.local_solve(an, rx, rz, x, None);
+        // S Δy = E t − r_y.
+        let y = &mut self.work_y;
+        for (e, &row) in an.eq_rows.iter().enumerate() {
+            y[e] = -rz[row];
+        }
+        for j in 0..an.n {
+            for k in a_colptr[j]..a_colptr[j + 1] {
+                let e = an.eq_of_row[a_rowval[k]];
+                if e != NONE {
+                    y[e] += a[k] * x[j];
+                }
+            }
+        }
+        let ne = y.len();
+        if ne > 0 {
+            let llt = LltRef::new(&an.symbolic, &self.l_values);
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(y, ne, 1),
+                Par::Seq,
+                MemStack::new(&mut self.mem),
+            );
+        }
+        // (Δx_b, Δz_b) = K_b⁻¹ (r_x,b − E_bᵀ Δy, r_z,b).
+        let rt = &mut self.work_x;
+        for j in 0..an.n {
+            let mut acc = rx[j];
+            for k in a_colptr[j]..a_colptr[j + 1] {
+                let e = an.eq_of_row[a_rowval[k]];
+                if e != NONE {
+                    acc -= a[k] * y[e];
+                }
+            }
+            rt[j] = acc;
+        }
+        let rt = std::mem::take(&mut self.work_x);
+        self.local_solve(an, &rt, rz, x, Some(z));
+        self.work_x = rt;
+        for (e, &row) in an.eq_rows.iter().enumerate() {
+            z[row] = self.work_y[e];
+        }
+        // A cone that touches no variable: W² Δz = −r_z.
+        for (c, h) in an.cones.iter().zip(&self.cone_hs) {
+            if c.block != NONE {
+                continue;
+            }
+            let d = c.cone.dim;
+            let s = c.cone.start;
+            let mut m = [0.0; MAX_LOCAL * MAX_LOCAL];
+            let mut piv = [0usize; MAX_LOCAL];
+            m[..d * d].copy_from_slice(h);
+            let mut v = [0.0; MAX_LOCAL];
+            for r in 0..d {
+                v[r] = -rz[s + r];
+            }
+            if !dense_lu(&mut m[..d * d], d, &mut piv[..d]) {
+                return false;
+            }
+            lu_solve(&m[..d * d], &piv[..d], d, &mut v[..d]);
+            z[s..s + d].copy_from_slice(&v[..d]);
+        }
+        x.iter().all(|v| v.is_finite()) && z.iter().all(|v| v.is_finite())
+    }
+
+    /// For every block, `(x_b, z_b) = K_b⁻¹ (r_x,b, r_z,b)`; the cone part is written only
+    /// when `z` is given.
+    fn local_solve(
+        &self,
+        an: &Analysis,
+        rx: &[f64],
+        rz: &[f64],
+        x: &mut [f64],
+        mut z: Option<&mut [f64]>,
+    ) {
+        let mut local = [0.0; MAX_LOCAL];
+        for ((b, lu), piv) in an.blocks.iter().zip(&self.block_lu).zip(&self.block_piv) {
+            let bs = b.vars.len();
+            let nl = piv.len();
+            for (i, &v) in b.vars.iter().enumerate() {
+                local[i] = rx[v];
+            }
+            let mut off = bs;
+            for &ci in &b.cones {
+                let c = &an.cones[ci].cone;
+                local[off..off + c.dim].copy_from_slice(&rz[c.start..c.start + c.dim]);
+                off += c.dim;
+            }
+            lu_solve(lu, piv, nl, &mut local[..nl]);
+            for (i, &v) in b.vars.iter().enumerate() {
+                x[v] = local[i];
+            }
+            if let Some(z) = z.as_deref_mut() {
+                let mut off = bs;
+                for &ci in &b.cones {
+                    let c = &an.cones[ci].cone;
+                    z[c.start..c.start + c.dim].copy_from_slice(&local[off..off + c.dim]);
+                    off += c.dim;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dense_lu_solves_an_indefinite_system() {
+        // A quasidefinite matrix with tiny and huge pivots.
+        let a = [
+            4.0, 1.0, 1.0, 0.0, //
+            1.0, 3.0, 0.0, 1.0, //
+            1.0, 0.0, -1e-14, 0.0, //
+            0.0, 1.0, 0.0, -1e6,
+        ];
+        let mut lu = a;
+        let mut piv = [0; 4];
+        assert!(dense_lu(&mut lu, 4, &mut piv));
+        let b = [1.0, -2.0, 0.5, 3.0];
+        let mut x = b;
+        lu_solve(&lu, &piv, 4, &mut x);
+        for i in 0..4 {
+            let v: f64 = (0..4).map(|j| a[4 * i + j] * x[j]).sum();
+            assert!((v - b[i]).abs() < 1e-12, "row {i}: {v} against {}", b[i]);
+        }
+        let mut singular = [1.0, 2.0, 2.0, 4.0];
+        assert!(!dense_lu(&mut singular, 2, &mut [0; 2]));
+    }
+}
