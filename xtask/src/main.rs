@@ -1,6 +1,8 @@
 //! Project chores for talus, run as `cargo xtask <command>`.
 //!
 //! - `ci`: the same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
+//! - `solver-bench [--repeats N] [SCENE …]`: both cone-solver backends on each scene's first
+//!   step program, side by side; writes `target/bench-suite/solver.md` and `solver.json`.
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
 //! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
 //!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]`:
@@ -18,6 +20,7 @@ mod bench;
 mod cliff;
 mod front;
 mod layers;
+mod solver;
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -25,13 +28,17 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("ci") => ci(&root),
         Some("bench-suite") => bench::bench_suite(&root, &args[1..]),
+        Some("solver-bench") => solver::solver_bench(&root, &args[1..]),
         Some("layers") => {
             layers::check(&root)?;
             println!("layering holds");
             Ok(())
         }
         _ => {
-            eprintln!("usage: cargo xtask <ci | layers | {}>", bench::USAGE);
+            eprintln!(
+                "usage: cargo xtask <ci | layers | solver-bench [--repeats N] [SCENE …] | {}>",
+                bench::USAGE
+            );
             bail!("unknown or missing command")
         }
     }

@@ -135,6 +135,9 @@ pub struct Solution {
     /// Seconds in solves with the factors, refinement included (structured backend; 0 for
     /// Clarabel).
     pub kkt_solve_time: f64,
+    /// Iterative-refinement steps over the solves with the factors (structured backend; 0
+    /// for Clarabel).
+    pub refinements: u32,
 }
 
 impl Solution {
@@ -355,6 +358,7 @@ fn run_clarabel(inner: &mut DefaultSolver<f64>) -> Solution {
         factor_time: 0.0,
         factorizations: 0,
         kkt_solve_time: 0.0,
+        refinements: 0,
     }
 }
 
@@ -389,6 +393,7 @@ fn accept_or_fall_back(
             factor_time: r.factor_time,
             factorizations: r.factorizations,
             kkt_solve_time: r.kkt_solve_time,
+            refinements: r.refinements,
         };
     }
     let start = Instant::now();
@@ -405,6 +410,7 @@ fn accept_or_fall_back(
         sol.factor_time = r.factor_time;
         sol.factorizations = r.factorizations;
         sol.kkt_solve_time = r.kkt_solve_time;
+        sol.refinements = r.refinements;
     }
     sol
 }

@@ -54,6 +54,8 @@ pub(crate) struct IpmResult {
     pub kkt_solve_time: f64,
     /// Number of factorisations.
     pub factorizations: u32,
+    /// Refinement steps over all solves with the factors.
+    pub refinements: u32,
 }
 
 /// The equilibrated data.
@@ -548,6 +550,7 @@ pub(crate) fn solve(
 ) -> IpmResult {
     let start = Instant::now();
     let (n, m) = (an.n, an.m);
+    kkt.refinements = 0;
     let data = Data::new(problem, an, settings.equilibrate);
     let mut cones = ConeState::new(an);
     let mut v = Vars::new(n, m);
@@ -612,6 +615,7 @@ pub(crate) fn solve(
             factor_time: ft,
             kkt_solve_time: kt,
             factorizations: nf,
+            refinements: 0,
         }
     };
 
@@ -872,7 +876,7 @@ pub(crate) fn solve(
     } else {
         status
     };
-    finish(
+    let mut result = finish(
         status,
         &v,
         &info,
@@ -880,7 +884,9 @@ pub(crate) fn solve(
         factor_time,
         kkt_solve_time,
         factorizations,
-    )
+    );
+    result.refinements = kkt.refinements;
+    result
 }
 
 /// One Newton direction of the embedding (Clarabel's `DefaultKKTSystem::solve`): the

@@ -59,7 +59,7 @@ pub(crate) struct Kkt {
     res_z: Vec<f64>,
     dx: Vec<f64>,
     dz: Vec<f64>,
-    /// Refinement steps taken since the last factorisation.
+    /// Refinement steps taken in all solves so far.
     pub refinements: u32,
 }
 
@@ -80,14 +80,17 @@ pub(crate) struct Mats<'a> {
     pub a: &'a [f64],
 }
 
-/// Refinement of each solve against the regularised system: at most this many steps, each
-/// taken while the residual exceeds `REFINE_ABS + REFINE_REL · ‖rhs‖∞` and falls by at least
-/// [`REFINE_STOP_RATIO`]. The reduced system loses accuracy where the cones' scalings are
-/// extreme (near the end of a solve), which an unreduced LDLᵀ does not; one or two steps
-/// give the direction back to the accuracy of a backward-stable solve.
-const REFINE_MAX: u32 = 10;
-const REFINE_ABS: f64 = 1e-12;
-const REFINE_REL: f64 = 1e-13;
+/// Refinement of a solve against the regularised system, as a safety net: at most
+/// [`REFINE_MAX`] steps, taken while the residual exceeds
+/// `REFINE_ABS + REFINE_REL · ‖rhs‖∞` and falls by at least [`REFINE_STOP_RATIO`] a step.
+/// The local LU factors keep an unrefined solve's residual near 10⁻⁸ of the right-hand side
+/// on talus's programs and on the randomised tests, where refining it further to 10⁻¹²
+/// changed no status and no iteration count but moved the iterates away from Clarabel's
+/// (which are unrefined too) and cost a fifth of the solve time; the net catches the solves
+/// that go wrong, as they did when `W⁻²` was formed explicitly (residuals of 10⁻² to 10).
+const REFINE_MAX: u32 = 3;
+const REFINE_ABS: f64 = 1e-7;
+const REFINE_REL: f64 = 1e-7;
 const REFINE_STOP_RATIO: f64 = 2.0;
 
 /// LU factorisation with partial pivoting in place of a row-major `n × n` matrix:
@@ -214,7 +217,6 @@ impl Kkt {
         }
         let eps = STATIC_REG + STATIC_REG_PROPORTIONAL * maxdiag;
         self.eps = eps;
-        self.refinements = 0;
 
         // K_b, its LU and E_b H_b⁻¹ E_bᵀ per block.
         let cone_hs = &self.cone_hs;
@@ -258,33 +260,39 @@ impl Kkt {
                 if !dense_lu(lu, nl, piv) {
                     return false;
                 }
-                // X = H_b⁻¹ E_bᵀ, a column per row of the block, then S_b = E_b X.
-                let nr = b.rows.len();
-                let mut y = vec![0.0; nr * bs];
+                // H_b⁻¹, the leading block of K_b⁻¹, a column at a time; then
+                // S_b = E_b H_b⁻¹ E_bᵀ through T = E_b H_b⁻¹.
+                let mut hinv = [0.0; MAX_BLOCK * MAX_BLOCK];
                 let mut col = [0.0; MAX_LOCAL];
-                for r in 0..nr {
+                for j in 0..bs {
                     col[..nl].fill(0.0);
-                    for j in 0..bs {
-                        let k = b.e_idx[r * bs + j];
-                        if k != NONE {
-                            col[j] = a[k];
-                        }
-                    }
+                    col[j] = 1.0;
                     lu_solve(lu, piv, nl, &mut col[..nl]);
-                    y[r * bs..(r + 1) * bs].copy_from_slice(&col[..bs]);
+                    for i in 0..bs {
+                        hinv[i * bs + j] = col[i];
+                    }
                 }
-                let mut t = 0;
+                let nr = b.rows.len();
+                let mut e = vec![0.0; 2 * nr * bs];
+                let (e, t) = e.split_at_mut(nr * bs);
+                for (v, &k) in e.iter_mut().zip(&b.e_idx) {
+                    if k != NONE {
+                        *v = a[k];
+                    }
+                }
                 for r in 0..nr {
+                    let er = &e[r * bs..(r + 1) * bs];
+                    for j in 0..bs {
+                        t[r * bs + j] = (0..bs).map(|i| er[i] * hinv[i * bs + j]).sum();
+                    }
+                }
+                let mut k = 0;
+                for r in 0..nr {
+                    let tr = &t[r * bs..(r + 1) * bs];
                     for q in 0..=r {
-                        let mut v = 0.0;
-                        for j in 0..bs {
-                            let k = b.e_idx[r * bs + j];
-                            if k != NONE {
-                                v += a[k] * y[q * bs + j];
-                            }
-                        }
-                        sb[t] = v;
-                        t += 1;
+                        let eq = &e[q * bs..(q + 1) * bs];
+                        sb[k] = (0..bs).map(|j| tr[j] * eq[j]).sum();
+                        k += 1;
                     }
                 }
                 true

@@ -1,0 +1,264 @@
+//! `cargo xtask solver-bench`: both cone-solver backends on the same step programs, side by
+//! side in one run.
+//!
+//! Each scene's first step program (as `Simulation::next_program` assembles it) is solved
+//! `repeats` times by Clarabel and by the structured backend, alternating, and the medians
+//! are reported: wall time per solve and per iteration, iterations, and the structured
+//! backend's factorisation and solve times. The growth exponent of each backend's time per
+//! iteration against the number of particles is the slope of a least-squares line in
+//! log-log. Writes `target/bench-suite/solver.md` and `solver.json`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+use talus_scenarios::pfem::conic::{Backend, Settings, Solution, SolveStatus, solve};
+use talus_scenarios::scene::Scene;
+
+/// The scenes measured by default: uniform cliffs from about 900 to 15,000 particles.
+const DEFAULT_SCENES: [&str; 4] = [
+    "fixtures/scenes/default.toml",
+    "fixtures/scenes/uniform-weathering-coarse.toml",
+    "fixtures/scenes/uniform-weathering-fine.toml",
+    "fixtures/scenes/uniform-weathering-very-fine.toml",
+];
+
+/// One backend on one program.
+#[derive(Debug, Clone, Serialize)]
+pub struct BackendTiming {
+    /// The status of the last solve.
+    pub status: String,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Median wall time of a solve, setup included (s).
+    pub solve: f64,
+    /// The same, per iteration (s).
+    pub per_iteration: f64,
+    /// Median time in factorisations (structured only) (s).
+    pub factor: f64,
+    /// Median time in solves with the factors (structured only) (s).
+    pub kkt_solve: f64,
+    /// Whether the structured backend fell back to Clarabel.
+    pub fallback: bool,
+    /// Refinement steps of the structured backend's solves.
+    pub refinements: u32,
+}
+
+/// Both backends on one program.
+#[derive(Debug, Clone, Serialize)]
+pub struct ProgramTiming {
+    /// The scene file.
+    pub scene: String,
+    /// Particles of the scene.
+    pub particles: usize,
+    /// Variables and rows of the program.
+    pub variables: usize,
+    /// Rows of the program.
+    pub rows: usize,
+    /// Clarabel.
+    pub clarabel: BackendTiming,
+    /// The structured backend.
+    pub structured: BackendTiming,
+    /// The largest difference of the primal solutions, relative to Clarabel's norm.
+    pub primal_difference: f64,
+    /// The same for the duals.
+    pub dual_difference: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let d = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let n = b.iter().map(|y| y * y).sum::<f64>().sqrt();
+    d / n.max(1.0)
+}
+
+/// Least-squares slope of log y against log x.
+fn growth_exponent(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+/// Runs the solver comparison. Arguments: `[--repeats N] [SCENE …]`.
+pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
+    let mut repeats = 3usize;
+    let mut scenes: Vec<String> = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--repeats" => {
+                repeats = it
+                    .next()
+                    .context("--repeats needs a number")?
+                    .parse()
+                    .context("--repeats needs a whole number")?;
+                if repeats == 0 {
+                    bail!("--repeats must be at least 1");
+                }
+            }
+            s if s.starts_with("--") => bail!("unknown option {s}"),
+            s => scenes.push(s.to_owned()),
+        }
+    }
+    if scenes.is_empty() {
+        scenes = DEFAULT_SCENES.iter().map(|s| (*s).to_owned()).collect();
+    }
+    let mut rows = Vec::new();
+    for scene_path in &scenes {
+        let path = root.join(scene_path);
+        let scene = Scene::from_file(&path).with_context(|| format!("reading {scene_path}"))?;
+        let sim = scene
+            .build()
+            .with_context(|| format!("building {scene_path}"))?;
+        let (problem, _) = sim.next_program().context("assembling the first program")?;
+        let base = scene.solver_settings()?;
+        let mut runs: [Vec<Solution>; 2] = [Vec::new(), Vec::new()];
+        let mut walls: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for _ in 0..repeats {
+            for (i, backend) in [Backend::Clarabel, Backend::Structured].iter().enumerate() {
+                let settings = Settings {
+                    backend: *backend,
+                    ..base.clone()
+                };
+                let t0 = Instant::now();
+                let sol = solve(&problem, &settings)?;
+                walls[i].push(t0.elapsed().as_secs_f64());
+                runs[i].push(sol);
+            }
+        }
+        let timing = |i: usize| -> BackendTiming {
+            let last = runs[i].last().expect("at least one run");
+            let solve = median(walls[i].clone());
+            BackendTiming {
+                status: format!("{:?}", last.status),
+                iterations: last.iterations,
+                solve,
+                per_iteration: solve / f64::from(last.iterations.max(1)),
+                factor: median(runs[i].iter().map(|s| s.factor_time).collect()),
+                kkt_solve: median(runs[i].iter().map(|s| s.kkt_solve_time).collect()),
+                fallback: last.fallback,
+                refinements: last.refinements,
+            }
+        };
+        let (c, s) = (&runs[0][0], &runs[1][0]);
+        let both = c.status == SolveStatus::Solved && s.status == SolveStatus::Solved;
+        let row = ProgramTiming {
+            scene: scene_path.clone(),
+            particles: sim.particles().len(),
+            variables: problem.num_variables(),
+            rows: problem.num_rows(),
+            clarabel: timing(0),
+            structured: timing(1),
+            primal_difference: if both { rel_diff(&s.x, &c.x) } else { f64::NAN },
+            dual_difference: if both { rel_diff(&s.z, &c.z) } else { f64::NAN },
+        };
+        println!(
+            "{}: {} particles; clarabel {:.3} s ({} it, {:.1} ms/it), structured {:.3} s ({} it, \
+             {:.1} ms/it, factor {:.3} s, solves {:.3} s, {} refinements){}; speed-up {:.2}×; Δx {:.1e}, Δz {:.1e}",
+            row.scene,
+            row.particles,
+            row.clarabel.solve,
+            row.clarabel.iterations,
+            1e3 * row.clarabel.per_iteration,
+            row.structured.solve,
+            row.structured.iterations,
+            1e3 * row.structured.per_iteration,
+            row.structured.factor,
+            row.structured.kkt_solve,
+            row.structured.refinements,
+            if row.structured.fallback {
+                " FELL BACK"
+            } else {
+                ""
+            },
+            row.clarabel.solve / row.structured.solve,
+            row.primal_difference,
+            row.dual_difference,
+        );
+        rows.push(row);
+    }
+    let mut md = String::from(
+        "# Cone solvers side by side\n\nThe first step program of each scene, solved by both \
+         backends in one run (median of the repeats).\n\n| scene | particles | Clarabel s | it | \
+         ms/it | structured s | it | ms/it | factor s | speed-up | Δx | Δz |\n|---|---|---|---|\
+         ---|---|---|---|---|---|---|---|\n",
+    );
+    for r in &rows {
+        md.push_str(&format!(
+            "| {} | {} | {:.3} | {} | {:.1} | {:.3} | {} | {:.1} | {:.3} | {:.2}×{} | {:.1e} | \
+             {:.1e} |\n",
+            r.scene,
+            r.particles,
+            r.clarabel.solve,
+            r.clarabel.iterations,
+            1e3 * r.clarabel.per_iteration,
+            r.structured.solve,
+            r.structured.iterations,
+            1e3 * r.structured.per_iteration,
+            r.structured.factor,
+            r.clarabel.solve / r.structured.solve,
+            if r.structured.fallback {
+                " (fell back)"
+            } else {
+                ""
+            },
+            r.primal_difference,
+            r.dual_difference,
+        ));
+    }
+    if rows.len() >= 2 {
+        let c: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (r.particles as f64, r.clarabel.per_iteration))
+            .collect();
+        let s: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (r.particles as f64, r.structured.per_iteration))
+            .collect();
+        let line = format!(
+            "\nGrowth of the time per iteration with the particles (log-log slope): Clarabel \
+             {:.2}, structured {:.2}.\n",
+            growth_exponent(&c),
+            growth_exponent(&s)
+        );
+        print!("{line}");
+        md.push_str(&line);
+    }
+    let out = root.join("target/bench-suite");
+    std::fs::create_dir_all(&out)?;
+    std::fs::write(out.join("solver.md"), md)?;
+    std::fs::write(
+        out.join("solver.json"),
+        serde_json::to_string_pretty(&rows)?,
+    )?;
+    println!("wrote {}", out.join("solver.md").display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_growth_exponent_of_a_power_law_is_its_power() {
+        let pts: Vec<(f64, f64)> = [1e3, 4e3, 2e4]
+            .iter()
+            .map(|&x: &f64| (x, 3.0 * x.powf(1.4)))
+            .collect();
+        assert!((growth_exponent(&pts) - 1.4).abs() < 1e-12);
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+    }
+}
