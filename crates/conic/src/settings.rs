@@ -87,9 +87,17 @@ pub enum SolveOrdering {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Settings {
-    /// Absolute duality-gap tolerance. Default `1e-8`. Must be finite and > 0.
+    /// Absolute duality-gap tolerance. Default `1e-9`. Must be finite and > 0.
+    ///
+    /// Why 10⁻⁹ and not Clarabel's 10⁻⁸: the displacements of a step program are the duals
+    /// of its equilibrium rows, and at a gap of 10⁻⁸ the duals of a sticking contact's
+    /// inactive friction rows still carry a slip of about μ_barrier / margin, always towards
+    /// the nearer side of the friction cone. A block 1% inside its friction limit (30° plane,
+    /// φ = 25°, c = 2.02 kPa) crept 0.58 mm in 10 s at 10⁻⁸ and 0.065 mm at 10⁻⁹ (the
+    /// elastic settling under its weight is 0.02 mm), for 17% more iterations.
     pub tol_gap_abs: f64,
-    /// Relative duality-gap tolerance. Default `1e-8`. Must be finite and > 0.
+    /// Relative duality-gap tolerance. Default `1e-9` (see [`tol_gap_abs`](Self::tol_gap_abs)).
+    /// Must be finite and > 0.
     pub tol_gap_rel: f64,
     /// Primal and dual feasibility (relative residual) tolerance. Default `1e-8`. Must be
     /// finite and > 0.
@@ -237,8 +245,8 @@ impl SettingsBuilder {
     pub fn new() -> Self {
         SettingsBuilder {
             settings: Settings {
-                tol_gap_abs: 1e-8,
-                tol_gap_rel: 1e-8,
+                tol_gap_abs: 1e-9,
+                tol_gap_rel: 1e-9,
                 tol_feas: 1e-8,
                 tol_infeas_abs: 1e-8,
                 tol_infeas_rel: 1e-8,

@@ -702,7 +702,7 @@ fn the_documented_defaults_hold() {
         (defaults.non_associated, defaults.pressure_tolerance),
         (p.non_associated, p.pressure_tolerance)
     );
-    assert_eq!(p.step.solver.tol_gap_abs, 1e-8);
+    assert_eq!(p.step.solver.tol_gap_abs, 1e-9);
     assert_eq!(p.step.solver.max_iter, 200);
     assert_eq!(p.step.solver.kkt_solver, KktSolver::DEFAULT);
     assert!(!p.step.solver.iterative_refinement);
