@@ -318,7 +318,14 @@ fn default_settings_are_valid_and_as_documented() {
             s.tol_infeas_abs,
             s.tol_infeas_rel
         ),
-        (1e-8, 1e-8, 1e-8, 1e-8, 1e-8)
+        (1e-9, 1e-9, 1e-8, 1e-8, 1e-8)
+    );
+    assert_eq!(
+        (s.backend, s.ordering),
+        (
+            talus_conic::Backend::Clarabel,
+            talus_conic::SolveOrdering::Amd
+        )
     );
     assert_eq!((s.max_iter, s.max_time, s.verbose), (200, None, false));
     assert_eq!(

@@ -28,7 +28,7 @@ use faer24::sparse::linalg::cholesky::LltRef;
 use faer24::{Conj, MatMut, Par, Side};
 use rayon::prelude::*;
 
-use super::blocks::{Analysis, MAX_BLOCK, NONE};
+use super::blocks::{Analysis, Block, MAX_BLOCK, NONE};
 use super::cones::Scaling;
 
 /// The regularisation ε of the Newton system: Clarabel's static regularisation,
@@ -150,6 +150,9 @@ fn lu_solve(lu: &[f64], piv: &[usize], n: usize, x: &mut [f64]) {
     }
 }
 
+/// Below this many blocks the block work runs on the calling thread.
+const PARALLEL_BLOCKS: usize = 1024;
+
 /// The largest local system: a block of [`MAX_BLOCK`] variables with as many cone rows.
 const MAX_LOCAL: usize = 2 * MAX_BLOCK;
 
@@ -161,7 +164,7 @@ impl Kkt {
             .symbolic
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
             .or(an.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        let local = |b: &super::blocks::Block| -> usize {
+        let local = |b: &Block| -> usize {
             b.vars.len() + b.cones.iter().map(|&c| an.cones[c].cone.dim).sum::<usize>()
         };
         Kkt {
@@ -220,84 +223,98 @@ impl Kkt {
 
         // K_b, its LU and E_b H_b⁻¹ E_bᵀ per block.
         let cone_hs = &self.cone_hs;
-        let ok = self
-            .block_lu
-            .par_iter_mut()
-            .zip(self.block_piv.par_iter_mut())
-            .zip(self.block_s.par_iter_mut())
-            .zip(an.blocks.par_iter())
-            .map(|(((lu, piv), sb), b)| {
-                let bs = b.vars.len();
-                let nl = piv.len();
-                lu.fill(0.0);
-                for i in 0..bs {
-                    for j in 0..bs {
-                        let k = b.p_idx[i * bs + j];
-                        if k != NONE {
-                            lu[i * nl + j] = p[k];
-                        }
-                    }
-                    lu[i * nl + i] += eps;
-                }
-                let mut off = bs;
-                for &ci in &b.cones {
-                    let c = &an.cones[ci];
-                    let d = c.cone.dim;
-                    for r in 0..d {
-                        for j in 0..bs {
-                            let k = c.g_idx[r * bs + j];
-                            if k != NONE {
-                                lu[(off + r) * nl + j] = a[k];
-                                lu[j * nl + off + r] = a[k];
-                            }
-                        }
-                        for q in 0..d {
-                            lu[(off + r) * nl + off + q] = -cone_hs[ci][r * d + q];
-                        }
-                    }
-                    off += d;
-                }
-                if !dense_lu(lu, nl, piv) {
-                    return false;
-                }
-                // H_b⁻¹, the leading block of K_b⁻¹, a column at a time; then
-                // S_b = E_b H_b⁻¹ E_bᵀ through T = E_b H_b⁻¹.
-                let mut hinv = [0.0; MAX_BLOCK * MAX_BLOCK];
-                let mut col = [0.0; MAX_LOCAL];
+        let work = |(((lu, piv), sb), b): (
+            ((&mut Vec<f64>, &mut Vec<usize>), &mut Vec<f64>),
+            &Block,
+        )|
+         -> bool {
+            let bs = b.vars.len();
+            let nl = piv.len();
+            lu.fill(0.0);
+            for i in 0..bs {
                 for j in 0..bs {
-                    col[..nl].fill(0.0);
-                    col[j] = 1.0;
-                    lu_solve(lu, piv, nl, &mut col[..nl]);
-                    for i in 0..bs {
-                        hinv[i * bs + j] = col[i];
-                    }
-                }
-                let nr = b.rows.len();
-                let mut e = vec![0.0; 2 * nr * bs];
-                let (e, t) = e.split_at_mut(nr * bs);
-                for (v, &k) in e.iter_mut().zip(&b.e_idx) {
+                    let k = b.p_idx[i * bs + j];
                     if k != NONE {
-                        *v = a[k];
+                        lu[i * nl + j] = p[k];
                     }
                 }
-                for r in 0..nr {
-                    let er = &e[r * bs..(r + 1) * bs];
+                lu[i * nl + i] += eps;
+            }
+            let mut off = bs;
+            for &ci in &b.cones {
+                let c = &an.cones[ci];
+                let d = c.cone.dim;
+                for r in 0..d {
                     for j in 0..bs {
-                        t[r * bs + j] = (0..bs).map(|i| er[i] * hinv[i * bs + j]).sum();
+                        let k = c.g_idx[r * bs + j];
+                        if k != NONE {
+                            lu[(off + r) * nl + j] = a[k];
+                            lu[j * nl + off + r] = a[k];
+                        }
+                    }
+                    for q in 0..d {
+                        lu[(off + r) * nl + off + q] = -cone_hs[ci][r * d + q];
                     }
                 }
-                let mut k = 0;
-                for r in 0..nr {
-                    let tr = &t[r * bs..(r + 1) * bs];
-                    for q in 0..=r {
-                        let eq = &e[q * bs..(q + 1) * bs];
-                        sb[k] = (0..bs).map(|j| tr[j] * eq[j]).sum();
-                        k += 1;
-                    }
+                off += d;
+            }
+            if !dense_lu(lu, nl, piv) {
+                return false;
+            }
+            // H_b⁻¹, the leading block of K_b⁻¹, a column at a time; then
+            // S_b = E_b H_b⁻¹ E_bᵀ through T = E_b H_b⁻¹.
+            let mut hinv = [0.0; MAX_BLOCK * MAX_BLOCK];
+            let mut col = [0.0; MAX_LOCAL];
+            for j in 0..bs {
+                col[..nl].fill(0.0);
+                col[j] = 1.0;
+                lu_solve(lu, piv, nl, &mut col[..nl]);
+                for i in 0..bs {
+                    hinv[i * bs + j] = col[i];
                 }
-                true
-            })
-            .all(|x| x);
+            }
+            let nr = b.rows.len();
+            let mut e = vec![0.0; 2 * nr * bs];
+            let (e, t) = e.split_at_mut(nr * bs);
+            for (v, &k) in e.iter_mut().zip(&b.e_idx) {
+                if k != NONE {
+                    *v = a[k];
+                }
+            }
+            for r in 0..nr {
+                let er = &e[r * bs..(r + 1) * bs];
+                for j in 0..bs {
+                    t[r * bs + j] = (0..bs).map(|i| er[i] * hinv[i * bs + j]).sum();
+                }
+            }
+            let mut k = 0;
+            for r in 0..nr {
+                let tr = &t[r * bs..(r + 1) * bs];
+                for q in 0..=r {
+                    let eq = &e[q * bs..(q + 1) * bs];
+                    sb[k] = (0..bs).map(|j| tr[j] * eq[j]).sum();
+                    k += 1;
+                }
+            }
+            true
+        };
+        // Small programs stay on this thread: handing their blocks to the pool costs more
+        // than the work.
+        let ok = if an.blocks.len() < PARALLEL_BLOCKS {
+            self.block_lu
+                .iter_mut()
+                .zip(self.block_piv.iter_mut())
+                .zip(self.block_s.iter_mut())
+                .zip(an.blocks.iter())
+                .all(work)
+        } else {
+            self.block_lu
+                .par_iter_mut()
+                .zip(self.block_piv.par_iter_mut())
+                .zip(self.block_s.par_iter_mut())
+                .zip(an.blocks.par_iter())
+                .all(work)
+        };
         if !ok {
             return false;
         }
