@@ -75,7 +75,7 @@ impl std::fmt::Display for StepFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             StepFailure::Solver(status) => {
-                write!(f, "the cone solver stopped with status {status:?}")
+                write!(f, "{} ({status:?})", status_meaning(*status))
             }
             StepFailure::InvertedTriangle { triangle } => write!(
                 f,
@@ -95,6 +95,35 @@ impl std::fmt::Display for StepFailure {
                 f,
                 "the mean-stress fixed point left a yield-radius mismatch of {mismatch:.3e} after {iterations} solves"
             ),
+        }
+    }
+}
+
+/// What a solver status that stopped a step means for the run.
+fn status_meaning(status: SolveStatus) -> &'static str {
+    match status {
+        SolveStatus::Solved => "the step was solved",
+        SolveStatus::AlmostSolved => {
+            "the solver reached only a reduced accuracy, which is not accepted as a solution"
+        }
+        SolveStatus::PrimalInfeasible | SolveStatus::AlmostPrimalInfeasible => {
+            "no admissible state exists: the loads exceed what the bodies' strength and their \
+             contacts can carry"
+        }
+        SolveStatus::DualInfeasible | SolveStatus::AlmostDualInfeasible => {
+            "the step's program is unbounded: some part of the bodies can move without limit \
+             (held by nothing)"
+        }
+        SolveStatus::MaxIterations => {
+            "the solver did not converge within its iteration limit (solver.max_iterations)"
+        }
+        SolveStatus::MaxTime => "the solver ran out of time before converging",
+        SolveStatus::NumericalError => {
+            "the solver failed numerically (its linear systems could not be factorised)"
+        }
+        SolveStatus::InsufficientProgress => {
+            "the solver stopped improving before it reached the requested accuracy \
+             (solver.tolerance)"
         }
     }
 }

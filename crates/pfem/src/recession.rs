@@ -42,6 +42,12 @@ use crate::error::{PfemError, StepFailure, invalid};
 use crate::reduction::{FailureCriterion, collapse_mechanism, failed_mass, set_cohesion};
 use crate::simulation::Simulation;
 
+/// The finest cohesion resolution, relative to the start cohesion c0: a decrement or a
+/// bisection tolerance below `MIN_RELATIVE_RESOLUTION · c0` is refused. Cohesions closer than
+/// that are not told apart by the step (its solver tolerance is 10⁻⁸ by default), and at the
+/// float spacing of c0 (2.2 · 10⁻¹⁶ c0) a decrement would repeat the same state forever.
+pub const MIN_RELATIVE_RESOLUTION: f64 = 1e-9;
+
 /// How each failure's cohesion is found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Search {
@@ -106,9 +112,20 @@ impl RecessionParams {
                 Err(invalid(field, format!("must be positive, got {v}")))
             }
         };
-        match self.search {
-            Search::Stepping { decrement } => positive(decrement, "search.decrement")?,
-            Search::Bisection { tolerance } => positive(tolerance, "search.tolerance")?,
+        let (resolution, field) = match self.search {
+            Search::Stepping { decrement } => (decrement, "search.decrement"),
+            Search::Bisection { tolerance } => (tolerance, "search.tolerance"),
+        };
+        positive(resolution, field)?;
+        let floor = MIN_RELATIVE_RESOLUTION * self.start_cohesion;
+        if resolution < floor {
+            return Err(invalid(
+                field,
+                format!(
+                    "must be at least {floor:e} Pa ({MIN_RELATIVE_RESOLUTION:e} of the start \
+                     cohesion), got {resolution:e}: finer cohesions are not told apart"
+                ),
+            ));
         }
         positive(self.failure_index, "failure_index")?;
         positive(self.height, "height")?;
@@ -504,6 +521,13 @@ fn search_stepping(
             return Ok(SearchOutcome::Stable);
         }
         c_next = c - decrement;
+        if !(c_next < c) {
+            // A decrement below the float spacing of c: the next state would be this one.
+            return Err(invalid(
+                "search.decrement",
+                format!("{decrement:e} Pa does not lower the cohesion {c:e} Pa"),
+            ));
+        }
     }
 }
 
@@ -597,7 +621,11 @@ fn search_bisection(
         }
     };
     while stand - fail.cohesion > tolerance {
-        let mid = 0.5 * (stand + fail.cohesion);
+        // The bracket cannot shrink below the float spacing: stop there rather than try the
+        // same cohesion again.
+        let Some(mid) = midpoint_between(fail.cohesion, stand) else {
+            break;
+        };
         match decide(sim, mid, counts)? {
             Err(_) => stand = mid,
             Ok(cand) => fail = cand,
@@ -607,6 +635,13 @@ fn search_bisection(
     let dropped = work.get().since(&first_work);
     sim.add_work(&dropped);
     fail_now(sim, fail)
+}
+
+/// The midpoint of `lo < hi`, when a number lies strictly between them; `None` when they are
+/// neighbouring floats (or not ordered), so that a bisection cannot repeat a trial.
+pub fn midpoint_between(lo: f64, hi: f64) -> Option<f64> {
+    let mid = lo + 0.5 * (hi - lo);
+    (lo < mid && mid < hi).then_some(mid)
 }
 
 /// The sum of two tallies of work (steps excepted: trials are not steps of the run).
@@ -919,7 +954,29 @@ fn smoothed_run(a: [f64; 2], run: &[[f64; 2]], b: [f64; 2], h: f64) -> Vec<[f64;
 
 #[cfg(test)]
 mod tests {
-    use super::smoothed_run;
+    use super::{midpoint_between, smoothed_run};
+
+    #[test]
+    fn a_bisection_bracket_stops_at_the_float_spacing() {
+        assert_eq!(midpoint_between(1.0, 3.0), Some(2.0));
+        let c: f64 = 500.0e3;
+        let next = f64::from_bits(c.to_bits() + 1);
+        assert_eq!(midpoint_between(c, next), None);
+        assert_eq!(midpoint_between(c, c), None);
+        assert_eq!(midpoint_between(2.0, 1.0), None);
+        // Halving a bracket of 1 Pa at 500 kPa ends in a few dozen steps.
+        let (mut lo, mut hi, mut steps) = (c - 1.0, c, 0);
+        while let Some(mid) = midpoint_between(lo, hi) {
+            if steps % 2 == 0 {
+                lo = mid
+            } else {
+                hi = mid
+            }
+            steps += 1;
+            assert!(steps < 100, "the bracket never closes");
+        }
+        assert!(hi - lo <= 2.0 * f64::EPSILON * c);
+    }
 
     #[test]
     fn a_straight_run_stays_straight_and_is_resampled_at_most_h_apart() {

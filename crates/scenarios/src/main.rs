@@ -5,32 +5,88 @@
 //! talus run SCENE.toml --out DIR     run a scene
 //! talus check SCENE.toml             validate a scene and say what it holds
 //! ```
+//!
+//! Exit codes: 0 success, 2 usage or an invalid scene, 3 an input or output error, 4 a run
+//! stopped by the solver (the last good state and the summary are written). An interrupt
+//! (Ctrl-C) ends the program at once, which the shell reports as 130.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use talus_scenarios::run::{RunOptions, run};
-use talus_scenarios::scene::Scene;
+use talus_scenarios::run::{RunError, RunOptions, run};
+use talus_scenarios::scene::{
+    ResourceLimits, Resources, Scene, SceneError, WeatheringSpec, format_bytes, machine_memory,
+};
 
 /// The default scene, embedded: a short demonstration that finishes quickly.
 const DEFAULT_SCENE: &str = include_str!("../../../fixtures/scenes/default.toml");
+
+/// Usage errors and invalid scenes.
+const EXIT_INVALID: u8 = 2;
+/// A file that could not be read or written.
+const EXIT_IO: u8 = 3;
+/// A run the solver stopped.
+const EXIT_STOPPED: u8 = 4;
+
+const AFTER_HELP: &str = "\
+With no command, talus runs its default scene (a 40 m cliff that weathers uniformly and \
+fails four times, about a minute) into ./talus-out.
+
+Exit codes:
+  0    success
+  2    usage error, or an invalid scene (every problem is named by its field and line)
+  3    a file could not be read or written
+  4    the run was stopped by the solver: a step failed even at the smallest sub-step; the
+       last good state and summary.json (status \"stopped\", with the reason) are written
+  130  interrupted (Ctrl-C): the run ends at once, its folder incomplete";
 
 #[derive(Parser)]
 #[command(
     name = "talus",
     version,
-    about = "Cliff recession with the nodal-integration particle finite element method (N-PFEM)"
+    about = "Cliff recession with the nodal-integration particle finite element method (N-PFEM)",
+    long_about = "Cliff recession with the nodal-integration particle finite element method \
+                  (N-PFEM).\n\nWith no command, talus runs its default scene into ./talus-out.",
+    after_help = AFTER_HELP
 )]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
 }
 
+/// What a run may use, shared by `run` and `check`.
+#[derive(clap::Args, Clone, Copy)]
+struct Limits {
+    /// The most memory the run may need, e.g. `8G`, `500M` (bytes, or with a k, M, G or T
+    /// suffix); default: the memory the machine has available (from /proc/meminfo).
+    #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+    max_memory: Option<u64>,
+    /// Allow a run of more than 10⁷ steps or states.
+    #[arg(long)]
+    allow_many_steps: bool,
+}
+
+impl Limits {
+    fn resource_limits(self) -> ResourceLimits {
+        ResourceLimits {
+            max_memory: self.max_memory,
+            allow_many_steps: self.allow_many_steps,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scene: progress on the terminal; summary.json, series.csv, frames.pvd with its
-    /// .vtu frames and SVG plots in the output folder.
+    /// Run a scene, with progress on the terminal.
+    ///
+    /// The output folder gets summary.json (the headline numbers, the cost and the status),
+    /// series.csv (one row per step or state), frames.pvd with its frames_NNNNNN.vtu (every
+    /// particle field, for ParaView) and SVG plots: kinetic_energy.svg for every run and
+    /// slide_distance.svg for a sliding block; retreat.svg, profile.svg, profile.csv and
+    /// onset-N.svg (each failure's mechanism) for uniform weathering; crest_retreat.svg,
+    /// deposit.svg, profile-LABEL.svg, damage-LABEL.svg and profile-LABEL.csv (snapshots of
+    /// the slope) for a weathering front.
     Run {
         /// The scene file (TOML).
         scene: PathBuf,
@@ -46,12 +102,42 @@ enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
+        #[command(flatten)]
+        limits: Limits,
     },
-    /// Validate a scene: every error names its field.
+    /// Validate a scene: every error names its field; the particles, the memory and the
+    /// steps of its run are estimated (no mesh is built, so it is fast at any size).
     Check {
         /// The scene file (TOML).
         scene: PathBuf,
+        #[command(flatten)]
+        limits: Limits,
     },
+}
+
+/// A size with an optional k, M, G or T suffix (powers of 1024), e.g. `8G`.
+fn parse_size(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let (digits, unit) = match t.char_indices().find(|(_, c)| c.is_ascii_alphabetic()) {
+        Some((i, _)) => t.split_at(i),
+        None => (t, ""),
+    };
+    let shift = match unit.trim_end_matches(['B', 'b', 'i']) {
+        "" => 0,
+        "k" | "K" => 10,
+        "M" | "m" => 20,
+        "G" | "g" => 30,
+        "T" | "t" => 40,
+        _ => return Err(format!("unknown unit in `{text}`: use k, M, G or T")),
+    };
+    let value: f64 = digits
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a size such as 8G or 500M"))?;
+    if !(value.is_finite() && value > 0.0) {
+        return Err(format!("`{text}` must be a positive size"));
+    }
+    Ok((value * (1u64 << shift) as f64) as u64)
 }
 
 fn main() -> ExitCode {
@@ -60,116 +146,163 @@ fn main() -> ExitCode {
         None => {
             let scene = match Scene::from_toml_str(DEFAULT_SCENE) {
                 Ok(s) => s,
-                Err(e) => return fail(&format!("the default scene: {e}")),
+                Err(e) => return fail(&format!("the default scene: {e}"), EXIT_INVALID),
             };
             let out = PathBuf::from("talus-out");
             println!("talus: running the default scene `{}`", scene.info.name);
             println!("       {}", scene.info.description);
-            execute(&scene, RunOptions::new(&out))
+            execute(&scene, RunOptions::new(&out), None)
         }
         Some(Command::Run {
-            scene,
+            scene: path,
             out,
             no_frames,
             no_plots,
             quiet,
+            limits,
         }) => {
-            let scene = match Scene::from_file(&scene) {
+            let (scene, text) = match read_scene(&path) {
                 Ok(s) => s,
-                Err(e) => return fail(&e.to_string()),
+                Err(code) => return code,
             };
+            let needs = match scene.resources() {
+                Ok(needs) => needs,
+                Err(e) => return scene_failure(&path, &[e.located_in(&text)]),
+            };
+            let refusals = scene.resource_refusals(&needs, &limits.resource_limits());
+            if !refusals.is_empty() {
+                let located: Vec<SceneError> =
+                    refusals.into_iter().map(|e| e.located_in(&text)).collect();
+                return scene_failure(&path, &located);
+            }
             let mut options = RunOptions::new(out);
             options.frames = !no_frames;
             options.plots = !no_plots;
             options.progress = !quiet;
-            execute(&scene, options)
+            execute(&scene, options, Some(&path))
         }
-        Some(Command::Check { scene: path }) => {
-            let text = match std::fs::read_to_string(&path) {
-                Ok(t) => t,
-                Err(e) => return fail(&format!("{}: {e}", path.display())),
-            };
-            // Every problem at once, each with its field and line.
-            let scene = match Scene::check_toml_str(&text) {
-                Ok(s) => s,
-                Err(problems) => {
-                    for p in &problems {
-                        eprintln!("talus: error: {}: {p}", path.display());
-                    }
-                    eprintln!(
-                        "talus: {}: {} problem{}",
-                        path.display(),
-                        problems.len(),
-                        if problems.len() == 1 { "" } else { "s" }
-                    );
-                    return ExitCode::from(2);
-                }
-            };
-            match scene.build() {
-                Ok(sim)
-                    if matches!(
-                        scene.weathering,
-                        Some(talus_scenarios::scene::WeatheringSpec::Front { .. })
-                    ) =>
-                {
-                    let (kappa, clock) = match &scene.weathering {
-                        Some(talus_scenarios::scene::WeatheringSpec::Front {
-                            time_scale,
-                            clock,
-                            ..
-                        }) => (*time_scale, *clock),
-                        _ => (1.0, talus_pfem::front::ClockMode::Paused),
-                    };
-                    let clock = match clock {
-                        talus_pfem::front::ClockMode::Paused => "paused while anything moves",
-                        talus_pfem::front::ClockMode::Continuous => "never paused",
-                    };
-                    println!(
-                        "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; weathering front with κ = {:e} ({}), debris kept, Δt = {} s for {} s",
-                        path.display(),
-                        sim.particles().len(),
-                        sim.triangles().len(),
-                        sim.materials().len(),
-                        sim.boundaries().len(),
-                        kappa,
-                        clock,
-                        scene.time.dt,
-                        scene.time.duration
-                    );
-                    ExitCode::SUCCESS
-                }
-                Ok(sim) if scene.weathering.is_some() => {
-                    println!(
-                        "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; uniform weathering, {} failures at most",
-                        path.display(),
-                        sim.particles().len(),
-                        sim.triangles().len(),
-                        sim.materials().len(),
-                        sim.boundaries().len(),
-                        scene.failure.map_or(0, |f| f.max_failures),
-                    );
-                    ExitCode::SUCCESS
-                }
-                Ok(sim) => {
-                    println!(
-                        "{}: valid. {} particles, {} triangles, {} materials, {} rigid boundaries; Δt = {} s for {} s",
-                        path.display(),
-                        sim.particles().len(),
-                        sim.triangles().len(),
-                        sim.materials().len(),
-                        sim.boundaries().len(),
-                        scene.time.dt,
-                        scene.time.duration
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(e) => fail(&e.to_string()),
-            }
-        }
+        Some(Command::Check {
+            scene: path,
+            limits,
+        }) => check(&path, limits),
     }
 }
 
-fn execute(scene: &Scene, options: RunOptions) -> ExitCode {
+/// Reads a scene file, or reports its first problem with the file's name.
+fn read_scene(path: &Path) -> Result<(Scene, String), ExitCode> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| fail(&format!("{}: {e}", path.display()), EXIT_IO))?;
+    match Scene::from_toml_str(&text) {
+        Ok(scene) => Ok((scene, text)),
+        Err(e) => Err(scene_failure(path, &[e])),
+    }
+}
+
+/// Reports the problems of the scene at `path`, each with the file's name.
+fn scene_failure(path: &Path, problems: &[SceneError]) -> ExitCode {
+    for p in problems {
+        eprintln!("talus: error: {}: {p}", path.display());
+    }
+    let io = problems
+        .iter()
+        .all(|p| matches!(p, SceneError::Io { .. } | SceneError::Write(_)));
+    ExitCode::from(if io && !problems.is_empty() {
+        EXIT_IO
+    } else {
+        EXIT_INVALID
+    })
+}
+
+/// The problems `check` found, and how many.
+fn check_failure(path: &Path, problems: &[SceneError]) -> ExitCode {
+    let code = scene_failure(path, problems);
+    eprintln!(
+        "talus: {}: {} problem{}",
+        path.display(),
+        problems.len(),
+        if problems.len() == 1 { "" } else { "s" }
+    );
+    code
+}
+
+/// `talus check`: every problem at once, then the run's needs against the limits.
+fn check(path: &Path, limits: Limits) -> ExitCode {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => return fail(&format!("{}: {e}", path.display()), EXIT_IO),
+    };
+    let scene = match Scene::check_toml_str(&text) {
+        Ok(s) => s,
+        Err(problems) => return check_failure(path, &problems),
+    };
+    let needs = match scene.resources() {
+        Ok(n) => n,
+        Err(e) => return check_failure(path, &[e.located_in(&text)]),
+    };
+    let refusals = scene.resource_refusals(&needs, &limits.resource_limits());
+    if !refusals.is_empty() {
+        let located: Vec<SceneError> = refusals.into_iter().map(|e| e.located_in(&text)).collect();
+        return check_failure(path, &located);
+    }
+    println!(
+        "{}: valid. {}",
+        path.display(),
+        describe(&scene, &needs, limits)
+    );
+    ExitCode::SUCCESS
+}
+
+/// What `check` says of a valid scene.
+fn describe(scene: &Scene, needs: &Resources, limits: Limits) -> String {
+    let kind = match &scene.weathering {
+        Some(WeatheringSpec::Front {
+            time_scale, clock, ..
+        }) => {
+            let clock = match clock {
+                talus_scenarios::pfem::front::ClockMode::Paused => "paused while anything moves",
+                talus_scenarios::pfem::front::ClockMode::Continuous => "never paused",
+            };
+            format!(
+                "weathering front with κ = {time_scale:e} ({clock}), debris kept, Δt = {} s for {} s",
+                scene.time.dt, scene.time.duration
+            )
+        }
+        Some(_) => format!(
+            "uniform weathering, {} failures at most, {} states at most",
+            scene.failure.map_or(0, |f| f.max_failures),
+            needs.steps
+        ),
+        None => format!(
+            "Δt = {} s for {} s ({} steps)",
+            scene.time.dt, scene.time.duration, needs.steps
+        ),
+    };
+    let memory = match limits.max_memory.or_else(machine_memory) {
+        Some(limit) => format!(
+            "about {} of memory ({} {})",
+            format_bytes(needs.memory),
+            format_bytes(limit),
+            if limits.max_memory.is_some() {
+                "allowed"
+            } else {
+                "available"
+            }
+        ),
+        None => format!(
+            "about {} of memory (the machine's is unknown: --max-memory sets a limit)",
+            format_bytes(needs.memory)
+        ),
+    };
+    format!(
+        "{} particles, {} materials, {} rigid boundaries; {kind}; {memory}",
+        needs.particles,
+        scene.materials.len(),
+        scene.boundaries.len(),
+    )
+}
+
+/// Runs a valid scene (read from `path`, if from a file) and reports the outcome.
+fn execute(scene: &Scene, options: RunOptions, path: Option<&Path>) -> ExitCode {
     let out = options.out_dir.clone();
     match run(scene, &options) {
         Ok(summary) => {
@@ -215,19 +348,47 @@ fn execute(scene: &Scene, options: RunOptions) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            let code = fail(&e.to_string());
-            if matches!(e, talus_scenarios::run::RunError::Stopped { .. }) {
+            let code = match &e {
+                RunError::Stopped { .. } => EXIT_STOPPED,
+                RunError::Io { .. } | RunError::Output(_) => EXIT_IO,
+                RunError::Scene(SceneError::Io { .. } | SceneError::Write(_)) => EXIT_IO,
+                _ => EXIT_INVALID,
+            };
+            match (&e, path) {
+                (RunError::Scene(_) | RunError::Reference(_), Some(path)) => {
+                    fail(&format!("{}: {e}", path.display()), code)
+                }
+                _ => fail(&e.to_string(), code),
+            };
+            if code == EXIT_STOPPED {
                 eprintln!(
                     "talus: the last good state and the summary are in {}",
                     out.display()
                 );
             }
-            code
+            ExitCode::from(code)
         }
     }
 }
 
-fn fail(message: &str) -> ExitCode {
+fn fail(message: &str, code: u8) -> ExitCode {
     eprintln!("talus: error: {message}");
-    ExitCode::from(2)
+    ExitCode::from(code)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_size;
+
+    #[test]
+    fn sizes_read_with_their_units() {
+        assert_eq!(parse_size("1000"), Ok(1000));
+        assert_eq!(parse_size("8G"), Ok(8 << 30));
+        assert_eq!(parse_size("500M"), Ok(500 << 20));
+        assert_eq!(parse_size("1.5k"), Ok(1536));
+        assert_eq!(parse_size("2GiB"), Ok(2 << 30));
+        assert!(parse_size("-1G").is_err());
+        assert!(parse_size("8X").is_err());
+        assert!(parse_size("lots").is_err());
+    }
 }

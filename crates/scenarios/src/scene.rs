@@ -60,6 +60,7 @@
 mod build;
 mod error;
 mod locate;
+mod resources;
 mod validate;
 
 use std::path::Path;
@@ -71,6 +72,10 @@ use talus_pfem::recession::{RecessionParams, Resurface, Search};
 use talus_pfem::{ContactLaw, Effects, Inertia, Remeshing, Scaling, SimulationParams, StepParams};
 
 pub use error::{Location, SceneError};
+pub use resources::{
+    BASE_MEMORY, BYTES_PER_PARTICLE, MAX_STEPS, ResourceLimits, Resources, format_bytes,
+    machine_memory,
+};
 
 use locate::SpanIndex;
 
@@ -482,6 +487,8 @@ pub struct BoundarySpec {
     pub vertices: Vec<[f64; 2]>,
     /// The contact law of the interface (paper eq. 20), e.g.
     /// `{ law = "cohesive-frictional", friction_deg = 20.0, cohesion = 1.0e3 }`. Required.
+    /// Each law takes only its own fields: `friction_deg` on a `"rough"` law is an error.
+    #[serde(deserialize_with = "de_contact")]
     pub contact: ContactLaw,
 }
 
@@ -729,6 +736,30 @@ impl Scene {
         build::build(self)
     }
 
+    /// What a run of the scene needs, without building it: the particles (the bodies filled
+    /// as [`Scene::build`] fills them, the supports checked), an estimate of the run's peak
+    /// memory and the most steps or states it takes. Linear in the particles, and no mesh is
+    /// built: about a second for 10⁷ particles. Errors: the first validation problem, or a
+    /// support that fixes no particle.
+    pub fn resources(&self) -> Result<Resources, SceneError> {
+        resources::resources(self)
+    }
+
+    /// The refusals of a scene whose run needs more than `limits` allow: more memory than
+    /// [`ResourceLimits::max_memory`] (by default, the machine's available memory,
+    /// [`machine_memory`]), or more than [`MAX_STEPS`] steps without
+    /// [`ResourceLimits::allow_many_steps`]. Each names the field to change
+    /// (`bodies[0].spacing`, `time.duration`, `weathering.decrement`). `needs` comes from
+    /// [`Scene::resources`].
+    pub fn resource_refusals(&self, needs: &Resources, limits: &ResourceLimits) -> Vec<SceneError> {
+        let available = if limits.max_memory.is_some() {
+            None
+        } else {
+            machine_memory()
+        };
+        resources::refusals(self, needs, limits, available)
+    }
+
     /// The scene as TOML text (defaults that were not written stay unwritten). Reading it
     /// back gives an equal scene.
     pub fn to_toml_string(&self) -> Result<String, SceneError> {
@@ -941,6 +972,51 @@ fn de_point<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::E
             v.len()
         ))),
     }
+}
+
+/// Reads a contact law, refusing any field its law does not take (the internally tagged
+/// [`ContactLaw`] alone would accept `{ law = "rough", bogus = 1 }`).
+fn de_contact<'de, D: Deserializer<'de>>(deserializer: D) -> Result<ContactLaw, D::Error> {
+    use serde::de::Error;
+    const LAWS: &[&str] = &["frictionless", "frictional", "cohesive-frictional", "rough"];
+    let table = toml::Table::deserialize(deserializer)?;
+    let law = match table.get("law") {
+        None => return Err(D::Error::missing_field("law")),
+        Some(toml::Value::String(law)) => law.clone(),
+        Some(other) => {
+            return Err(D::Error::custom(format_args!(
+                "invalid type: {} for `law`, expected one of {}",
+                other.type_str(),
+                LAWS.join(", ")
+            )));
+        }
+    };
+    let (fields, note): (&[&str], &str) = match law.as_str() {
+        "frictionless" => (
+            &[],
+            "the \"frictionless\" law takes no parameters: it carries no shear",
+        ),
+        "rough" => (&[], "the \"rough\" law takes no parameters: it never slips"),
+        "frictional" => (
+            &["friction_deg"],
+            "the \"frictional\" law takes only `friction_deg` (with a cohesion, use law = \
+             \"cohesive-frictional\")",
+        ),
+        "cohesive-frictional" => (
+            &["friction_deg", "cohesion"],
+            "the \"cohesive-frictional\" law takes `friction_deg` and `cohesion`",
+        ),
+        other => return Err(D::Error::unknown_variant(other, LAWS)),
+    };
+    if let Some(key) = table
+        .keys()
+        .find(|k| k.as_str() != "law" && !fields.contains(&k.as_str()))
+    {
+        return Err(D::Error::custom(format_args!(
+            "unknown field `{key}`: {note}"
+        )));
+    }
+    ContactLaw::deserialize(toml::Value::Table(table)).map_err(D::Error::custom)
 }
 
 /// Reads a list of polylines `[[[x, y], …], …]` (see [`de_point`]).

@@ -717,15 +717,16 @@ fn the_documented_defaults_hold() {
 fn integers_are_accepted_for_reals() {
     let text = base_with("density = 2000.0", "density = 2000")
         .replacen("spacing = 0.25", "spacing = 1", 1)
+        // At a spacing of 1 m the block must be at least 2 m thick.
         .replacen(
             "[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]",
-            "[[0, 0], [2, 0], [2, 1], [0, 1]]",
+            "[[0, 0], [4, 0], [4, 2], [0, 2]]",
             1,
         )
         .replacen("friction_deg = 30.0", "friction_deg = 30", 1);
     let scene = Scene::from_toml_str(&text).unwrap();
     assert_eq!(scene.materials[0].density, 2000.0);
-    assert_eq!(scene.bodies[0].polygon[2], [2.0, 1.0]);
+    assert_eq!(scene.bodies[0].polygon[2], [4.0, 2.0]);
 }
 
 #[test]

@@ -21,16 +21,6 @@ pub(super) fn build(scene: &Scene) -> Result<Simulation, SceneError> {
         .enumerate()
         .map(|(i, m)| m.params(&format!("materials[{i}]")))
         .collect::<Result<Vec<_>, _>>()?;
-    let polygons = scene
-        .bodies
-        .iter()
-        .enumerate()
-        .map(|(i, b)| {
-            Polygon::new(b.polygon.clone())
-                .map_err(|e| SceneError::invalid(format!("bodies[{i}].polygon"), e.to_string()))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let spacing: Vec<f64> = scene.bodies.iter().map(|b| b.spacing).collect();
     let body_material: Vec<usize> = scene
         .bodies
         .iter()
@@ -50,9 +40,7 @@ pub(super) fn build(scene: &Scene) -> Result<Simulation, SceneError> {
         .map_err(SceneError::from_pfem_input)?;
 
     // Phase 2: the particles, body by body, without the sites bodies share.
-    let cloud = fill_polygons(&polygons, &spacing)
-        .map_err(|e| SceneError::invalid("bodies", e.to_string()))?;
-    let site = distinct_sites(&cloud);
+    let (cloud, site) = filled(scene)?;
     let mut index = vec![usize::MAX; cloud.len()];
     let mut positions = Vec::with_capacity(cloud.len());
     let mut h = Vec::with_capacity(cloud.len());
@@ -80,15 +68,70 @@ pub(super) fn build(scene: &Scene) -> Result<Simulation, SceneError> {
     edges.retain(|&[a, b]| sorted.binary_search(&[b, a]).is_err());
 
     // Phase 3: the supports.
+    apply_supports(scene, &particles.position, &particles.spacing, |k, fix| {
+        for d in 0..2 {
+            particles.fixed[k][d] |= fix[d];
+        }
+    })?;
+
+    // Phase 4: the simulation (meshing, cells, masses).
+    Simulation::with_known_boundary(particles, materials, boundaries, effects, params, &edges)
+        .map_err(|e| match e {
+            e @ PfemError::InvalidInput { .. } => SceneError::from_pfem_input(e),
+            other => SceneError::Build(other),
+        })
+}
+
+/// The bodies filled with particles, and the site of each particle (see [`distinct_sites`]).
+fn filled(scene: &Scene) -> Result<(ParticleCloud, Vec<usize>), SceneError> {
+    let polygons = scene
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            Polygon::new(b.polygon.clone())
+                .map_err(|e| SceneError::invalid(format!("bodies[{i}].polygon"), e.to_string()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let spacing: Vec<f64> = scene.bodies.iter().map(|b| b.spacing).collect();
+    let cloud = fill_polygons(&polygons, &spacing)
+        .map_err(|e| SceneError::invalid("bodies", e.to_string()))?;
+    let site = distinct_sites(&cloud);
+    Ok((cloud, site))
+}
+
+/// The particles of a validated scene, in all and body by body, as [`build`] creates them
+/// (bodies filled, shared sites once), with the supports checked: linear in the particles,
+/// without the mesh.
+pub(super) fn count_particles(scene: &Scene) -> Result<(usize, Vec<usize>), SceneError> {
+    let (cloud, site) = filled(scene)?;
+    let mut per_body = vec![0; scene.bodies.len()];
+    let mut position = Vec::new();
+    let mut spacing = Vec::new();
+    for k in (0..cloud.len()).filter(|&k| site[k] == k) {
+        per_body[cloud.body[k]] += 1;
+        position.push(cloud.points[k]);
+        spacing.push(cloud.spacing[k]);
+    }
+    apply_supports(scene, &position, &spacing, |_, _| {})?;
+    Ok((position.len(), per_body))
+}
+
+/// Calls `fix(k, components)` for each particle a support fixes; an error names a support
+/// that fixes none.
+fn apply_supports(
+    scene: &Scene,
+    position: &[[f64; 2]],
+    spacing: &[f64],
+    mut fix: impl FnMut(usize, [bool; 2]),
+) -> Result<(), SceneError> {
     for (i, support) in scene.supports.iter().enumerate() {
-        let fix = support.fix.components();
+        let components = support.fix.components();
         let mut fixed = 0;
-        for k in 0..particles.len() {
-            let tolerance = support.tolerance.unwrap_or(0.25 * particles.spacing[k]);
-            if distance_to_polyline(particles.position[k], &support.vertices) <= tolerance {
-                for d in 0..2 {
-                    particles.fixed[k][d] |= fix[d];
-                }
+        for k in 0..position.len() {
+            let tolerance = support.tolerance.unwrap_or(0.25 * spacing[k]);
+            if distance_to_polyline(position[k], &support.vertices) <= tolerance {
+                fix(k, components);
                 fixed += 1;
             }
         }
@@ -103,13 +146,7 @@ pub(super) fn build(scene: &Scene) -> Result<Simulation, SceneError> {
             ));
         }
     }
-
-    // Phase 4: the simulation (meshing, cells, masses).
-    Simulation::with_known_boundary(particles, materials, boundaries, effects, params, &edges)
-        .map_err(|e| match e {
-            e @ PfemError::InvalidInput { .. } => SceneError::from_pfem_input(e),
-            other => SceneError::Build(other),
-        })
+    Ok(())
 }
 
 /// The site of each particle of the cloud: itself, or for a particle of a later body that

@@ -104,6 +104,17 @@ impl SceneError {
         }
     }
 
+    /// The error with its line and column in `text`, the scene's TOML, when it names a field
+    /// written there (errors found after reading, such as [`Scene::resource_refusals`]).
+    ///
+    /// [`Scene::resource_refusals`]: super::Scene::resource_refusals
+    pub fn located_in(mut self, text: &str) -> Self {
+        if let Some(index) = SpanIndex::new(text) {
+            self.locate(&index, text);
+        }
+        self
+    }
+
     /// A validation error naming `field`.
     pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
         SceneError::Invalid {
@@ -167,6 +178,13 @@ impl SceneError {
                 message.push_str("; gravity is a top-level key: write it above the first [table]");
             }
             field = Some(path);
+        }
+        // A contact law is read whole (to refuse the fields its law does not take), so an
+        // unknown law is reported at the table: it is its `law` that is wrong.
+        if message.starts_with("unknown variant")
+            && let Some(path) = field.as_mut().filter(|p| p.ends_with(".contact"))
+        {
+            path.push_str(".law");
         }
         // The reader's "duplicate key" does not say which.
         if message == "duplicate key"

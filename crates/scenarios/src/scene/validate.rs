@@ -1,18 +1,37 @@
 //! Validation of a scene: every value checked, every problem named by its field's path.
 
 use talus_pfem::conic::{ConicError, Settings};
-use talus_pfem::geometry::primitives::{closest_point_on_segment, distance, orient2d};
+use talus_pfem::geometry::primitives::{
+    closest_point_on_segment, distance, distance_to_segment, orient2d, segments_intersect,
+};
 use talus_pfem::geometry::{GeometryError, MAX_COORDINATE, MAX_FILL_PARTICLES, Polygon};
 use talus_pfem::material::{ElasticParams, MaterialError, MaterialParams, MohrCoulombParams};
-use talus_pfem::recession::Resurface;
+use talus_pfem::recession::{MIN_RELATIVE_RESOLUTION, Resurface};
 use talus_pfem::{Inertia, PfemError, Remeshing};
 
 use super::{
-    Benchmark, DebrisHandling, MaterialSpec, Scene, SceneError, SolverParams, WeatheringSpec,
+    Benchmark, DebrisHandling, Fix, MaterialSpec, Scene, SceneError, SolverParams, WeatheringSpec,
 };
+use talus_pfem::ContactLaw;
 
 /// The most halvings of a step: 2²⁰ sub-steps of one step is already far past useful.
 const MAX_HALVINGS: u32 = 20;
+
+/// The fewest particles a body must have across its thinnest part: a body thinner than
+/// `MIN_PARTICLES_ACROSS − 1` spacings is refused (a mesh one or two particles thick has no
+/// interior, and its few particles carry no meaningful stress).
+pub(crate) const MIN_PARTICLES_ACROSS: f64 = 3.0;
+
+/// A number for a message: as written for ordinary magnitudes, in scientific notation for
+/// very large or very small ones (so that 10³⁰⁰ is `1e300`, not three hundred digits).
+pub(crate) fn num(value: f64) -> String {
+    let a = value.abs();
+    if value == 0.0 || !value.is_finite() || (1e-4..1e7).contains(&a) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
 
 /// The problems found so far.
 #[derive(Default)]
@@ -25,23 +44,29 @@ impl Problems {
 
     fn positive(&mut self, field: impl Into<String>, value: f64) {
         if !value.is_finite() {
-            self.push(field, format!("must be a finite number, got {value}"));
+            self.push(
+                field,
+                format!("must be a finite number, got {}", num(value)),
+            );
         } else if !(value > 0.0) {
-            self.push(field, format!("must be positive, got {value}"));
+            self.push(field, format!("must be positive, got {}", num(value)));
         }
     }
 
     fn non_negative(&mut self, field: impl Into<String>, value: f64) {
         if !value.is_finite() {
-            self.push(field, format!("must be a finite number, got {value}"));
+            self.push(
+                field,
+                format!("must be a finite number, got {}", num(value)),
+            );
         } else if !(value >= 0.0) {
-            self.push(field, format!("must be at least 0, got {value}"));
+            self.push(field, format!("must be at least 0, got {}", num(value)));
         }
     }
 
     fn in_range(&mut self, field: impl Into<String>, value: f64, lo: f64, hi: f64, what: &str) {
         if !(value.is_finite() && value >= lo && value <= hi) {
-            self.push(field, format!("must satisfy {what}, got {value}"));
+            self.push(field, format!("must satisfy {what}, got {}", num(value)));
         }
     }
 
@@ -115,13 +140,14 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
             "time.dt",
             format!(
                 "must not exceed time.duration ({} s), got {} s",
-                t.duration, t.dt
+                num(t.duration),
+                num(t.dt)
             ),
         );
     }
     for (field, theta) in [("time.theta1", t.theta1), ("time.theta2", t.theta2)] {
         if !(theta > 0.0 && theta <= 1.0) {
-            p.push(field, format!("must satisfy 0 < θ ≤ 1, got {theta}"));
+            p.push(field, format!("must satisfy 0 < θ ≤ 1, got {}", num(theta)));
         }
     }
 
@@ -194,7 +220,9 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
         p.positive(format!("{field}.spacing"), b.spacing);
         let polygon = if p.points(&format!("{field}.polygon"), &b.polygon) {
             Polygon::new(b.polygon.clone())
-                .map_err(|e| p.0.push(polygon_error(&format!("{field}.polygon"), e)))
+                .map_err(|e| {
+                    p.0.push(polygon_error(&format!("{field}.polygon"), e, &b.polygon))
+                })
                 .ok()
         } else {
             None
@@ -211,11 +239,19 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
                 p.push(
                     format!("{field}.spacing"),
                     format!(
-                        "{h} m would give about {estimate:.3e} particles, more than the limit \
-                         {MAX_FILL_PARTICLES} (the spacing is in metres)"
+                        "{} m would give about {estimate:.3e} particles, more than the limit \
+                         {MAX_FILL_PARTICLES} (the spacing is in metres)",
+                        num(h)
                     ),
                 );
             }
+        }
+        if let Some(polygon) = polygon
+            .as_ref()
+            .filter(|_| b.spacing > 0.0 && b.spacing.is_finite())
+            && let Some(reason) = too_thin(polygon, b.spacing)
+        {
+            p.push(format!("{field}.spacing"), reason);
         }
         polygons.push(polygon);
     }
@@ -269,22 +305,42 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
         if !ok {
             continue;
         }
-        // A body behind the boundary: the polyline is most likely written backwards.
+        if let Some(reason) = polyline_self_intersection(&b.vertices) {
+            p.push(&vertices, reason);
+            continue;
+        }
+        // A body behind the boundary: the polyline is most likely written backwards. A body
+        // with vertices on both sides crosses it instead.
         for (j, polygon) in polygons.iter().enumerate() {
             let Some(polygon) = polygon else { continue };
             let tolerance = 1e-3 * scene.bodies[j].spacing.abs();
-            let behind = polygon
+            let depths: Vec<f64> = polygon
                 .vertices()
                 .iter()
-                .find_map(|&v| depth_behind(&b.vertices, v).filter(|&d| d > tolerance));
-            if let Some(depth) = behind {
+                .filter_map(|&v| signed_depth_behind(&b.vertices, v))
+                .collect();
+            let behind = depths.iter().copied().fold(0.0, f64::max);
+            let in_front = depths.iter().any(|&d| d < -tolerance);
+            if behind > tolerance && in_front {
+                p.push(
+                    &vertices,
+                    format!(
+                        "crosses bodies[{j}] (\"{}\"): the body has vertices on both sides of \
+                         this boundary, up to {} m behind it; a rigid boundary must not cut \
+                         through a body (move the body or the boundary)",
+                        scene.bodies[j].name,
+                        num_m(behind)
+                    ),
+                );
+            } else if behind > tolerance {
                 p.push(
                     &vertices,
                     format!(
                         "bodies[{j}] (\"{}\") lies on the right-hand side of this boundary (a \
-                         vertex {depth:.3} m behind it); walking from the first vertex to the \
+                         vertex {} m behind it); walking from the first vertex to the \
                          last, the bodies must be on the left: reverse the vertices?",
-                        scene.bodies[j].name
+                        scene.bodies[j].name,
+                        num_m(behind)
                     ),
                 );
             }
@@ -338,7 +394,7 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
     {
         p.push(
             "solver.pressure_tolerance",
-            format!("must lie in (0, 1), got {t}"),
+            format!("must lie in (0, 1), got {}", num(t)),
         );
     }
 
@@ -358,12 +414,16 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
     p.non_negative("output.frame_interval", scene.output.frame_interval);
     p.non_negative("output.series_interval", scene.output.series_interval);
 
+    // A quasi-static state is an equilibrium: under gravity every body must rest on
+    // something.
+    resting_problems(scene, &polygons, &mut p);
+
     // [weathering], [failure], [debris]
     weathering_problems(scene, &mut p);
 
     // [benchmark]
     if let Some(Benchmark::UniformWeathering { .. }) = scene.benchmark
-        && scene.weathering.is_none()
+        && !matches!(scene.weathering, Some(WeatheringSpec::Uniform { .. }))
     {
         p.push(
             "benchmark.kind",
@@ -381,18 +441,25 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
         if !(slope_deg > 0.0 && slope_deg < 90.0) {
             p.push(
                 "benchmark.slope_deg",
-                format!("must satisfy 0 < β < 90, got {slope_deg}"),
+                format!("must satisfy 0 < β < 90, got {}", num(slope_deg)),
             );
         }
         if !(0.0..90.0).contains(&friction_deg) {
             p.push(
                 "benchmark.friction_deg",
-                format!("must satisfy 0 ≤ φ < 90, got {friction_deg}"),
+                format!("must satisfy 0 ≤ φ < 90, got {}", num(friction_deg)),
             );
         }
         p.non_negative("benchmark.cohesion", cohesion);
         p.positive("benchmark.interface_area", interface_area);
         p.positive("benchmark.mass", mass);
+        let before = p.0.len();
+        if p.0[..before]
+            .iter()
+            .all(|e| !e.field().is_some_and(|f| f.starts_with("benchmark.")))
+        {
+            sliding_block_problems(scene, &polygons, &mut p);
+        }
     }
 
     p.0
@@ -467,10 +534,46 @@ fn weathering_problems(scene: &Scene, p: &mut Problems) {
                     );
                 }
             }
+            if decrement.is_finite() && decrement > 0.0 {
+                let floor = MIN_RELATIVE_RESOLUTION * c0;
+                if decrement > c0 {
+                    p.push(
+                        "weathering.decrement",
+                        if c0 > 0.0 {
+                            format!(
+                                "must not exceed the materials' cohesion c0 = {} Pa, got {} Pa: \
+                                 the first decrement would take all of it",
+                                num(c0),
+                                num(decrement)
+                            )
+                        } else {
+                            "the materials have no cohesion to weather (c0 = 0 Pa)".to_owned()
+                        },
+                    );
+                } else if decrement < floor {
+                    p.push(
+                        "weathering.decrement",
+                        format!(
+                            "must be at least the cohesion resolution {} Pa ({:e} of c0 = {} \
+                             Pa), got {} Pa: cohesions closer than that are not told apart \
+                             (by the floating-point numbers or the solver's tolerance), and \
+                             the search would repeat the same state",
+                            num(floor),
+                            MIN_RELATIVE_RESOLUTION,
+                            num(c0),
+                            num(decrement)
+                        ),
+                    );
+                }
+            }
             if min_cohesion.is_finite() && min_cohesion > c0 {
                 p.push(
                     "weathering.min_cohesion",
-                    format!("must not exceed the materials' cohesion {c0} Pa, got {min_cohesion}"),
+                    format!(
+                        "must not exceed the materials' cohesion {} Pa, got {}",
+                        num(c0),
+                        num(min_cohesion)
+                    ),
                 );
             }
         }
@@ -492,7 +595,10 @@ fn weathering_problems(scene: &Scene, p: &mut Problems) {
     if let Some(t) = f.top_level
         && !t.is_finite()
     {
-        p.push("failure.top_level", format!("must be finite, got {t}"));
+        p.push(
+            "failure.top_level",
+            format!("must be finite, got {}", num(t)),
+        );
     }
     if let Some(t) = f.level_tolerance {
         p.positive("failure.level_tolerance", t);
@@ -672,22 +778,45 @@ fn material_error(table: &str, e: MaterialError) -> SceneError {
             value,
         } => SceneError::invalid(
             format!("{table}.{name}"),
-            format!("must satisfy {requirement}, got {value}"),
+            format!("must satisfy {requirement}, got {}", num(value)),
         ),
         MaterialError::DilationExceedsFriction {
             dilation_deg,
             friction_deg,
         } => SceneError::invalid(
             format!("{table}.dilation_deg"),
-            format!("must satisfy 0 ≤ ψ ≤ φ (friction_deg = {friction_deg}), got {dilation_deg}"),
+            format!(
+                "must satisfy 0 ≤ ψ ≤ φ (friction_deg = {}), got {}",
+                num(friction_deg),
+                num(dilation_deg)
+            ),
         ),
         other => SceneError::invalid(table, other.to_string()),
     }
 }
 
-/// A polygon error as a validation error of `field`.
-fn polygon_error(field: &str, e: GeometryError) -> SceneError {
+/// A polygon error as a validation error of `field`, the polygon's `vertices` as written.
+fn polygon_error(field: &str, e: GeometryError, vertices: &[[f64; 2]]) -> SceneError {
     match e {
+        GeometryError::ZeroArea { area } => {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for v in vertices {
+                for d in 0..2 {
+                    lo[d] = lo[d].min(v[d]);
+                    hi[d] = hi[d].max(v[d]);
+                }
+            }
+            SceneError::invalid(
+                field,
+                format!(
+                    "encloses no area: its vertices lie on one line, or nearly (an area of {} m² \
+                     inside a bounding box of {} m × {} m)",
+                    num(area.abs()),
+                    num(hi[0] - lo[0]),
+                    num(hi[1] - lo[1])
+                ),
+            )
+        }
         GeometryError::TooFewVertices { min, got, .. } => {
             SceneError::invalid(field, format!("needs at least {min} vertices, got {got}"))
         }
@@ -714,7 +843,7 @@ pub(super) fn solver_settings(s: &SolverParams) -> Result<Settings, SceneError> 
         if !(t > 0.0 && t < 1.0) {
             return Err(SceneError::invalid(
                 "solver.tolerance",
-                format!("must satisfy 0 < tolerance < 1, got {t}"),
+                format!("must satisfy 0 < tolerance < 1, got {}", num(t)),
             ));
         }
         builder = builder.tolerance(t);
@@ -742,9 +871,52 @@ pub(super) fn solver_settings(s: &SolverParams) -> Result<Settings, SceneError> 
     })
 }
 
-/// How far `p` lies behind the polyline `vertices` (on its right-hand side), when its closest
-/// point is not an end of the polyline; `None` when it is in front or beyond an end.
-pub(super) fn depth_behind(vertices: &[[f64; 2]], p: [f64; 2]) -> Option<f64> {
+/// A length in metres for a message, to three decimals when ordinary.
+fn num_m(value: f64) -> String {
+    if (1e-3..1e7).contains(&value.abs()) {
+        format!("{value:.3}")
+    } else {
+        num(value)
+    }
+}
+
+/// Why the polyline `vertices` (finite, no repeated consecutive vertex) is not simple: two
+/// segments that are not neighbours meet, or two neighbours fold back onto each other.
+/// `None` for a simple polyline; a closed one (last vertex equal to the first) is allowed.
+fn polyline_self_intersection(vertices: &[[f64; 2]]) -> Option<String> {
+    let n = vertices.len().checked_sub(1)?;
+    let closed = n >= 3 && vertices[0] == vertices[n];
+    let seg = |i: usize| (vertices[i], vertices[i + 1]);
+    for i in 0..n {
+        let (a, b) = seg(i);
+        for j in i + 1..n {
+            let (c, d) = seg(j);
+            let neighbours = j == i + 1 || (closed && i == 0 && j == n - 1);
+            if neighbours {
+                // They share a vertex; they fold back when collinear and pointing back.
+                let (shared, p, q) = if j == i + 1 { (b, a, d) } else { (a, b, c) };
+                let u = [p[0] - shared[0], p[1] - shared[1]];
+                let w = [q[0] - shared[0], q[1] - shared[1]];
+                if orient2d(shared, p, q) == 0.0 && u[0] * w[0] + u[1] * w[1] > 0.0 {
+                    return Some(format!(
+                        "folds back: segments {i} and {j} overlap; a rigid boundary must be a \
+                         simple polyline"
+                    ));
+                }
+            } else if segments_intersect(a, b, c, d) {
+                return Some(format!(
+                    "crosses itself: segments {i} and {j} meet; a rigid boundary must be a \
+                     simple polyline (write two boundaries where two surfaces meet)"
+                ));
+            }
+        }
+    }
+    None
+}
+
+/// How far `p` lies behind the polyline `vertices` (on its right-hand side; negative in
+/// front of it), when its closest point is not an end of the polyline; `None` when it is.
+fn signed_depth_behind(vertices: &[[f64; 2]], p: [f64; 2]) -> Option<f64> {
     let mut best = (f64::INFINITY, 0, 0.0);
     for (s, w) in vertices.windows(2).enumerate() {
         let (c, t) = closest_point_on_segment(p, w[0], w[1]);
@@ -758,7 +930,11 @@ pub(super) fn depth_behind(vertices: &[[f64; 2]], p: [f64; 2]) -> Option<f64> {
     if (s == 0 && t == 0.0) || (s == last && t == 1.0) {
         return None;
     }
-    (orient2d(vertices[s], vertices[s + 1], p) < 0.0).then_some(d)
+    if orient2d(vertices[s], vertices[s + 1], p) < 0.0 {
+        Some(d)
+    } else {
+        Some(-d)
+    }
 }
 
 /// Whether two valid polygons share area: an edge of one properly crosses an edge of the
@@ -791,4 +967,349 @@ fn overlap(a: &Polygon, b: &Polygon) -> bool {
             crossing(o1, o2) && crossing(o3, o4)
         })
     })
+}
+
+/// Why a body is too thin for its spacing `h`, if it is: fewer than [`MIN_PARTICLES_ACROSS`]
+/// particles would lie across it. Two measures: its mean thickness 2A/P (A the area, P the
+/// perimeter; b for a long strip of width b, a/2 for a square of side a) below h, or two edges
+/// that are not neighbours facing each other across the interior closer than
+/// (`MIN_PARTICLES_ACROSS` − 1) h. Neighbouring edges (a corner, however sharp) are not a
+/// thin part.
+fn too_thin(polygon: &Polygon, h: f64) -> Option<String> {
+    let across = MIN_PARTICLES_ACROSS - 1.0;
+    let (area, perimeter) = (polygon.area(), polygon.perimeter());
+    let mean = 2.0 * area / perimeter;
+    if !(mean >= h) {
+        return Some(format!(
+            "{} m is too coarse for this body: its mean thickness 2A/P is {} m (an area of {} \
+             m² within a perimeter of {} m), less than one spacing, so it would hold fewer \
+             than {MIN_PARTICLES_ACROSS} particles across; use a spacing of at most {} m",
+            num(h),
+            num(mean),
+            num(area),
+            num(perimeter),
+            num(mean)
+        ));
+    }
+    let v = polygon.vertices();
+    let m = v.len();
+    let limit = across * h;
+    for e in 0..m {
+        let (a, b) = (v[e], v[(e + 1) % m]);
+        for f in e + 2..m {
+            if (f + 1) % m == e {
+                continue;
+            }
+            let (c, d) = (v[f], v[(f + 1) % m]);
+            let mut samples = vec![0.25, 0.5, 0.75];
+            for end in [c, d] {
+                let (_, t) = closest_point_on_segment(end, a, b);
+                if t > 0.01 && t < 0.99 {
+                    samples.push(t);
+                }
+            }
+            for t in samples {
+                let s = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                let (q, _) = closest_point_on_segment(s, c, d);
+                let width = distance(s, q);
+                if !(width < limit) || width == 0.0 {
+                    continue;
+                }
+                let mid = [0.5 * (s[0] + q[0]), 0.5 * (s[1] + q[1])];
+                if polygon.contains(mid) && polygon.distance_to_boundary(mid) >= 0.25 * width {
+                    return Some(format!(
+                        "{} m is too coarse for this body: it is {} m across between its edges \
+                         {e} and {f}, less than {across} spacings, so it would hold fewer than \
+                         {MIN_PARTICLES_ACROSS} particles across there; use a spacing of at \
+                         most {} m",
+                        num(h),
+                        num(width),
+                        num(width / across)
+                    ));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// The distance between the segments `a b` and `c d` (0 where they meet).
+fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    if segments_intersect(a, b, c, d) {
+        return 0.0;
+    }
+    distance_to_segment(a, c, d)
+        .min(distance_to_segment(b, c, d))
+        .min(distance_to_segment(c, a, b))
+        .min(distance_to_segment(d, a, b))
+}
+
+/// The closed edges of a polygon's vertex list.
+fn polygon_edges(v: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+    (0..v.len()).map(move |i| (v[i], v[(i + 1) % v.len()]))
+}
+
+/// Whether a polygon and a polyline (one vertex: a point) come within `tolerance` of each
+/// other, the polyline inside the polygon included.
+fn polyline_near_polygon(line: &[[f64; 2]], polygon: &Polygon, tolerance: f64) -> bool {
+    if line.iter().any(|&q| polygon.contains(q)) {
+        return true;
+    }
+    match line {
+        [] => false,
+        [q] => polygon.distance_to_boundary(*q) <= tolerance,
+        _ => line.windows(2).any(|w| {
+            polygon_edges(polygon.vertices())
+                .any(|(a, b)| segment_distance(w[0], w[1], a, b) <= tolerance)
+        }),
+    }
+}
+
+/// A quasi-static scene under gravity solves for equilibrium states: a body that rests on no
+/// boundary able to carry its weight, on no support and on no such body has none (the first
+/// state is infeasible, and a uniform-weathering cliff would "fail" at once as a whole).
+fn resting_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems) {
+    let g = scene.gravity;
+    let weight = scene.effects.gravity && (g[0] != 0.0 || g[1] != 0.0);
+    if scene.effects.inertia != Inertia::QuasiStatic
+        || !weight
+        || !(g[0].is_finite() && g[1].is_finite())
+        || polygons.iter().any(Option::is_none)
+    {
+        return;
+    }
+    let polygons: Vec<&Polygon> = polygons.iter().flatten().collect();
+    let contact = scene.resolved_effects().contact;
+    let mut held: Vec<bool> = polygons
+        .iter()
+        .zip(&scene.bodies)
+        .map(|(polygon, body)| {
+            let tolerance = 0.5 * body.spacing;
+            // A boundary segment whose normal into the bodies (its left) points against
+            // gravity can push the body up.
+            let on_boundary = contact
+                && scene.boundaries.iter().any(|boundary| {
+                    boundary.vertices.windows(2).any(|w| {
+                        let (a, b) = (w[0], w[1]);
+                        let normal = [-(b[1] - a[1]), b[0] - a[0]];
+                        normal[0] * g[0] + normal[1] * g[1] < 0.0
+                            && polygon_edges(polygon.vertices())
+                                .any(|(c, d)| segment_distance(a, b, c, d) <= tolerance)
+                    })
+                });
+            let on_support = scene.supports.iter().any(|support| {
+                let [fx, fy] = support.fix.components();
+                let carries = (fx && g[0] != 0.0) || (fy && g[1] != 0.0) || support.fix == Fix::Xy;
+                carries
+                    && polyline_near_polygon(
+                        &support.vertices,
+                        polygon,
+                        support.tolerance.unwrap_or(0.25 * body.spacing),
+                    )
+            });
+            on_boundary || on_support
+        })
+        .collect();
+    // A body resting on a held body is held.
+    loop {
+        let mut changed = false;
+        for i in 0..polygons.len() {
+            if held[i] {
+                continue;
+            }
+            let tolerance = 0.5 * scene.bodies[i].spacing;
+            let touches = (0..polygons.len()).any(|j| {
+                held[j]
+                    && polygon_edges(polygons[i].vertices()).any(|(a, b)| {
+                        polygon_edges(polygons[j].vertices())
+                            .any(|(c, d)| segment_distance(a, b, c, d) <= tolerance)
+                    })
+            });
+            if touches {
+                held[i] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    for (i, ok) in held.iter().enumerate() {
+        if !ok {
+            p.push(
+                format!("bodies[{i}]"),
+                format!(
+                    "rests on nothing: the scene is quasi-static (a sequence of equilibrium \
+                     states) under gravity, but \"{}\" touches no boundary that can carry its \
+                     weight (one it lies on, with the body on its left), no support and no \
+                     body that does, so no equilibrium exists; add a base boundary or a \
+                     support",
+                    scene.bodies[i].name
+                ),
+            );
+        }
+    }
+}
+
+/// A `[benchmark] kind = "sliding-block"` table against the scene it describes: the
+/// reference is one block of mass m on a plane through the origin rising at β, its base of
+/// length A on the plane, with the plane's friction and cohesion, under gravity straight
+/// down.
+fn sliding_block_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems) {
+    let Some(Benchmark::SlidingBlock {
+        slope_deg,
+        friction_deg,
+        cohesion,
+        interface_area,
+        mass,
+    }) = scene.benchmark
+    else {
+        return;
+    };
+    let g = scene.gravity;
+    if !(g[1] < 0.0 && g[0].abs() <= 1e-9 * g[1].abs()) {
+        p.push(
+            "benchmark.kind",
+            format!(
+                "the sliding-block reference takes gravity straight down, the scene's is [{}, {}]",
+                num(g[0]),
+                num(g[1])
+            ),
+        );
+        return;
+    }
+    let [Some(block)] = polygons else {
+        p.push(
+            "benchmark.kind",
+            format!(
+                "the sliding-block reference is one block, the scene has {} bodies",
+                polygons.len()
+            ),
+        );
+        return;
+    };
+    let close = |a: f64, b: f64, rel: f64| (a - b).abs() <= rel * a.abs().max(b.abs());
+    // The plane: a boundary segment through the origin at β.
+    let beta = slope_deg.to_radians();
+    let dir = [beta.cos(), beta.sin()];
+    let scale = {
+        let (lo, hi) = block.bounding_box();
+        (hi[0] - lo[0]).max(hi[1] - lo[1])
+    };
+    let mut plane = None;
+    let mut inclinations = Vec::new();
+    for (i, boundary) in scene.boundaries.iter().enumerate() {
+        for w in boundary.vertices.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let len = distance(a, b);
+            let u = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+            let sin = (u[0] * dir[1] - u[1] * dir[0]).abs();
+            let through_origin = (a[0] * u[1] - a[1] * u[0]).abs() <= 1e-9 * scale.max(len);
+            let angle = u[1].atan2(u[0]).to_degrees();
+            inclinations.push(format!(
+                "boundaries[{i}] at {}°",
+                num((if angle < -90.0 {
+                    angle + 180.0
+                } else if angle > 90.0 {
+                    angle - 180.0
+                } else {
+                    angle
+                } * 1e6)
+                    .round()
+                    / 1e6)
+            ));
+            if sin <= 1e-6 && through_origin && plane.is_none() {
+                plane = Some((i, u));
+            }
+        }
+    }
+    let Some((i, u)) = plane else {
+        inclinations.dedup();
+        p.push(
+            "benchmark.slope_deg",
+            format!(
+                "is {}°, but no boundary of the scene is a plane at {}° through the origin, \
+                 where the reference's plane lies ({})",
+                num(slope_deg),
+                num(slope_deg),
+                if inclinations.is_empty() {
+                    "the scene has no boundaries".to_owned()
+                } else {
+                    inclinations.join(", ")
+                }
+            ),
+        );
+        return;
+    };
+    let law = scene.boundaries[i].contact;
+    let (phi, c) = match law {
+        ContactLaw::Frictionless => (Some(0.0), 0.0),
+        ContactLaw::Frictional { friction_deg } => (Some(friction_deg), 0.0),
+        ContactLaw::CohesiveFrictional {
+            friction_deg,
+            cohesion,
+        } => (Some(friction_deg), cohesion),
+        _ => (None, 0.0),
+    };
+    match phi {
+        None => p.push(
+            "benchmark.friction_deg",
+            format!(
+                "the block's plane boundaries[{i}] is rough (it never slips), which the \
+                 sliding-block reference does not describe"
+            ),
+        ),
+        Some(phi) if !(close(phi, friction_deg, 1e-9) || (phi == 0.0 && friction_deg == 0.0)) => p
+            .push(
+                "benchmark.friction_deg",
+                format!(
+                    "is {}°, but the block's plane boundaries[{i}] has friction_deg = {}°",
+                    num(friction_deg),
+                    num(phi)
+                ),
+            ),
+        _ => {}
+    }
+    if !(close(c, cohesion, 1e-9) || (c == 0.0 && cohesion == 0.0)) {
+        p.push(
+            "benchmark.cohesion",
+            format!(
+                "is {} Pa, but the block's plane boundaries[{i}] has a cohesion of {} Pa",
+                num(cohesion),
+                num(c)
+            ),
+        );
+    }
+    if let Some(m) = scene.material_index(&scene.bodies[0].material) {
+        let rho = scene.materials[m].density;
+        let actual = rho * block.area();
+        if rho > 0.0 && actual.is_finite() && !close(actual, mass, 1e-3) {
+            p.push(
+                "benchmark.mass",
+                format!(
+                    "is {} kg, but the block weighs {} kg per metre (ρ = {} kg/m³ over {} m²)",
+                    num(mass),
+                    num(actual),
+                    num(rho),
+                    num(block.area())
+                ),
+            );
+        }
+    }
+    // The base: the block's edges on the plane.
+    let on_plane = |q: [f64; 2]| (q[0] * u[1] - q[1] * u[0]).abs() <= 1e-6 * scale;
+    let base: f64 = polygon_edges(block.vertices())
+        .filter(|&(a, b)| on_plane(a) && on_plane(b))
+        .map(|(a, b)| distance(a, b))
+        .sum();
+    if !close(base, interface_area, 1e-3) {
+        p.push(
+            "benchmark.interface_area",
+            format!(
+                "is {} m, but the block's base on its plane boundaries[{i}] is {} m long",
+                num(interface_area),
+                num(base)
+            ),
+        );
+    }
 }
