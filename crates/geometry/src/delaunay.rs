@@ -11,7 +11,7 @@ use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation as _};
 
 use crate::error::GeometryError;
 use crate::polygon::bounding_box;
-use crate::primitives::{Point, orient2d};
+use crate::primitives::Point;
 
 /// Default merge distance, relative to the diagonal of the points' bounding box.
 pub const DEFAULT_MERGE_RELATIVE: f64 = 1e-9;
@@ -154,8 +154,14 @@ pub fn delaunay_with_merge_distance(
     let mut triangles: Vec<[usize; 3]> = Vec::with_capacity(tri.num_inner_faces());
     for face in tri.inner_faces() {
         let [a, b, c] = face.vertices().map(|v| v.data().index);
-        // spade returns faces counter-clockwise; guard against a convention change.
-        let t = if orient2d(points[a], points[b], points[c]) < 0.0 {
+        // spade returns faces counter-clockwise; guard against a convention change with the
+        // exact predicate spade itself uses (a rounded cross product has the wrong sign on
+        // nearly collinear triangles, and turned such a triangle over).
+        let exact = |k: usize| robust::Coord {
+            x: flush(points[k][0]),
+            y: flush(points[k][1]),
+        };
+        let t = if robust::orient2d(exact(a), exact(b), exact(c)) < 0.0 {
             [a, c, b]
         } else {
             [a, b, c]
@@ -278,6 +284,7 @@ impl DisjointSets {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::primitives::orient2d;
 
     #[test]
     fn square_gives_two_ccw_triangles() {

@@ -135,3 +135,28 @@ pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Pf
         reason: reason.into(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_solver_status_is_said_in_words_with_the_raw_status_in_parentheses() {
+        let e = PfemError::StepFailed {
+            time: 1.5,
+            dt: 0.01,
+            halvings: 4,
+            reason: StepFailure::Solver(SolveStatus::InsufficientProgress),
+        };
+        let m = e.to_string();
+        assert!(
+            m.ends_with(
+                "the solver stopped improving before it reached the requested accuracy \
+                 (solver.tolerance) (InsufficientProgress)"
+            ),
+            "{m}"
+        );
+        let m = StepFailure::Solver(SolveStatus::PrimalInfeasible).to_string();
+        assert!(m.starts_with("no admissible state exists") && m.ends_with("(PrimalInfeasible)"));
+    }
+}
