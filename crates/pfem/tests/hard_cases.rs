@@ -44,17 +44,62 @@ fn run_block(beta_deg: f64, young: f64, poisson: f64, dt: f64, steps: usize) -> 
     sim
 }
 
+/// The slide of the block after `steps` steps of `dt` on the 60° plane against the θ = 1
+/// discrete distance a Δt² n(n + 1)/2 of a rigid block (a = g (sin β − cos β tan φ)).
+fn slide_error(young: f64, poisson: f64, dt: f64, steps: usize) -> f64 {
+    let beta = 60f64.to_radians();
+    let start = [
+        0.5 * (2.0 * beta.cos() - beta.sin()),
+        0.5 * (2.0 * beta.sin() + beta.cos()),
+    ];
+    let sim = run_block(60.0, young, poisson, dt, steps);
+    let a = G * (beta.sin() - beta.cos() * 20f64.to_radians().tan());
+    let n = steps as f64;
+    let expected = 0.5 * a * dt * dt * n * (n + 1.0);
+    let slide = slide_distance(&sim, start, 60.0);
+    (slide - expected) / expected
+}
+
+/// The elastic strain scale γH/E of the 1 m block of ρ = 2000 kg/m³.
+fn strain_scale(young: f64) -> f64 {
+    2000.0 * G * 1.0 / young
+}
+
+/// From soft (γH/E = 2 %) to rigid, the elastic block slides as the rigid one does, within
+/// its elastic strain γH/E (plus the solver's absolute accuracy, 10⁻⁶ of the slide), and the
+/// closer the stiffer it is. (Measured: 0.55 %, 0.079 %, 8.3·10⁻⁶ and 4.2·10⁻⁷ at E = 10⁶,
+/// 10⁷, 10⁹ and 10¹¹ Pa, against γH/E = 2 %, 0.2 %, 2·10⁻⁵ and 2·10⁻⁷.)
 #[test]
 fn stiffness_from_soft_to_rigid() {
+    let mut last = f64::INFINITY;
     for young in [1e6, 1e7, 1e9, 1e11] {
-        let sim = run_block(60.0, young, 0.2, 0.01, 20);
-        assert_eq!(sim.stats().steps, 20, "E = {young}");
+        let e = slide_error(young, 0.2, 0.01, 20).abs();
+        let bar = strain_scale(young) + 1e-6;
+        assert!(
+            e <= bar,
+            "E = {young:e}: relative slide error {e:e} above {bar:e}"
+        );
+        assert!(
+            e < last,
+            "E = {young:e}: {e:e} not below the softer block's {last:e}"
+        );
+        last = e;
     }
 }
 
+/// At ν = 0.49 (a bulk modulus 25 times the shear modulus) the block slides as at ν = 0.2:
+/// as the rigid block does within its elastic strain γH/E. (Measured: 9.0·10⁻⁵ at
+/// E = 10⁸ Pa, against γH/E = 2·10⁻⁴.)
 #[test]
 fn nearly_incompressible() {
-    run_block(60.0, 1e8, 0.49, 0.01, 20);
+    for young in [1e6, 1e8] {
+        let e = slide_error(young, 0.49, 0.01, 20).abs();
+        let bar = strain_scale(young) + 1e-6;
+        assert!(
+            e <= bar,
+            "E = {young:e}, ν = 0.49: relative slide error {e:e} above {bar:e}"
+        );
+    }
 }
 
 #[test]

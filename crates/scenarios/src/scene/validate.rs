@@ -871,10 +871,24 @@ pub(super) fn solver_settings(s: &SolverParams) -> Result<Settings, SceneError> 
     })
 }
 
-/// A length in metres for a message, to three decimals when ordinary.
+/// `x` rounded down to two significant digits (0.6667 → 0.66), for a suggested spacing.
+fn round_down(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let unit = 10f64.powf(x.log10().floor() - 1.0);
+    // Rounded back to the unit's decimals, so that 0.66 prints as 0.66.
+    let digits = (-(x.log10().floor() - 1.0)).max(0.0) as i32;
+    let scale = 10f64.powi(digits);
+    ((x / unit).floor() * unit * scale).round() / scale
+}
+
+/// A length in metres for a message, to three decimals (trailing zeros dropped) when
+/// ordinary.
 fn num_m(value: f64) -> String {
     if (1e-3..1e7).contains(&value.abs()) {
-        format!("{value:.3}")
+        let s = format!("{value:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
     } else {
         num(value)
     }
@@ -985,10 +999,10 @@ fn too_thin(polygon: &Polygon, h: f64) -> Option<String> {
              m² within a perimeter of {} m), less than one spacing, so it would hold fewer \
              than {MIN_PARTICLES_ACROSS} particles across; use a spacing of at most {} m",
             num(h),
-            num(mean),
-            num(area),
-            num(perimeter),
-            num(mean)
+            num_m(mean),
+            num_m(area),
+            num_m(perimeter),
+            num(round_down(mean))
         ));
     }
     let v = polygon.vertices();
@@ -1023,8 +1037,8 @@ fn too_thin(polygon: &Polygon, h: f64) -> Option<String> {
                          {MIN_PARTICLES_ACROSS} particles across there; use a spacing of at \
                          most {} m",
                         num(h),
-                        num(width),
-                        num(width / across)
+                        num_m(width),
+                        num(round_down(width / across))
                     ));
                 }
             }
@@ -1311,5 +1325,25 @@ fn sliding_block_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut P
                 num(base)
             ),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{num, num_m, round_down};
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        assert_eq!(num(-1.0), "-1");
+        assert_eq!(num(0.5), "0.5");
+        assert_eq!(num(1e300), "1e300");
+        assert_eq!(num(-1e-12), "-1e-12");
+        assert_eq!(num(f64::NAN), "NaN");
+        assert_eq!(num_m(0.6666666666666666), "0.667");
+        assert_eq!(num_m(2.0), "2");
+        assert_eq!(num_m(0.3), "0.3");
+        assert_eq!(round_down(0.6666666666666666), 0.66);
+        assert_eq!(round_down(0.15), 0.15);
+        assert_eq!(round_down(2.0), 2.0);
     }
 }
