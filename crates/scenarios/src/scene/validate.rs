@@ -453,8 +453,8 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
         p.non_negative("benchmark.cohesion", cohesion);
         p.positive("benchmark.interface_area", interface_area);
         p.positive("benchmark.mass", mass);
-        let before = p.0.len();
-        if p.0[..before]
+        // Against the scene only when its own values are in range.
+        if p.0
             .iter()
             .all(|e| !e.field().is_some_and(|f| f.starts_with("benchmark.")))
         {
