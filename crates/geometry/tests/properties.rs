@@ -110,12 +110,13 @@ fn polygon_case(seed: u64) -> bool {
         return false;
     };
     let (lo, hi) = polygon.bounding_box();
-    let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
     let h = feature_size(&polygon) / rng.random_range(3.0..6.0);
-    if !(polygon.area() / (h * h) < 1e5) {
+    // The fill's lattice covers the bounding box: a long thin sliver at a fine spacing would
+    // be refused as too many particles (a documented error, not a property case).
+    let bbox = (hi[0] - lo[0] + h) * (hi[1] - lo[1] + h);
+    if !(polygon.area() / (h * h) < 1e5 && bbox / (h * h) < 1e6) {
         return false;
     }
-    let _ = size;
     let cloud = fill_polygon(&polygon, h)
         .unwrap_or_else(|e| panic!("seed {seed}: fill of {vertices:?} at {h}: {e}"));
     let params = AlphaShapeParams::new(1.3, Spacing::PerPoint(&cloud.spacing))
@@ -301,7 +302,7 @@ fn random_clouds_triangulate_into_valid_meshes_over_every_point() {
 }
 
 #[test]
-#[ignore = "long: 20,000 cases of each (about a minute in release)"]
+#[ignore = "long: 20,000 cases of each (about three minutes in release)"]
 fn random_polygons_and_clouds_long() {
     for seed in 1_000_000..1_020_000 {
         polygon_case(seed);
