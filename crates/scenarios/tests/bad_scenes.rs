@@ -80,9 +80,10 @@ fn a_decrement_below_the_float_spacing_of_the_cohesion_is_refused() {
 fn a_decrement_above_the_start_cohesion_is_refused() {
     let text = with(&default_cliff(), "decrement = 500.0", "decrement = 600.0e3");
     refused(&text, "weathering.decrement", "must not exceed");
-    // No cohesion at all: nothing to weather.
+    // No cohesion at all: the run is the one state at c = 0 (a cohesionless cliff fails at
+    // once, and says so), whatever the decrement.
     let text = with(&default_cliff(), "cohesion = 500.0e3", "cohesion = 0.0");
-    refused(&text, "weathering.decrement", "no cohesion");
+    Scene::from_toml_str(&text).unwrap();
 }
 
 #[test]

@@ -536,19 +536,17 @@ fn weathering_problems(scene: &Scene, p: &mut Problems) {
             }
             if decrement.is_finite() && decrement > 0.0 {
                 let floor = MIN_RELATIVE_RESOLUTION * c0;
-                if decrement > c0 {
+                // With c0 = 0 there is nothing to lower: the run is the one state at c = 0
+                // (a cohesionless cliff fails at once, and says so), whatever the decrement.
+                if c0 > 0.0 && decrement > c0 {
                     p.push(
                         "weathering.decrement",
-                        if c0 > 0.0 {
-                            format!(
-                                "must not exceed the materials' cohesion c0 = {} Pa, got {} Pa: \
-                                 the first decrement would take all of it",
-                                num(c0),
-                                num(decrement)
-                            )
-                        } else {
-                            "the materials have no cohesion to weather (c0 = 0 Pa)".to_owned()
-                        },
+                        format!(
+                            "must not exceed the materials' cohesion c0 = {} Pa, got {} Pa: the \
+                             first decrement would take all of it",
+                            num(c0),
+                            num(decrement)
+                        ),
                     );
                 } else if decrement < floor {
                     p.push(
