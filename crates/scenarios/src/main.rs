@@ -46,8 +46,6 @@ Exit codes:
     name = "talus",
     version,
     about = "Cliff recession with the nodal-integration particle finite element method (N-PFEM)",
-    long_about = "Cliff recession with the nodal-integration particle finite element method \
-                  (N-PFEM).\n\nWith no command, talus runs its default scene into ./talus-out.",
     after_help = AFTER_HELP
 )]
 struct Cli {
