@@ -93,7 +93,10 @@ fn creep(backend: &str) -> f64 {
 
 #[test]
 fn a_block_inside_its_friction_limit_does_not_creep_on_either_backend() {
-    for (backend, expect) in [("clarabel", Backend::Clarabel), ("structured", Backend::Structured)] {
+    for (backend, expect) in [
+        ("clarabel", Backend::Clarabel),
+        ("structured", Backend::Structured),
+    ] {
         assert_eq!(scene(backend).solver_settings().unwrap().backend, expect);
         let d = creep(backend);
         assert!(d < 1e-4, "{backend}: the block moved {d:.3e} m in 10 s");

@@ -150,6 +150,12 @@ fn lu_solve(lu: &[f64], piv: &[usize], n: usize, x: &mut [f64]) {
     }
 }
 
+/// One block's buffers and description, as the block work takes them.
+type BlockWork<'a> = (
+    ((&'a mut Vec<f64>, &'a mut Vec<usize>), &'a mut Vec<f64>),
+    &'a Block,
+);
+
 /// Below this many blocks the block work runs on the calling thread.
 const PARALLEL_BLOCKS: usize = 1024;
 
@@ -223,11 +229,7 @@ impl Kkt {
 
         // K_b, its LU and E_b H_b⁻¹ E_bᵀ per block.
         let cone_hs = &self.cone_hs;
-        let work = |(((lu, piv), sb), b): (
-            ((&mut Vec<f64>, &mut Vec<usize>), &mut Vec<f64>),
-            &Block,
-        )|
-         -> bool {
+        let work = |(((lu, piv), sb), b): BlockWork<'_>| -> bool {
             let bs = b.vars.len();
             let nl = piv.len();
             lu.fill(0.0);
