@@ -6,14 +6,17 @@
 //! are reported: wall time per solve and per iteration, iterations, and the structured
 //! backend's factorisation and solve times. The growth exponent of each backend's time per
 //! iteration against the number of particles is the slope of a least-squares line in
-//! log-log. Writes `target/bench-suite/solver.md` and `solver.json`.
+//! log-log. Captured programs (`talus run --capture-programs N`) are replayed the same way
+//! with `--programs DIR`. Writes `target/bench-suite/solver.md`, `solver.json` and
+//! `solver.svg` (solve time against particles).
 
 use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
-use talus_scenarios::pfem::conic::{Backend, Settings, Solution, SolveStatus, solve};
+use talus_scenarios::pfem::conic::capture::ProgramFile;
+use talus_scenarios::pfem::conic::{Backend, Problem, Settings, Solution, SolveStatus, solve};
 use talus_scenarios::scene::Scene;
 
 /// The scenes measured by default: uniform cliffs from about 900 to 15,000 particles.
@@ -92,10 +95,11 @@ fn growth_exponent(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-/// Runs the solver comparison. Arguments: `[--repeats N] [SCENE …]`.
+/// Runs the solver comparison. Arguments: `[--repeats N] [--programs DIR] [SCENE …]`.
 pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
     let mut repeats = 3usize;
     let mut scenes: Vec<String> = Vec::new();
+    let mut program_dirs: Vec<String> = Vec::new();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -109,14 +113,21 @@ pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
                     bail!("--repeats must be at least 1");
                 }
             }
+            "--programs" => program_dirs.push(
+                it.next()
+                    .context("--programs needs a folder of captured programs")?
+                    .clone(),
+            ),
             s if s.starts_with("--") => bail!("unknown option {s}"),
             s => scenes.push(s.to_owned()),
         }
     }
-    if scenes.is_empty() {
+    if scenes.is_empty() && program_dirs.is_empty() {
         scenes = DEFAULT_SCENES.iter().map(|s| (*s).to_owned()).collect();
     }
-    let mut rows = Vec::new();
+    // (name, particles, program, settings): each scene's first program, then every captured
+    // program (its particles counted as half its equality rows, its settings the defaults).
+    let mut sources: Vec<(String, usize, Problem, Settings)> = Vec::new();
     for scene_path in &scenes {
         let path = root.join(scene_path);
         let scene = Scene::from_file(&path).with_context(|| format!("reading {scene_path}"))?;
@@ -124,7 +135,36 @@ pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
             .build()
             .with_context(|| format!("building {scene_path}"))?;
         let (problem, _) = sim.next_program().context("assembling the first program")?;
-        let base = scene.solver_settings()?;
+        sources.push((
+            scene_path.clone(),
+            sim.particles().len(),
+            problem,
+            scene.solver_settings()?,
+        ));
+    }
+    for dir in &program_dirs {
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .with_context(|| format!("reading {dir}"))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
+        files.sort();
+        for f in files {
+            let text = std::fs::read_to_string(&f)?;
+            let file: ProgramFile =
+                serde_json::from_str(&text).with_context(|| format!("parsing {}", f.display()))?;
+            let problem = file.into_problem()?;
+            let eq = problem.counts().zero_rows;
+            sources.push((
+                f.display().to_string(),
+                eq / 2,
+                problem,
+                Settings::default(),
+            ));
+        }
+    }
+    let mut rows = Vec::new();
+    for (scene_path, particles, problem, base) in &sources {
         let mut runs: [Vec<Solution>; 2] = [Vec::new(), Vec::new()];
         let mut walls: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
         for _ in 0..repeats {
@@ -134,7 +174,7 @@ pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
                     ..base.clone()
                 };
                 let t0 = Instant::now();
-                let sol = solve(&problem, &settings)?;
+                let sol = solve(problem, &settings)?;
                 walls[i].push(t0.elapsed().as_secs_f64());
                 runs[i].push(sol);
             }
@@ -154,10 +194,16 @@ pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
             }
         };
         let (c, s) = (&runs[0][0], &runs[1][0]);
+        if c.status != s.status {
+            println!(
+                "{scene_path}: STATUS DIFFERS: Clarabel {:?}, structured {:?}",
+                c.status, s.status
+            );
+        }
         let both = c.status == SolveStatus::Solved && s.status == SolveStatus::Solved;
         let row = ProgramTiming {
             scene: scene_path.clone(),
-            particles: sim.particles().len(),
+            particles: *particles,
             variables: problem.num_variables(),
             rows: problem.num_rows(),
             clarabel: timing(0),
@@ -244,8 +290,87 @@ pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
         out.join("solver.json"),
         serde_json::to_string_pretty(&rows)?,
     )?;
+    std::fs::write(out.join("solver.svg"), plot(&rows))?;
     println!("wrote {}", out.join("solver.md").display());
     Ok(())
+}
+
+/// Solve time against particles for both backends, log-log, as an SVG.
+fn plot(rows: &[ProgramTiming]) -> String {
+    let (w, h, m) = (640.0, 420.0, 60.0);
+    let pts = |f: &dyn Fn(&ProgramTiming) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.particles as f64, f(r))).collect()
+    };
+    let series = [
+        ("Clarabel", "#d62728", pts(&|r| r.clarabel.solve)),
+        ("structured", "#1f77b4", pts(&|r| r.structured.solve)),
+    ];
+    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.2.iter().copied()).collect();
+    let (x0, x1) = all.iter().fold((f64::MAX, f64::MIN), |(a, b), p| {
+        (a.min(p.0.log10()), b.max(p.0.log10()))
+    });
+    let (y0, y1) = all.iter().fold((f64::MAX, f64::MIN), |(a, b), p| {
+        (a.min(p.1.log10()), b.max(p.1.log10()))
+    });
+    let (x0, x1, y0, y1) = (x0.floor(), x1.ceil(), y0.floor(), y1.ceil());
+    let sx = |x: f64| m + (x.log10() - x0) / (x1 - x0).max(1e-9) * (w - 2.0 * m);
+    let sy = |y: f64| h - m - (y.log10() - y0) / (y1 - y0).max(1e-9) * (h - 2.0 * m);
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" \
+         font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" \
+         fill=\"white\"/>\n<text x=\"{}\" y=\"24\" text-anchor=\"middle\">One step \
+         program's solve time against particles</text>\n",
+        w / 2.0
+    );
+    svg.push_str(&format!(
+        "<rect x=\"{m}\" y=\"{m}\" width=\"{}\" height=\"{}\" fill=\"none\" \
+         stroke=\"black\"/>\n",
+        w - 2.0 * m,
+        h - 2.0 * m
+    ));
+    for e in (x0 as i32)..=(x1 as i32) {
+        let x = sx(10f64.powi(e));
+        svg.push_str(&format!(
+            "<text x=\"{x}\" y=\"{}\" text-anchor=\"middle\">1e{e}</text>\n",
+            h - m + 18.0
+        ));
+    }
+    for e in (y0 as i32)..=(y1 as i32) {
+        let y = sy(10f64.powi(e));
+        svg.push_str(&format!(
+            "<text x=\"{}\" y=\"{y}\" text-anchor=\"end\">1e{e} s</text>\n",
+            m - 6.0
+        ));
+    }
+    svg.push_str(&format!(
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">particles</text>\n",
+        w / 2.0,
+        h - 18.0
+    ));
+    for (k, (name, colour, p)) in series.iter().enumerate() {
+        let path: Vec<String> = p
+            .iter()
+            .map(|&(x, y)| format!("{:.1},{:.1}", sx(x), sy(y)))
+            .collect();
+        svg.push_str(&format!(
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\"/>\n",
+            path.join(" ")
+        ));
+        for &(x, y) in p {
+            svg.push_str(&format!(
+                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"{colour}\"/>\n",
+                sx(x),
+                sy(y)
+            ));
+        }
+        svg.push_str(&format!(
+            "<text x=\"{}\" y=\"{}\" fill=\"{colour}\">{name}</text>\n",
+            m + 10.0,
+            m + 18.0 + 16.0 * k as f64
+        ));
+    }
+    svg.push_str("</svg>\n");
+    svg
 }
 
 #[cfg(test)]

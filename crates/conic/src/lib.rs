@@ -73,6 +73,7 @@
 //! default. Without it only Clarabel's QDLDL is available.
 
 mod builder;
+pub mod capture;
 mod csc;
 mod error;
 mod problem;

@@ -420,6 +420,7 @@ fn accept_or_fall_back(
 /// Errors are bad settings or a setup Clarabel refuses; an infeasible, unbounded or
 /// unfinished solve is a [`SolveStatus`] of the returned [`Solution`], never an error.
 pub fn solve(problem: &Problem, settings: &Settings) -> Result<Solution, ConicError> {
+    crate::capture::maybe_capture(problem);
     match settings.backend {
         Backend::Clarabel => Ok(Solver::new(problem, settings)?.solve()),
         Backend::Structured => {

@@ -100,6 +100,11 @@ enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
+        /// Write every N-th cone program the run solves to OUT/programs as JSON
+        /// (program-NNNNNN.json, the first, the N+1-th, …), for replaying on both solver
+        /// backends (`cargo xtask solver-bench --programs OUT/programs`).
+        #[arg(long, value_name = "N")]
+        capture_programs: Option<u64>,
         #[command(flatten)]
         limits: Limits,
     },
@@ -157,6 +162,7 @@ fn main() -> ExitCode {
             no_frames,
             no_plots,
             quiet,
+            capture_programs,
             limits,
         }) => {
             let (scene, text) = match read_scene(&path) {
@@ -172,6 +178,14 @@ fn main() -> ExitCode {
                 let located: Vec<SceneError> =
                     refusals.into_iter().map(|e| e.located_in(&text)).collect();
                 return scene_failure(&path, &located);
+            }
+            if let Some(every) = capture_programs.filter(|&n| n > 0)
+                && let Err(e) = talus_scenarios::pfem::conic::capture::capture_every(
+                    out.join("programs"),
+                    every,
+                )
+            {
+                return fail(&format!("{}: {e}", out.join("programs").display()), EXIT_IO);
             }
             let mut options = RunOptions::new(out);
             options.frames = !no_frames;
