@@ -14,11 +14,14 @@
 //! - [`scaling`]: the internal scaling of the cone program.
 //! - [`step`]: one time step as a cone program (eqs. 19, A5).
 //! - [`simulation`]: the PFEM cycle with retries on non-convergence.
+//! - [`campaign`]: the campaign loop (weather, step, detect failure, handle debris, emit
+//!   events) with its parts and searches.
 //! - [`front`]: weathering under a moving front with the time scaling κ (paper section 6).
 //! - [`reduction`]: strength reduction between quasi-static states, failure criteria and
 //!   the failed mass (paper section 5).
 
 pub mod boundary;
+pub mod campaign;
 pub mod effects;
 pub mod error;
 pub mod front;

@@ -17,76 +17,13 @@
 
 use talus_conic::SolveStatus;
 
-use crate::effects::Inertia;
-use crate::error::{PfemError, StepFailure, invalid};
-use crate::simulation::Simulation;
+use crate::error::PfemError;
+use crate::simulation::{RunStats, Simulation};
 
 /// No particle moving less than this fraction of the mechanism's largest displacement
 /// belongs to the failed mass; the particles moving at least half of it seed the block's
 /// rigid motion (see [`failed_mass`]).
 pub const MECHANISM_FRACTION: f64 = 0.1;
-
-/// The parameters of a strength-reduction sequence.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReductionParams {
-    /// The cohesion decrement Δc between states (Pa), > 0. The paper uses 0.5 kPa.
-    pub decrement: f64,
-    /// The failure index I_failure at which a failure is declared (paper: 3.5 × 10⁻³).
-    pub failure_index: f64,
-    /// The cliff height H (m) of the failure index.
-    pub height: f64,
-    /// The particle whose horizontal displacement measures the failure index (the crest).
-    pub crest: usize,
-    /// The sequence stops without a failure once the cohesion would fall below this (Pa).
-    pub min_cohesion: f64,
-}
-
-impl ReductionParams {
-    /// Checks the parameters against a simulation.
-    pub fn validate(&self, sim: &Simulation) -> Result<(), PfemError> {
-        if !(self.decrement > 0.0 && self.decrement.is_finite()) {
-            return Err(invalid(
-                "reduction.decrement",
-                format!("must be positive, got {}", self.decrement),
-            ));
-        }
-        if !(self.failure_index > 0.0 && self.failure_index.is_finite()) {
-            return Err(invalid(
-                "reduction.failure_index",
-                format!("must be positive, got {}", self.failure_index),
-            ));
-        }
-        if !(self.height > 0.0 && self.height.is_finite()) {
-            return Err(invalid(
-                "reduction.height",
-                format!("must be positive, got {}", self.height),
-            ));
-        }
-        if self.crest >= sim.particles().len() {
-            return Err(invalid(
-                "reduction.crest",
-                format!(
-                    "particle {} does not exist ({} particles)",
-                    self.crest,
-                    sim.particles().len()
-                ),
-            ));
-        }
-        if !(self.min_cohesion >= 0.0) {
-            return Err(invalid(
-                "reduction.min_cohesion",
-                format!("must be non-negative, got {}", self.min_cohesion),
-            ));
-        }
-        if sim.effects().inertia != Inertia::QuasiStatic || !sim.effects().plasticity {
-            return Err(invalid(
-                "effects",
-                "strength reduction needs quasi-static steps with plasticity",
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// Which criterion declared a failure.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,37 +44,6 @@ pub enum FailureCriterion {
     MeshInverted {
         /// The first triangle that would invert.
         triangle: usize,
-    },
-}
-
-/// A failure found by strength reduction.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Failure {
-    /// The cohesion at which the failure occurred (Pa): every particle's cohesion was lowered
-    /// to this (or to zero).
-    pub cohesion: f64,
-    /// The criterion that fired.
-    pub criterion: FailureCriterion,
-    /// Quasi-static states solved in the search.
-    pub states: u64,
-    /// The mechanism: each particle's displacement in the failing state (m, or a direction
-    /// for a collapse, scaled so that its largest entry is 1).
-    pub mechanism: Vec<[f64; 2]>,
-    /// The particles of the failed mass (increasing).
-    pub failed: Vec<usize>,
-}
-
-/// How a reduction sequence ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ReductionOutcome {
-    /// A failure.
-    Failed(Failure),
-    /// The cohesion reached `min_cohesion` without a failure.
-    Stable {
-        /// The last cohesion (Pa).
-        cohesion: f64,
-        /// States solved.
-        states: u64,
     },
 }
 
@@ -201,160 +107,29 @@ fn fit_rigid(positions: &[[f64; 2]], u: &[[f64; 2]], set: &[usize]) -> [[f64; 2]
     [t, c, [omega, 0.0]]
 }
 
-/// Sets every particle whose material has a strength to cohesion `c` (Pa).
-pub(crate) fn set_cohesion(sim: &mut Simulation, c: f64) {
-    let strong: Vec<bool> = sim
-        .particles()
-        .material
-        .iter()
-        .map(|&m| sim.materials()[m].mohr_coulomb().is_some())
-        .collect();
-    for (ck, s) in sim.particles_mut().cohesion.iter_mut().zip(strong) {
-        if s {
-            *ck = c;
-        }
-    }
-}
-
-/// One quasi-static state at cohesion `c`: `Ok(None)` if it stands (the state advances),
-/// `Ok(Some(status))` if no admissible state exists (the state stays).
-fn state_at(sim: &mut Simulation, c: f64) -> Result<Option<SolveStatus>, PfemError> {
-    set_cohesion(sim, c);
-    match sim.step() {
-        Ok(_) => Ok(None),
-        Err(PfemError::StepFailed {
-            reason: StepFailure::Solver(status),
-            ..
-        }) if status.is_infeasible() => Ok(Some(status)),
-        Err(e) => Err(e),
-    }
-}
-
-/// The mechanism of a failing step that leaves no state, at cohesion `c` from the current
-/// state, scaled to a largest entry of 1: the displacement field of the infeasible program's
-/// certificate (no admissible state), or the step's own displacement (one that would invert
-/// the mesh).
-pub(crate) fn collapse_mechanism(sim: &mut Simulation, c: f64) -> Result<Vec<[f64; 2]>, PfemError> {
-    set_cohesion(sim, c);
+/// The mechanism of a failing step that leaves no state, from the current state with its
+/// current strengths, scaled to a largest entry of 1, and the work of solving for it: the
+/// displacement field of the infeasible program's certificate (no admissible state), or the
+/// step's own displacement (one that would invert the mesh).
+pub(crate) fn collapse_mechanism(sim: &Simulation) -> Result<(Vec<[f64; 2]>, RunStats), PfemError> {
     let r = sim.solve_next()?;
-    sim.add_work(&crate::simulation::RunStats {
+    let work = RunStats {
         solves: 1,
         solver_iterations: u64::from(r.iterations),
         assembly_time: r.assembly_time,
         solve_time: r.solve_time,
         ..Default::default()
-    });
+    };
     let max = r
         .delta_u
         .iter()
         .map(|u| u[0].hypot(u[1]))
         .fold(0.0, f64::max);
     let s = if max > 0.0 { 1.0 / max } else { 0.0 };
-    Ok(r.delta_u.iter().map(|u| [u[0] * s, u[1] * s]).collect())
-}
-
-/// Lowers the cohesion from `start` by Δc per quasi-static state until a failure (either
-/// criterion) or `min_cohesion`. The failure index is measured from the state the sequence
-/// starts in.
-pub fn reduce_until_failure(
-    sim: &mut Simulation,
-    start: f64,
-    params: &ReductionParams,
-) -> Result<ReductionOutcome, PfemError> {
-    params.validate(sim)?;
-    let x0 = sim.particles().position[params.crest][0];
-    let mut c = start;
-    let mut states = 0;
-    loop {
-        if c < params.min_cohesion {
-            return Ok(ReductionOutcome::Stable {
-                cohesion: c + params.decrement,
-                states,
-            });
-        }
-        let before: Vec<[f64; 2]> = sim.particles().position.clone();
-        states += 1;
-        if let Some(status) = state_at(sim, c.max(0.0))? {
-            let mechanism = collapse_mechanism(sim, c.max(0.0))?;
-            return Ok(ReductionOutcome::Failed(Failure {
-                cohesion: c.max(0.0),
-                criterion: FailureCriterion::NoAdmissibleState { status },
-                states,
-                failed: failed_mass(&sim.particles().position, &mechanism),
-                mechanism,
-            }));
-        }
-        let index = (sim.particles().position[params.crest][0] - x0).abs() / params.height;
-        if index >= params.failure_index {
-            let mechanism: Vec<[f64; 2]> = sim
-                .particles()
-                .position
-                .iter()
-                .zip(&before)
-                .map(|(x, y)| [x[0] - y[0], x[1] - y[1]])
-                .collect();
-            return Ok(ReductionOutcome::Failed(Failure {
-                cohesion: c.max(0.0),
-                criterion: FailureCriterion::Displacement { index },
-                states,
-                failed: failed_mass(&sim.particles().position, &mechanism),
-                mechanism,
-            }));
-        }
-        if c <= 0.0 {
-            return Ok(ReductionOutcome::Stable {
-                cohesion: 0.0,
-                states,
-            });
-        }
-        c -= params.decrement;
-    }
-}
-
-/// Finds the cohesion of the next failure by bisection between `stable` (a cohesion at which
-/// the current state stands) and `failing` (one at which it does not), to within
-/// `tolerance` (Pa), using only the collapse criterion (no admissible state). Each trial
-/// starts from the current state, which is left unchanged; the result is the lowest
-/// cohesion found to stand.
-pub fn bisect_collapse_cohesion(
-    sim: &Simulation,
-    mut stable: f64,
-    mut failing: f64,
-    tolerance: f64,
-) -> Result<(f64, u64), PfemError> {
-    if !(tolerance > 0.0) {
-        return Err(invalid(
-            "tolerance",
-            format!("must be positive, got {tolerance}"),
-        ));
-    }
-    if !(stable > failing) {
-        return Err(invalid(
-            "stable",
-            format!("must exceed the failing cohesion {failing}, got {stable}"),
-        ));
-    }
-    let mut trials = 0;
-    while stable - failing > tolerance {
-        let mid = 0.5 * (stable + failing);
-        let mut trial = sim.clone();
-        set_cohesion(&mut trial, mid);
-        let r = trial.solve_next()?;
-        trials += 1;
-        if r.status.is_solved() {
-            stable = mid;
-        } else if r.status.is_infeasible() {
-            failing = mid;
-        } else {
-            return Err(PfemError::StepFailed {
-                time: sim.time(),
-                dt: sim.params().step.dt,
-                halvings: 0,
-                reason: StepFailure::Solver(r.status),
-            });
-        }
-    }
-    Ok((stable, trials))
+    Ok((
+        r.delta_u.iter().map(|u| [u[0] * s, u[1] * s]).collect(),
+        work,
+    ))
 }
 
 /// The crest of a cliff whose face looks towards −x: the free-surface particle lying on the

@@ -86,7 +86,7 @@ impl SimulationParams {
 }
 
 /// Counters and timers of a run.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunStats {
     /// Steps taken (each of the scene's Δt counts once, however many sub-steps it took).
     pub steps: u64,
@@ -113,6 +113,22 @@ pub struct RunStats {
 }
 
 impl RunStats {
+    /// The sum of two tallies of work, counters and timers alike.
+    pub fn plus(&self, other: &RunStats) -> RunStats {
+        RunStats {
+            steps: self.steps + other.steps,
+            solves: self.solves + other.solves,
+            retried_steps: self.retried_steps + other.retried_steps,
+            solver_iterations: self.solver_iterations + other.solver_iterations,
+            remeshes: self.remeshes + other.remeshes,
+            assembly_time: self.assembly_time + other.assembly_time,
+            solve_time: self.solve_time + other.solve_time,
+            remesh_time: self.remesh_time + other.remesh_time,
+            remesh_area_change: self.remesh_area_change + other.remesh_area_change,
+            remesh_area_variation: self.remesh_area_variation + other.remesh_area_variation,
+        }
+    }
+
     /// The work done since `earlier`, a snapshot of the same run (counters and timers
     /// subtracted).
     pub fn since(&self, earlier: &RunStats) -> RunStats {
@@ -272,27 +288,6 @@ impl Simulation {
             },
             boundary_forces: vec![[0.0; 2]; n_boundaries],
         })
-    }
-
-    /// Adds work done elsewhere to this run's counters, e.g. a trial step solved on a clone
-    /// and dropped, so that the counters and timers cover all the work the run did. The
-    /// steps of `extra` are not counted as steps of this run.
-    pub fn add_work(&mut self, extra: &RunStats) {
-        let s = &mut self.stats;
-        s.solves += extra.solves;
-        s.solver_iterations += extra.solver_iterations;
-        s.remeshes += extra.remeshes;
-        s.assembly_time += extra.assembly_time;
-        s.solve_time += extra.solve_time;
-        s.remesh_time += extra.remesh_time;
-        s.remesh_area_change += extra.remesh_area_change;
-        s.remesh_area_variation += extra.remesh_area_variation;
-    }
-
-    /// Replaces the run's counters and timers: for a driver that solves trials on clones and
-    /// carries on from one of them, so that the counters it keeps are those of all the work.
-    pub fn set_stats(&mut self, stats: RunStats) {
-        self.stats = stats;
     }
 
     /// The particles.

@@ -445,7 +445,7 @@ fn a_reseeded_cut_is_smooth_and_carries_on() {
                 assert!(len <= 1.0 + 1e-9, "edge {a}-{b} is {len} m long");
             }
             // The smoothing moves the cut by a fraction of a spacing over its length.
-            let cut = failure.crest_before[1].hypot(failure.crest_after.unwrap()[0]);
+            let cut = failure.crest_before.unwrap()[1].hypot(failure.crest_after.unwrap()[0]);
             assert!(failure.resurface_area_change.abs() < 0.25 * cut);
             let m = sim.particles().total_mass();
             assert!((m - 2000.0 * sim.area()).abs() < 1e-9 * m);

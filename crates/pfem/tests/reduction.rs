@@ -1,16 +1,34 @@
 //! Strength reduction on a vertical Tresca cut (H = 10 m, γ = 20 kN/m³, rough base, smooth
 //! back wall 3H behind, h = 1 m), whose static program collapses at γH/c = 3.933 on this
-//! mesh (tests/collapse.rs): the sequence finds the failure near there, the bisection to
-//! its tolerance, and the failed mass is the wedge behind the face, not the ground behind it.
+//! mesh (tests/collapse.rs): a stepping campaign finds the failure near there, and the failed
+//! mass is the wedge behind the face, not the ground behind it.
 
 mod common;
 
 use common::*;
 use talus_pfem::Simulation;
-use talus_pfem::reduction::{
-    FailureCriterion, ReductionOutcome, ReductionParams, bisect_collapse_cohesion, crest,
-    reduce_until_failure,
+use talus_pfem::campaign::{
+    Campaign, CrestIndex, End, Failure, Inadmissibility, Keep, Search, Sink, StateEvent,
+    UniformWeathering,
 };
+use talus_pfem::reduction::{FailureCriterion, crest};
+
+/// Keeps the first failure's onset.
+#[derive(Default)]
+struct FirstFailure(Option<Failure>);
+
+impl Sink<UniformWeathering> for FirstFailure {
+    type Error = std::convert::Infallible;
+
+    fn state(&mut self, _: &StateEvent<'_>, _: &UniformWeathering) -> Result<(), Self::Error> {
+        Ok(())
+    }
+
+    fn onset(&mut self, failure: &Failure, _: &Simulation) -> Result<(), Self::Error> {
+        self.0.get_or_insert_with(|| failure.clone());
+        Ok(())
+    }
+}
 
 const H: f64 = 10.0;
 const GAMMA_H: f64 = 2000.0 * G * H;
@@ -36,22 +54,29 @@ fn reduction_finds_the_cut_failure_and_its_wedge() {
     let mut sim = cut(start);
     // The geostatic state first.
     sim.step().unwrap();
-    let params = ReductionParams {
-        decrement: 0.01 * GAMMA_H,
-        failure_index: 3.5e-3,
-        height: H,
-        crest: nearest(&sim, [0.0, H]),
-        min_cohesion: 0.0,
-    };
-    let outcome = reduce_until_failure(&mut sim, start, &params).unwrap();
-    let ReductionOutcome::Failed(failure) = outcome else {
-        panic!("the cut must fail: {outcome:?}");
-    };
+    let decrement = 0.01 * GAMMA_H;
+    let crest_particle = nearest(&sim, [0.0, H]);
+    let mut campaign = Campaign::new(
+        UniformWeathering::default(),
+        (Inadmissibility, CrestIndex::new(3.5e-3, H, H, 0.25)),
+        Keep,
+        Search::Stepping {
+            decrement,
+            floor: 0.0,
+        },
+        start,
+    )
+    .with_max_failures(1);
+    let mut sink = FirstFailure::default();
+    let end = campaign.run(&mut sim, &mut sink).unwrap();
+    assert_eq!(end, End::MaxFailures);
+    assert_eq!(campaign.detector.1.crest, Some(crest_particle));
+    let failure = sink.0.expect("the cut must fail");
     // The static program collapses at γH/c = 3.933 on this mesh: the failure comes at the
     // first state past it (the last one that stood is one decrement higher), or earlier if
     // the crest moved enough first.
     let failing = GAMMA_H / failure.cohesion;
-    let stood = GAMMA_H / (failure.cohesion + params.decrement);
+    let stood = GAMMA_H / (failure.cohesion + decrement);
     assert!(
         stood < 3.933 && failing > 3.88,
         "failed at γH/c = {failing:.3}, stood at {stood:.3} ({:?})",
@@ -66,14 +91,14 @@ fn reduction_finds_the_cut_failure_and_its_wedge() {
     match failure.criterion {
         FailureCriterion::NoAdmissibleState { status } => assert!(status.is_infeasible()),
         FailureCriterion::Displacement { index } => assert!(index >= 3.5e-3),
-        FailureCriterion::MeshInverted { .. } => {
-            panic!("reduce_until_failure reports no inversion")
-        }
+        FailureCriterion::MeshInverted { .. } => panic!("the cut's failure inverts no triangle"),
     }
     // The failed mass: the crest and the face's top move; the ground far behind does not.
-    let failed = &failure.failed;
+    let failed: Vec<usize> = (0..failure.onset.failed.len())
+        .filter(|&k| failure.onset.failed[k])
+        .collect();
     assert!(
-        failed.contains(&params.crest),
+        failed.contains(&crest_particle),
         "the crest is in the failed mass"
     );
     assert!(failed.contains(&nearest(&sim, [0.0, 0.6 * H])));
@@ -97,72 +122,11 @@ fn reduction_finds_the_cut_failure_and_its_wedge() {
         crest_before[0].abs() < 0.05,
         "the crest starts at the face: {crest_before:?}"
     );
-    sim.remove_particles(failed).unwrap();
+    sim.remove_particles(&failed).unwrap();
     // The crest retreats: the top level now begins behind the removed wedge.
     let crest_after = crest(&sim, H, 0.25).unwrap();
     assert!(crest_after[0] > 0.2 * H, "crest at {crest_after:?}");
     assert_eq!(sim.particles().len(), n_before - failed.len());
     assert!((sim.particles().total_mass() - mass_kept).abs() < 1e-9 * mass_kept);
     assert!(sim.area() < 3.0 * H * H);
-}
-
-#[test]
-fn bisection_finds_the_collapse_cohesion() {
-    let mut sim = cut(GAMMA_H / 3.6);
-    sim.step().unwrap();
-    let tolerance = 1e-3 * GAMMA_H / 3.9;
-    let (c, trials) =
-        bisect_collapse_cohesion(&sim, GAMMA_H / 3.6, GAMMA_H / 4.2, tolerance).unwrap();
-    let n = GAMMA_H / c;
-    // The stability number of this mesh by a 14-halving bisection from scratch: 3.933.
-    assert!(
-        (n - 3.933).abs() < 0.01,
-        "γH/c = {n:.4} after {trials} trials"
-    );
-    assert!(trials <= 10);
-}
-
-#[test]
-fn bad_parameters_are_refused() {
-    let mut sim = cut(GAMMA_H / 3.6);
-    let good = ReductionParams {
-        decrement: 1e3,
-        failure_index: 3.5e-3,
-        height: H,
-        crest: 0,
-        min_cohesion: 0.0,
-    };
-    for (bad, field) in [
-        (
-            ReductionParams {
-                decrement: 0.0,
-                ..good
-            },
-            "decrement",
-        ),
-        (
-            ReductionParams {
-                height: -1.0,
-                ..good
-            },
-            "height",
-        ),
-        (
-            ReductionParams {
-                crest: 1_000_000,
-                ..good
-            },
-            "crest",
-        ),
-        (
-            ReductionParams {
-                failure_index: f64::NAN,
-                ..good
-            },
-            "failure_index",
-        ),
-    ] {
-        let e = reduce_until_failure(&mut sim, 1e4, &bad).unwrap_err();
-        assert!(e.to_string().contains(field), "{e}");
-    }
 }

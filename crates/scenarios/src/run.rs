@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::Serialize;
+use talus_pfem::campaign::{Campaign, CampaignError, Keep, NoWeathering, Search, Sink, StateEvent};
 use talus_pfem::{PfemError, Simulation};
 
 use crate::output::{
@@ -134,17 +135,16 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// The headline numbers every run has, from the simulation's state and counters; the
-    /// benchmark and the recession parts are left empty.
+    /// The headline numbers every run has, from the simulation's state and the run's
+    /// work; the benchmark and the recession parts are left empty.
     fn of_run(
         scene: &Scene,
         sim: &Simulation,
+        stats: &talus_pfem::RunStats,
         stopped: Option<&PfemError>,
-        dt: f64,
         wall_time: f64,
         area0: f64,
     ) -> Self {
-        let stats = *sim.stats();
         Summary {
             scene: scene.info.name.clone(),
             description: scene.info.description.clone(),
@@ -156,7 +156,7 @@ impl Summary {
             failure: stopped.map(|e| e.to_string()),
             particles: sim.particles().len(),
             triangles: sim.triangles().len(),
-            dt,
+            dt: scene.time.dt,
             simulated_time: sim.time(),
             steps: stats.steps,
             solves: stats.solves,
@@ -354,6 +354,91 @@ pub fn frame(sim: &Simulation) -> Frame {
         )
 }
 
+/// The outputs of a run without weathering as its campaign goes: the series (every
+/// `series_interval` and the last step), the frames, the benchmark's probe and the progress.
+struct StepSink {
+    series: CsvWriter,
+    row: Vec<f64>,
+    probe: Probe,
+    pvd: Option<PvdWriter>,
+    bar: Option<indicatif::ProgressBar>,
+    frame_interval: f64,
+    series_interval: f64,
+    next_frame: f64,
+    next_row: f64,
+    eps: f64,
+    last_row_time: f64,
+    step: u64,
+}
+
+impl StepSink {
+    /// One row of the series, `report` the step's.
+    fn write_row(
+        &mut self,
+        sim: &Simulation,
+        report: Option<&talus_pfem::StepReport>,
+    ) -> Result<(), RunError> {
+        let p = sim.particles();
+        let c = p.centre_of_mass();
+        let force = sim
+            .boundary_forces()
+            .iter()
+            .fold([0.0, 0.0], |a, f| [a[0] + f[0], a[1] + f[1]]);
+        self.row.clear();
+        self.row.extend([
+            sim.time(),
+            p.kinetic_energy(),
+            p.max_speed(),
+            c[0],
+            c[1],
+            report.map_or(0.0, |r| r.iterations as f64),
+            report.map_or(0.0, |r| f64::from(r.substeps)),
+            report.map_or(0.0, |r| r.contacts as f64),
+            force[0],
+            force[1],
+        ]);
+        self.probe.record(sim, &mut self.row);
+        self.series.write_row(&self.row)?;
+        self.last_row_time = sim.time();
+        Ok(())
+    }
+}
+
+impl Sink<NoWeathering> for StepSink {
+    type Error = RunError;
+
+    fn state(&mut self, e: &StateEvent<'_>, _w: &NoWeathering) -> Result<(), RunError> {
+        let sim = e.sim;
+        let t = sim.time();
+        let eps = self.eps;
+        if self.series_interval <= 0.0 || t + eps >= self.next_row || e.last {
+            self.write_row(sim, e.report)?;
+            if self.series_interval > 0.0 {
+                while self.next_row <= t + eps {
+                    self.next_row += self.series_interval;
+                }
+            }
+        }
+        if let Some(w) = self.pvd.as_mut() {
+            let due = self.frame_interval > 0.0 && t + eps >= self.next_frame;
+            if due || e.last {
+                w.add_frame(t, &frame(sim))?;
+            }
+            if self.frame_interval > 0.0 {
+                while self.next_frame <= t + eps {
+                    self.next_frame += self.frame_interval;
+                }
+            }
+        }
+        self.step += 1;
+        if let Some(bar) = &self.bar {
+            bar.set_position(self.step);
+            bar.set_message(format!("{:.3} s", sim.time()));
+        }
+        Ok(())
+    }
+}
+
 /// Runs `scene`, writing `summary.json`, `series.csv`, `frames.pvd` with its `.vtu` frames and
 /// SVG plots into `options.out_dir`.
 ///
@@ -376,123 +461,75 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
         source,
     })?;
 
-    let mut probe = Probe::new(scene, &sim);
+    let probe = Probe::new(scene, &sim);
     let mut columns: Vec<&str> = SERIES_COLUMNS.to_vec();
     columns.extend(probe.columns());
-    let mut series = CsvWriter::create(out.join("series.csv"), &columns)?;
-    let mut pvd = if options.frames {
+    let area0 = sim.area();
+    let n_steps = scene.time.steps();
+    let mut sink = StepSink {
+        series: CsvWriter::create(out.join("series.csv"), &columns)?,
+        row: Vec::with_capacity(columns.len()),
+        probe,
+        pvd: None,
+        bar: None,
+        frame_interval: scene.output.frame_interval,
+        series_interval: scene.output.series_interval,
+        next_frame: scene.output.frame_interval,
+        next_row: scene.output.series_interval,
+        eps: 1e-9 * scene.time.dt,
+        last_row_time: 0.0,
+        step: 0,
+    };
+    if options.frames {
         let mut w = PvdWriter::new(out, "frames")?;
         w.add_frame(0.0, &frame(&sim))?;
-        Some(w)
-    } else {
-        None
-    };
-    let area0 = sim.area();
-    let dt = scene.time.dt;
-    let n_steps = scene.time.steps();
-    let mut row = Vec::with_capacity(columns.len());
-    let write_row = |sim: &Simulation,
-                     report: Option<&talus_pfem::StepReport>,
-                     probe: &mut Probe,
-                     row: &mut Vec<f64>,
-                     series: &mut CsvWriter|
-     -> Result<(), RunError> {
-        let p = sim.particles();
-        let c = p.centre_of_mass();
-        let force = sim
-            .boundary_forces()
-            .iter()
-            .fold([0.0, 0.0], |a, f| [a[0] + f[0], a[1] + f[1]]);
-        row.clear();
-        row.extend([
-            sim.time(),
-            p.kinetic_energy(),
-            p.max_speed(),
-            c[0],
-            c[1],
-            report.map_or(0.0, |r| r.iterations as f64),
-            report.map_or(0.0, |r| f64::from(r.substeps)),
-            report.map_or(0.0, |r| r.contacts as f64),
-            force[0],
-            force[1],
-        ]);
-        probe.record(sim, row);
-        series.write_row(row)?;
-        Ok(())
-    };
-    write_row(&sim, None, &mut probe, &mut row, &mut series)?;
-    let mut last_row_time = sim.time();
-
-    let bar = options
+        sink.pvd = Some(w);
+    }
+    sink.write_row(&sim, None)?;
+    sink.bar = options
         .progress
         .then(|| step_bar(n_steps, &scene.info.name, "t = {msg}"));
-    let frame_interval = scene.output.frame_interval;
-    let series_interval = scene.output.series_interval;
-    let mut next_frame = frame_interval;
-    let mut next_row = series_interval;
-    let eps = 1e-9 * dt;
-    let mut failure = None;
-    for i in 0..n_steps {
-        match sim.step() {
-            Ok(report) => {
-                let t = sim.time();
-                let last = i + 1 == n_steps;
-                if series_interval <= 0.0 || t + eps >= next_row || last {
-                    write_row(&sim, Some(&report), &mut probe, &mut row, &mut series)?;
-                    last_row_time = t;
-                    if series_interval > 0.0 {
-                        while next_row <= t + eps {
-                            next_row += series_interval;
-                        }
-                    }
-                }
-                if let Some(w) = pvd.as_mut() {
-                    let due = frame_interval > 0.0 && t + eps >= next_frame;
-                    if due || last {
-                        w.add_frame(t, &frame(&sim))?;
-                    }
-                    if frame_interval > 0.0 {
-                        while next_frame <= t + eps {
-                            next_frame += frame_interval;
-                        }
-                    }
-                }
+
+    let mut campaign = Campaign::new(
+        NoWeathering,
+        (),
+        Keep,
+        Search::Steps { count: n_steps },
+        0.0,
+    );
+    let failure = match campaign.run(&mut sim, &mut sink) {
+        Ok(_) => None,
+        Err(CampaignError::Pfem(e)) => {
+            // The last good state (sub-steps that converged before the failure may have
+            // advanced it) gets its row.
+            if sim.time() > sink.last_row_time {
+                sink.write_row(&sim, None)?;
             }
-            Err(e) => {
-                // The last good state (sub-steps that converged before the failure may have
-                // advanced it) gets its row.
-                if sim.time() > last_row_time {
-                    write_row(&sim, None, &mut probe, &mut row, &mut series)?;
-                }
-                failure = Some(e);
-                break;
-            }
+            Some(e)
         }
-        if let Some(bar) = &bar {
-            bar.set_position(i + 1);
-            bar.set_message(format!("{:.3} s", sim.time()));
-        }
-    }
-    if let Some(bar) = &bar {
+        Err(CampaignError::Sink(e)) => return Err(e),
+    };
+    if let Some(bar) = &sink.bar {
         bar.finish_and_clear();
     }
     if failure.is_some()
-        && let Some(w) = pvd.as_mut()
+        && let Some(w) = sink.pvd.as_mut()
         && w.entries().last().is_none_or(|e| e.0 < sim.time())
     {
         // The last good state.
         w.add_frame(sim.time(), &frame(&sim))?;
     }
+    drop(sink.series);
 
     let mut summary = Summary::of_run(
         scene,
         &sim,
+        &campaign.state.work(&sim),
         failure.as_ref(),
-        dt,
         wall.elapsed().as_secs_f64(),
         area0,
     );
-    summary.benchmark = probe.summary(&sim, area0);
+    summary.benchmark = sink.probe.summary(&sim, area0);
     if options.plots {
         write_plots(out, &summary, &columns)?;
     }

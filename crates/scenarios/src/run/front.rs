@@ -14,6 +14,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use serde::Serialize;
+use talus_pfem::campaign::{Campaign, CampaignError, Front, Keep, Search, Sink, StateEvent};
 use talus_pfem::front::{FrontClock, FrontParams, FrontWeathering, Phase, PhaseChange};
 use talus_pfem::geometry::Polyline;
 use talus_pfem::reduction::{crest, undisturbed_crest};
@@ -216,7 +217,6 @@ struct Tracker {
     max_penetration: f64,
     motions: Vec<MotionSummary>,
     snapshots: Vec<SnapshotSummary>,
-    dynamic_time: f64,
     output_time: f64,
 }
 
@@ -280,7 +280,241 @@ fn deposit_of(
     crate::deposit::analyse(&input, DISPLACED_RATIO * height)
 }
 
-/// Runs a front-weathering scene (see [`super::run`]).
+/// The front run's fixed measures: the cliff and where its crest started.
+struct FrontGeometry {
+    /// The base level and the top level (m).
+    lo: f64,
+    hi: f64,
+    /// The cliff height H (m).
+    height: f64,
+    /// The smallest spacing of the scene's bodies (m).
+    spacing: f64,
+    /// Particles within this distance (m) of the top level are on it.
+    tolerance: f64,
+    /// The initial crest (m).
+    crest0: [f64; 2],
+    /// The particles' mean spacing (m).
+    mean_spacing: f64,
+}
+
+impl FrontGeometry {
+    /// The crest of the undisturbed zone (DESIGN.md §6): a particle of a landslide still on
+    /// the top level, or debris left there, is not the crest.
+    fn crest(&self, sim: &Simulation) -> Option<[f64; 2]> {
+        undisturbed_crest(sim, self.hi, self.tolerance, DISPLACED_RATIO * self.height)
+    }
+
+    /// CR / H now.
+    fn crest_ratio(&self, sim: &Simulation) -> Option<f64> {
+        self.crest(sim)
+            .map(|c| (c[0] - self.crest0[0]) / self.height)
+    }
+
+    /// The deposit now (see [`deposit_of`]).
+    fn deposit(
+        &self,
+        sim: &Simulation,
+    ) -> Result<crate::deposit::Deposit, crate::deposit::DepositError> {
+        deposit_of(sim, self.height, self.lo, self.crest0[0], self.mean_spacing)
+    }
+}
+
+/// The outputs of a front run as its campaign goes: the series, frames, snapshots, progress
+/// and the measurements the summary needs.
+struct FrontSink<'a> {
+    options: &'a RunOptions,
+    geometry: FrontGeometry,
+    wall: Instant,
+    series: CsvWriter,
+    row: Vec<f64>,
+    pvd: Option<PvdWriter>,
+    frame_interval: f64,
+    next_frame: f64,
+    eps: f64,
+    snapshots: Vec<f64>,
+    next_snapshot: usize,
+    bar: Option<indicatif::ProgressBar>,
+    step: u64,
+    max_speed_in_motion: f64,
+    tracker: Tracker,
+}
+
+impl FrontSink<'_> {
+    /// One row of the series.
+    fn write_row(
+        &mut self,
+        sim: &Simulation,
+        clock: &FrontClock,
+        report: Option<&StepReport>,
+        pen: f64,
+    ) -> Result<(), RunError> {
+        let height = self.geometry.height;
+        let p = sim.particles();
+        let c = self.geometry.crest(sim);
+        self.row.clear();
+        self.row.extend([
+            sim.time(),
+            clock.real_time(),
+            clock.real_time() / talus_pfem::material::SECONDS_PER_YEAR,
+            match clock.phase() {
+                Phase::Weathering => 0.0,
+                Phase::Dynamic => 1.0,
+            },
+            clock.front_depth(),
+            clock.front_depth() / height,
+            c.map_or(f64::NAN, |c| c[0]),
+            c.map_or(f64::NAN, |c| (c[0] - self.geometry.crest0[0]) / height),
+            p.max_speed(),
+            body_max_speed(sim),
+            (0..p.len())
+                .filter(|&k| sim.cells().areas()[k] == 0.0)
+                .count() as f64,
+            p.kinetic_energy(),
+            sim.area(),
+            report.map_or(0.0, |r| r.remeshes as f64),
+            report.map_or(0.0, |r| r.iterations as f64),
+            report.map_or(0.0, |r| f64::from(r.substeps)),
+            report.map_or(0.0, |r| r.contacts as f64),
+            pen,
+            self.wall.elapsed().as_secs_f64(),
+        ]);
+        self.series.write_row(&self.row)?;
+        Ok(())
+    }
+
+    /// The landslides: a phase change after a step whose body's fastest speed is `vmax`.
+    fn track_motion(
+        &mut self,
+        sim: &Simulation,
+        clock: &FrontClock,
+        change: Option<PhaseChange>,
+        vmax: f64,
+    ) {
+        let motions = &mut self.tracker.motions;
+        match change {
+            Some(PhaseChange::MotionStarted) => {
+                self.max_speed_in_motion = vmax;
+                motions.push(MotionSummary {
+                    start: sim.time(),
+                    end: None,
+                    wf_over_h: clock.front_depth() / self.geometry.height,
+                    crest_retreat_before: self.geometry.crest_ratio(sim),
+                    crest_retreat_after: None,
+                    max_speed: vmax,
+                });
+            }
+            Some(PhaseChange::MotionEnded) => {
+                if let Some(m) = motions.last_mut() {
+                    m.end = Some(sim.time());
+                    m.crest_retreat_after = self.geometry.crest_ratio(sim);
+                    m.max_speed = self.max_speed_in_motion;
+                }
+            }
+            None => {
+                if clock.phase() == Phase::Dynamic {
+                    self.max_speed_in_motion = self.max_speed_in_motion.max(vmax);
+                    if let Some(m) = motions.last_mut() {
+                        m.max_speed = self.max_speed_in_motion;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The frames, snapshots and progress after a step at `t`.
+    fn write_outputs(
+        &mut self,
+        sim: &Simulation,
+        clock: &FrontClock,
+        vmax: f64,
+        last: bool,
+    ) -> Result<(), RunError> {
+        let t = sim.time();
+        let eps = self.eps;
+        if let Some(w) = self.pvd.as_mut() {
+            let due = self.frame_interval > 0.0 && t + eps >= self.next_frame;
+            if due || last {
+                w.add_frame(t, &frame(sim))?;
+            }
+            if self.frame_interval > 0.0 {
+                while self.next_frame <= t + eps {
+                    self.next_frame += self.frame_interval;
+                }
+            }
+        }
+        let g = &self.geometry;
+        while self.next_snapshot < self.snapshots.len()
+            && t + eps >= self.snapshots[self.next_snapshot]
+        {
+            let time = self.snapshots[self.next_snapshot];
+            let (deposit, deposit_error) = match g.deposit(sim) {
+                Ok(d) => (Some(d.summary()), None),
+                Err(e) => (None, Some(e.to_string())),
+            };
+            self.tracker.snapshots.push(SnapshotSummary {
+                time,
+                dynamic: clock.phase() == Phase::Dynamic,
+                wf_over_h: clock.front_depth() / g.height,
+                crest_retreat_ratio: g.crest_ratio(sim),
+                body_max_speed: vmax,
+                at_rest: vmax < clock.params().motion.stop_speed,
+                deposit,
+                deposit_error,
+            });
+            if self.options.plots {
+                write_snapshot(&self.options.out_dir, sim, time, g.height, g.spacing)?;
+            }
+            self.next_snapshot += 1;
+        }
+        if self.options.plots && last && self.snapshots.last().is_none_or(|&s| (s - t).abs() > eps)
+        {
+            write_snapshot(&self.options.out_dir, sim, t, g.height, g.spacing)?;
+        }
+        Ok(())
+    }
+}
+
+impl Sink<Front> for FrontSink<'_> {
+    type Error = RunError;
+
+    fn state(&mut self, e: &StateEvent<'_>, front: &Front) -> Result<(), RunError> {
+        let sim = e.sim;
+        let clock = &front.clock;
+        let vmax = body_max_speed(sim);
+        self.track_motion(sim, clock, e.change, vmax);
+        let area = sim.area();
+        let t = &mut self.tracker;
+        t.max_area_drift = t.max_area_drift.max(((area - t.area0) / t.area0).abs());
+        let pen = penetration(sim);
+        t.max_penetration = t.max_penetration.max(pen);
+
+        let t_out = Instant::now();
+        self.write_row(sim, clock, e.report, pen)?;
+        self.write_outputs(sim, clock, vmax, e.last)?;
+        self.tracker.output_time += t_out.elapsed().as_secs_f64();
+        self.step += 1;
+        if let Some(bar) = &self.bar {
+            bar.set_position(self.step);
+            let cr = self
+                .geometry
+                .crest_ratio(sim)
+                .map_or("-".to_string(), |c| format!("{c:.3}"));
+            bar.set_message(format!(
+                "t = {:.2} s, {}, WF/H = {:.3}, CR/H = {cr}",
+                sim.time(),
+                match clock.phase() {
+                    Phase::Weathering => "weathering",
+                    Phase::Dynamic => "landslide",
+                },
+                clock.front_depth() / self.geometry.height
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Runs a front-weathering scene (see [`super::run`]): a campaign of time steps with the
+/// front's weathering, no failure detection and the debris kept.
 pub(super) fn run_front(
     scene: &Scene,
     options: &RunOptions,
@@ -330,7 +564,7 @@ pub(super) fn run_front(
     // The geostatic state at the intact strengths.
     sim.geostatic_start().map_err(|e| stopped(&sim, e))?;
     let weathering = FrontWeathering::new(&sim, &exposed).map_err(|e| stopped(&sim, e))?;
-    let mut clock = FrontClock::new(params).map_err(|e| stopped(&sim, e))?;
+    let clock = FrontClock::new(params).map_err(|e| stopped(&sim, e))?;
     let crest0 = crest(&sim, hi, tolerance).ok_or_else(|| {
         RunError::Reference(format!(
             "no free-surface particle lies on the top level y = {hi} m: the crest retreat \
@@ -341,221 +575,82 @@ pub(super) fn run_front(
     let mass0 = sim.particles().total_mass();
     let mean_spacing =
         sim.particles().spacing.iter().sum::<f64>() / sim.particles().len().max(1) as f64;
-    let mut tracker = Tracker {
-        area0: sim.area(),
-        max_area_drift: 0.0,
-        max_penetration: penetration(&sim),
-        motions: Vec::new(),
-        snapshots: Vec::new(),
-        dynamic_time: 0.0,
-        output_time: 0.0,
-    };
 
     let t_out = Instant::now();
-    let mut series = CsvWriter::create(out.join("series.csv"), FRONT_COLUMNS)?;
-    let mut pvd = if options.frames {
+    let mut sink = FrontSink {
+        options,
+        geometry: FrontGeometry {
+            lo,
+            hi,
+            height,
+            spacing,
+            tolerance,
+            crest0,
+            mean_spacing,
+        },
+        wall,
+        series: CsvWriter::create(out.join("series.csv"), FRONT_COLUMNS)?,
+        row: Vec::with_capacity(FRONT_COLUMNS.len()),
+        pvd: None,
+        frame_interval: scene.output.frame_interval,
+        next_frame: scene.output.frame_interval,
+        eps: 1e-9 * dt,
+        snapshots: SNAPSHOT_TIMES
+            .iter()
+            .copied()
+            .filter(|&t| t <= scene.time.duration + 1e-9 * dt)
+            .collect(),
+        next_snapshot: 1,
+        bar: None,
+        step: 0,
+        max_speed_in_motion: 0.0,
+        tracker: Tracker {
+            area0: sim.area(),
+            max_area_drift: 0.0,
+            max_penetration: penetration(&sim),
+            motions: Vec::new(),
+            snapshots: Vec::new(),
+            output_time: 0.0,
+        },
+    };
+    if options.frames {
         let mut w = PvdWriter::new(out, "frames")?;
         w.add_frame(0.0, &frame(&sim))?;
-        Some(w)
-    } else {
-        None
-    };
-    // The crest of the undisturbed zone (DESIGN.md §6): a particle of a landslide still on
-    // the top level, or debris left there, is not the crest.
-    let displaced = DISPLACED_RATIO * height;
-    let crest_now = move |sim: &Simulation| undisturbed_crest(sim, hi, tolerance, displaced);
-    let crest_ratio = |sim: &Simulation| crest_now(sim).map(|c| (c[0] - crest0[0]) / height);
-    let mut row = Vec::with_capacity(FRONT_COLUMNS.len());
-    let mut write_row = |sim: &Simulation,
-                         clock: &FrontClock,
-                         report: Option<&StepReport>,
-                         pen: f64,
-                         series: &mut CsvWriter,
-                         wall: f64|
-     -> Result<(), RunError> {
-        let p = sim.particles();
-        let c = crest_now(sim);
-        row.clear();
-        row.extend([
-            sim.time(),
-            clock.real_time(),
-            clock.real_time() / talus_pfem::material::SECONDS_PER_YEAR,
-            match clock.phase() {
-                Phase::Weathering => 0.0,
-                Phase::Dynamic => 1.0,
-            },
-            clock.front_depth(),
-            clock.front_depth() / height,
-            c.map_or(f64::NAN, |c| c[0]),
-            c.map_or(f64::NAN, |c| (c[0] - crest0[0]) / height),
-            p.max_speed(),
-            body_max_speed(sim),
-            (0..p.len())
-                .filter(|&k| sim.cells().areas()[k] == 0.0)
-                .count() as f64,
-            p.kinetic_energy(),
-            sim.area(),
-            report.map_or(0.0, |r| r.remeshes as f64),
-            report.map_or(0.0, |r| r.iterations as f64),
-            report.map_or(0.0, |r| f64::from(r.substeps)),
-            report.map_or(0.0, |r| r.contacts as f64),
-            pen,
-            wall,
-        ]);
-        series.write_row(&row)?;
-        Ok(())
-    };
-    write_row(
-        &sim,
-        &clock,
-        None,
-        tracker.max_penetration,
-        &mut series,
-        wall.elapsed().as_secs_f64(),
-    )?;
-    let snapshots: Vec<f64> = SNAPSHOT_TIMES
-        .iter()
-        .copied()
-        .filter(|&t| t <= scene.time.duration + 1e-9 * dt)
-        .collect();
+        sink.pvd = Some(w);
+    }
+    let pen0 = sink.tracker.max_penetration;
+    sink.write_row(&sim, &clock, None, pen0)?;
     if options.plots {
         write_snapshot(out, &sim, 0.0, height, spacing)?;
     }
-    let mut next_snapshot = 1;
-    tracker.output_time += t_out.elapsed().as_secs_f64();
-
-    let bar = options
+    sink.tracker.output_time += t_out.elapsed().as_secs_f64();
+    sink.bar = options
         .progress
         .then(|| super::step_bar(n_steps, &scene.info.name, "{msg}"));
-    let frame_interval = scene.output.frame_interval;
-    let mut next_frame = frame_interval;
-    let eps = 1e-9 * dt;
-    let mut failure = None;
-    let mut max_speed_in_motion = 0.0f64;
-    for i in 0..n_steps {
-        // The front advances (or not), then damages the particles, then the step.
-        clock.advance(dt);
-        let front = clock.params().front;
-        if let Err(e) = weathering.apply(&mut sim, &front, clock.real_time()) {
-            failure = Some(e);
-            break;
-        }
-        let was_dynamic = clock.phase() == Phase::Dynamic;
-        let report = match sim.step() {
-            Ok(r) => r,
-            Err(e) => {
-                failure = Some(e);
-                break;
-            }
-        };
-        if was_dynamic {
-            tracker.dynamic_time += dt;
-        }
-        let vmax = body_max_speed(&sim);
-        let speeds: Vec<f64> = sim
-            .particles()
-            .velocity
-            .iter()
-            .map(|v| v[0].hypot(v[1]))
-            .collect();
-        match clock.observe_body(&speeds, sim.cells().areas(), dt) {
-            Some(PhaseChange::MotionStarted) => {
-                max_speed_in_motion = vmax;
-                tracker.motions.push(MotionSummary {
-                    start: sim.time(),
-                    end: None,
-                    wf_over_h: clock.front_depth() / height,
-                    crest_retreat_before: crest_ratio(&sim),
-                    crest_retreat_after: None,
-                    max_speed: vmax,
-                });
-            }
-            Some(PhaseChange::MotionEnded) => {
-                if let Some(m) = tracker.motions.last_mut() {
-                    m.end = Some(sim.time());
-                    m.crest_retreat_after = crest_ratio(&sim);
-                    m.max_speed = max_speed_in_motion;
-                }
-            }
-            None => {
-                if clock.phase() == Phase::Dynamic {
-                    max_speed_in_motion = max_speed_in_motion.max(vmax);
-                    if let Some(m) = tracker.motions.last_mut() {
-                        m.max_speed = max_speed_in_motion;
-                    }
-                }
-            }
-        }
-        let area = sim.area();
-        tracker.max_area_drift = tracker
-            .max_area_drift
-            .max(((area - tracker.area0) / tracker.area0).abs());
-        let pen = penetration(&sim);
-        tracker.max_penetration = tracker.max_penetration.max(pen);
 
-        let t_out = Instant::now();
-        let t = sim.time();
-        let last = i + 1 == n_steps;
-        write_row(
-            &sim,
-            &clock,
-            Some(&report),
-            pen,
-            &mut series,
-            wall.elapsed().as_secs_f64(),
-        )?;
-        if let Some(w) = pvd.as_mut() {
-            let due = frame_interval > 0.0 && t + eps >= next_frame;
-            if due || last {
-                w.add_frame(t, &frame(&sim))?;
-            }
-            if frame_interval > 0.0 {
-                while next_frame <= t + eps {
-                    next_frame += frame_interval;
-                }
-            }
-        }
-        while next_snapshot < snapshots.len() && t + eps >= snapshots[next_snapshot] {
-            let (deposit, deposit_error) =
-                match deposit_of(&sim, height, lo, crest0[0], mean_spacing) {
-                    Ok(d) => (Some(d.summary()), None),
-                    Err(e) => (None, Some(e.to_string())),
-                };
-            tracker.snapshots.push(SnapshotSummary {
-                time: snapshots[next_snapshot],
-                dynamic: clock.phase() == Phase::Dynamic,
-                wf_over_h: clock.front_depth() / height,
-                crest_retreat_ratio: crest_ratio(&sim),
-                body_max_speed: vmax,
-                at_rest: vmax < clock.params().motion.stop_speed,
-                deposit,
-                deposit_error,
-            });
-            if options.plots {
-                write_snapshot(out, &sim, snapshots[next_snapshot], height, spacing)?;
-            }
-            next_snapshot += 1;
-        }
-        if options.plots && last && snapshots.last().is_none_or(|&s| (s - t).abs() > eps) {
-            write_snapshot(out, &sim, t, height, spacing)?;
-        }
-        tracker.output_time += t_out.elapsed().as_secs_f64();
-        if let Some(bar) = &bar {
-            bar.set_position(i + 1);
-            let cr = crest_ratio(&sim).map_or("-".to_string(), |c| format!("{c:.3}"));
-            bar.set_message(format!(
-                "t = {t:.2} s, {}, WF/H = {:.3}, CR/H = {cr}",
-                match clock.phase() {
-                    Phase::Weathering => "weathering",
-                    Phase::Dynamic => "landslide",
-                },
-                clock.front_depth() / height
-            ));
-        }
-    }
-    if let Some(bar) = &bar {
+    let mut campaign = Campaign::new(
+        Front::new(weathering, clock),
+        (),
+        Keep,
+        Search::Steps { count: n_steps },
+        0.0,
+    );
+    let failure = match campaign.run(&mut sim, &mut sink) {
+        Ok(_) => None,
+        Err(CampaignError::Pfem(e)) => Some(e),
+        Err(CampaignError::Sink(e)) => return Err(e),
+    };
+    if let Some(bar) = &sink.bar {
         bar.finish_and_clear();
     }
+    let FrontSink {
+        mut pvd,
+        mut tracker,
+        geometry,
+        ..
+    } = sink;
+    let front_part = campaign.weathering;
+    let clock = front_part.clock;
     let t_out = Instant::now();
     if failure.is_some()
         && let Some(w) = pvd.as_mut()
@@ -565,7 +660,7 @@ pub(super) fn run_front(
     }
 
     // The final deposit.
-    let (deposit, deposit_error) = match deposit_of(&sim, height, lo, crest0[0], mean_spacing) {
+    let (deposit, deposit_error) = match geometry.deposit(&sim) {
         Ok(d) => {
             if options.plots {
                 write_deposit_plot(out, &sim, &d, scene, height)?;
@@ -575,14 +670,14 @@ pub(super) fn run_front(
         Err(e) => (None, Some(e.to_string())),
     };
 
-    let stats = *sim.stats();
+    let stats = campaign.state.work(&sim);
     let area1 = sim.area();
     let front = clock.params().front;
     let mut summary = Summary::of_run(
         scene,
         &sim,
+        &stats,
         failure.as_ref(),
-        dt,
         wall.elapsed().as_secs_f64(),
         tracker.area0,
     );
@@ -598,11 +693,11 @@ pub(super) fn run_front(
         initial_crest: crest0,
         final_front_depth: clock.front_depth(),
         final_wf_over_h: clock.front_depth() / height,
-        final_crest_retreat_ratio: crest_ratio(&sim),
+        final_crest_retreat_ratio: geometry.crest_ratio(&sim),
         final_real_time: clock.real_time(),
         final_real_time_years: clock.real_time() / talus_pfem::material::SECONDS_PER_YEAR,
         weathering_time: clock.weathering_time(),
-        dynamic_time: tracker.dynamic_time,
+        dynamic_time: front_part.dynamic_time,
         motions: tracker.motions,
         final_max_speed: sim.particles().max_speed(),
         final_body_max_speed: final_body_speed,

@@ -255,7 +255,7 @@ pub(super) fn run_recession(
     let mut output_error: Option<RunError> = None;
     let mut first_state_failed = None;
     let mut onset_frames: Vec<OnsetPicture> = Vec::new();
-    let outcome = talus_pfem::recession::recession(&mut sim, &params, |event| {
+    let (outcome, work) = talus_pfem::recession::recession_with_work(&mut sim, &params, |event| {
         let result: Result<(), RunError> = (|| {
             match event {
                 RecessionEvent::State {
@@ -389,8 +389,8 @@ pub(super) fn run_recession(
     let mut summary = Summary::of_run(
         scene,
         &sim,
+        &work,
         stopped.as_ref(),
-        scene.time.dt,
         wall.elapsed().as_secs_f64(),
         area0,
     );

@@ -1,0 +1,185 @@
+//! The failure detection part: which states count as a failure of the body (paper
+//! section 5, DESIGN.md §6).
+
+use crate::error::{PfemError, StepFailure};
+use crate::reduction::FailureCriterion;
+use crate::simulation::Simulation;
+
+/// A detector's judgement of a state that stood.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Judgement {
+    /// The failure index reached, if the detector measures one.
+    pub index: Option<f64>,
+    /// The failure, if the state is one.
+    pub failure: Option<FailureCriterion>,
+}
+
+/// Judges each state: a failure of the body, or not.
+pub trait FailureDetector {
+    /// Starts the search for the next failure on `sim` (the first state, or the body after
+    /// a failure's mass was handled); `false` when nothing is left to measure a failure on.
+    fn start(&mut self, _sim: &Simulation) -> bool {
+        true
+    }
+
+    /// Judges a state that stood.
+    fn stood(&mut self, _sim: &Simulation) -> Judgement {
+        Judgement::default()
+    }
+
+    /// Judges a step that failed: the criterion if the error is a failure of the body, `None`
+    /// if it is one of the run (which then stops).
+    fn no_state(&self, _error: &PfemError) -> Option<FailureCriterion> {
+        None
+    }
+
+    /// The point the detector measures on in `sim`, if any (the crest).
+    fn crest(&self, _sim: &Simulation) -> Option<[f64; 2]> {
+        None
+    }
+
+    /// Whether the detector can declare failures: a time-stepping search then keeps the
+    /// state before each step, for the failure's mechanism.
+    fn watches(&self) -> bool {
+        true
+    }
+}
+
+/// No failure detection: every step error stops the run.
+impl FailureDetector for () {
+    fn watches(&self) -> bool {
+        false
+    }
+}
+
+/// Two detectors at once: a failure if either says so (the first's index and criterion
+/// first).
+impl<A: FailureDetector, B: FailureDetector> FailureDetector for (A, B) {
+    fn start(&mut self, sim: &Simulation) -> bool {
+        let a = self.0.start(sim);
+        let b = self.1.start(sim);
+        a && b
+    }
+
+    fn stood(&mut self, sim: &Simulation) -> Judgement {
+        let a = self.0.stood(sim);
+        let b = self.1.stood(sim);
+        Judgement {
+            index: a.index.or(b.index),
+            failure: a.failure.or(b.failure),
+        }
+    }
+
+    fn no_state(&self, error: &PfemError) -> Option<FailureCriterion> {
+        self.0.no_state(error).or_else(|| self.1.no_state(error))
+    }
+
+    fn crest(&self, sim: &Simulation) -> Option<[f64; 2]> {
+        self.0.crest(sim).or_else(|| self.1.crest(sim))
+    }
+
+    fn watches(&self) -> bool {
+        self.0.watches() || self.1.watches()
+    }
+}
+
+/// A failure when no statically admissible state exists (the program is infeasible), or
+/// when the step would turn the mesh inside out (a mechanism too large to mesh).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Inadmissibility;
+
+impl FailureDetector for Inadmissibility {
+    fn no_state(&self, error: &PfemError) -> Option<FailureCriterion> {
+        match error {
+            PfemError::StepFailed {
+                reason: StepFailure::Solver(status),
+                ..
+            } if status.is_infeasible() => {
+                Some(FailureCriterion::NoAdmissibleState { status: *status })
+            }
+            PfemError::StepFailed {
+                reason: StepFailure::InvertedTriangle { triangle },
+                ..
+            } => Some(FailureCriterion::MeshInverted {
+                triangle: *triangle,
+            }),
+            _ => None,
+        }
+    }
+}
+
+/// The failure index I = d_crest / H (paper section 5): the horizontal displacement of the
+/// crest since the first state that stood in the search, over the cliff height; a failure
+/// at I ≥ `failure_index`. The crest is the free-surface particle on the top level that
+/// lies furthest towards −x (the cliff faces −x), chosen afresh for each search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CrestIndex {
+    /// The threshold I_failure (paper: 3.5 × 10⁻³).
+    pub failure_index: f64,
+    /// The cliff height H (m).
+    pub height: f64,
+    /// The undisturbed top level (m).
+    pub top_level: f64,
+    /// Particles within this distance (m) of the top level count as on it.
+    pub level_tolerance: f64,
+    /// The crest particle of the search under way.
+    pub crest: Option<usize>,
+    /// The crest's x in the search's first standing state (m).
+    pub reference: Option<f64>,
+}
+
+impl CrestIndex {
+    /// A detector of threshold `failure_index` on a cliff of `height` whose top lies at
+    /// `top_level` (± `level_tolerance`).
+    pub fn new(failure_index: f64, height: f64, top_level: f64, level_tolerance: f64) -> Self {
+        Self {
+            failure_index,
+            height,
+            top_level,
+            level_tolerance,
+            crest: None,
+            reference: None,
+        }
+    }
+
+    /// The crest particle of `sim`, if a free-surface particle lies on the top level.
+    pub fn crest_particle(&self, sim: &Simulation) -> Option<usize> {
+        let cells = sim.cells();
+        sim.particles()
+            .position
+            .iter()
+            .enumerate()
+            .filter(|&(k, p)| {
+                cells.is_boundary(k) && (p[1] - self.top_level).abs() <= self.level_tolerance
+            })
+            .min_by(|a, b| a.1[0].total_cmp(&b.1[0]).then(a.0.cmp(&b.0)))
+            .map(|(k, _)| k)
+    }
+}
+
+impl FailureDetector for CrestIndex {
+    fn start(&mut self, sim: &Simulation) -> bool {
+        self.crest = self.crest_particle(sim);
+        self.reference = None;
+        self.crest.is_some()
+    }
+
+    fn stood(&mut self, sim: &Simulation) -> Judgement {
+        let Some(k) = self.crest else {
+            return Judgement::default();
+        };
+        let x = sim.particles().position[k][0];
+        let reference = *self.reference.get_or_insert(x);
+        let index = (x - reference).abs() / self.height;
+        Judgement {
+            index: Some(index),
+            failure: (index >= self.failure_index)
+                .then_some(FailureCriterion::Displacement { index }),
+        }
+    }
+
+    fn crest(&self, sim: &Simulation) -> Option<[f64; 2]> {
+        self.crest_particle(sim)
+            .map(|k| sim.particles().position[k])
+    }
+}

@@ -1,0 +1,406 @@
+//! The search part: which states a campaign solves, one strategy each.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Campaign, CampaignError, Debris, End, FailureDetector, Found, Next, Sink};
+use super::{StateEvent, Weathering};
+use crate::reduction::{FailureCriterion, collapse_mechanism};
+use crate::simulation::{RunStats, Simulation};
+
+/// How a campaign chooses its states.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Search {
+    /// `count` time steps of the simulation's Δt, the weathering advanced over each.
+    Steps {
+        /// The number of steps.
+        count: u64,
+    },
+    /// One quasi-static state per strength decrement, as in the paper's section 5: level
+    /// c_k = c_start − k Δc down to `floor`. States in which every particle would stay
+    /// elastic are skipped exactly: lowering c changes nothing while the current stress lies
+    /// strictly inside every yield surface at the next level (the step from an equilibrated
+    /// state with unchanged loads and an admissible elastic predictor is Δu = 0), so the
+    /// search jumps to the first decrement at which some particle reaches its yield surface
+    /// ([`Weathering::elastic_above`]). The skipped states are counted.
+    Stepping {
+        /// The decrement Δc of the level (Pa), > 0.
+        decrement: f64,
+        /// The lowest level (Pa): the body stands there, the campaign ends.
+        floor: f64,
+    },
+    /// Bisection of the level between one at which the body stands and one at which it
+    /// fails, to `tolerance`. The first state of a search (not yet solved: after a removal
+    /// the body must first find its new equilibrium) is the top of the bracket; if it
+    /// stands it becomes the base, and every trial is one step from that base on a clone.
+    /// Trials do not advance the base, so the bracket is exact, and the onset is a step from
+    /// it.
+    Bisection {
+        /// The width of the final bracket (Pa), > 0.
+        tolerance: f64,
+        /// The bottom of the first bracket (Pa): if the body stands there, the campaign ends.
+        floor: f64,
+    },
+}
+
+/// A trial's verdict: the state stood (with the detector's index), or a failure.
+enum Verdict {
+    Stood {
+        report: crate::StepReport,
+        index: Option<f64>,
+    },
+    /// The state failed; `stood` whether a state exists (the failing one).
+    Failed {
+        criterion: FailureCriterion,
+        index: Option<f64>,
+        stood: bool,
+    },
+}
+
+impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
+    /// Phases 1-3 of one state at `level`: weathers `sim` to it, steps and judges. A failed
+    /// step that the detector does not take for a failure of the body is an error.
+    fn trial(&mut self, sim: &mut Simulation, level: f64) -> Result<Verdict, crate::PfemError> {
+        self.weathering.weather_to(sim, level)?;
+        match sim.step() {
+            Ok(report) => {
+                let j = self.detector.stood(sim);
+                Ok(match j.failure {
+                    Some(criterion) => Verdict::Failed {
+                        criterion,
+                        index: j.index,
+                        stood: true,
+                    },
+                    None => Verdict::Stood {
+                        report,
+                        index: j.index,
+                    },
+                })
+            }
+            Err(e) => match self.detector.no_state(&e) {
+                Some(criterion) => Ok(Verdict::Failed {
+                    criterion,
+                    index: None,
+                    stood: false,
+                }),
+                None => Err(e),
+            },
+        }
+    }
+
+    /// Tells the sink of a state that the run does not keep.
+    fn emit_dropped<K: Sink<W>>(
+        &self,
+        sink: &mut K,
+        sim: &Simulation,
+        failure_index: Option<f64>,
+        failed: bool,
+    ) -> Result<(), CampaignError<K::Error>> {
+        let event = StateEvent {
+            sim,
+            report: None,
+            failure_index,
+            failed,
+            kept: false,
+            last: false,
+            change: None,
+        };
+        sink.state(&event, &self.weathering)
+            .map_err(CampaignError::Sink)
+    }
+
+    /// [`Search::Steps`]: one time step, the weathering advanced over it.
+    pub(super) fn next_step<E>(
+        &mut self,
+        sim: &mut Simulation,
+        count: u64,
+    ) -> Result<Next, CampaignError<E>> {
+        if self.state.steps >= count {
+            return Ok(Next::End(End::Steps));
+        }
+        let dt = sim.params().step.dt;
+        self.weathering.advance(sim, dt)?;
+        let before = self.detector.watches().then(|| sim.clone());
+        let verdict = match sim.step() {
+            Ok(report) => {
+                let j = self.detector.stood(sim);
+                match j.failure {
+                    None => Verdict::Stood {
+                        report,
+                        index: j.index,
+                    },
+                    Some(criterion) => Verdict::Failed {
+                        criterion,
+                        index: j.index,
+                        stood: true,
+                    },
+                }
+            }
+            Err(e) => match (self.detector.no_state(&e), &before) {
+                (Some(criterion), Some(_)) => Verdict::Failed {
+                    criterion,
+                    index: None,
+                    stood: false,
+                },
+                _ => return Err(e.into()),
+            },
+        };
+        self.state.steps += 1;
+        let last = self.state.steps >= count;
+        match verdict {
+            Verdict::Stood { report, index } => Ok(Next::Kept {
+                change: self.weathering.observe(sim, dt),
+                report,
+                failure_index: index,
+                last,
+                end: last.then_some(End::Steps),
+            }),
+            Verdict::Failed {
+                criterion, stood, ..
+            } => {
+                let before = before.expect("a watching detector keeps the state before");
+                let failing = stood.then(|| sim.clone());
+                Ok(Next::Failed(Box::new(self.found(
+                    sim,
+                    before,
+                    failing,
+                    sim.time(),
+                    criterion,
+                    false,
+                )?)))
+            }
+        }
+    }
+
+    /// [`Search::Stepping`]: the next state down by Δc, the elastic ones skipped.
+    pub(super) fn next_stepping<K: Sink<W>>(
+        &mut self,
+        sim: &mut Simulation,
+        decrement: f64,
+        floor: f64,
+        sink: &mut K,
+    ) -> Result<Next, CampaignError<K::Error>> {
+        if !self.state.first {
+            let target = self.weathering.elastic_above(sim).max(floor);
+            let s = &mut self.state;
+            if s.next_level > target {
+                // The states c_next, c_next − Δc, … above the target are all the current
+                // state; the first at or below it, c_next − k Δc with
+                // k = ⌈(c_next − target) / Δc⌉, is the next one that can differ.
+                let k = ((s.next_level - target) / decrement).ceil();
+                if k >= 1.0 && k.is_finite() {
+                    s.next_level -= k * decrement;
+                    s.skipped += k as u64;
+                }
+            }
+        }
+        self.state.first = false;
+        let c = self.state.next_level.max(floor);
+        let before = sim.clone();
+        self.state.states += 1;
+        match self.trial(sim, c)? {
+            Verdict::Failed {
+                criterion,
+                index,
+                stood,
+            } => {
+                self.emit_dropped(sink, sim, index, true)?;
+                let failing = stood.then(|| sim.clone());
+                Ok(Next::Failed(Box::new(
+                    self.found(sim, before, failing, c, criterion, true)?,
+                )))
+            }
+            Verdict::Stood { report, index } => {
+                self.state.next_level = c - decrement;
+                let end = (c <= floor).then(|| {
+                    self.state.level = floor;
+                    End::Stable
+                });
+                Ok(Next::Kept {
+                    report,
+                    failure_index: index,
+                    change: None,
+                    last: false,
+                    end,
+                })
+            }
+        }
+    }
+
+    /// One bisection trial at `level` from `base`, on a clone: `Ok(clone)` if it stands,
+    /// `Err(candidate)` if it fails. `keep` if a state that stands becomes the run's; the
+    /// work of a trial whose state is dropped is counted as dropped (that of a failing
+    /// state when a better candidate replaces it).
+    fn decide<K: Sink<W>>(
+        &mut self,
+        base: &Simulation,
+        level: f64,
+        keep: bool,
+        sink: &mut K,
+    ) -> Result<Result<Standing, Candidate>, CampaignError<K::Error>> {
+        let mut t = base.clone();
+        self.state.states += 1;
+        match self.trial(&mut t, level)? {
+            Verdict::Stood { report, index } => {
+                if !keep {
+                    self.drop_work(&t, base);
+                    self.emit_dropped(sink, &t, index, false)?;
+                }
+                Ok(Ok(Standing {
+                    sim: t,
+                    report,
+                    index,
+                }))
+            }
+            Verdict::Failed {
+                criterion,
+                index,
+                stood,
+            } => {
+                if !stood {
+                    self.drop_work(&t, base);
+                }
+                self.emit_dropped(sink, &t, index, true)?;
+                Ok(Err(Candidate {
+                    level,
+                    failing: stood.then_some(t),
+                    criterion,
+                }))
+            }
+        }
+    }
+
+    /// Counts the work `t` did since `base` as dropped (its steps excepted: trials are not
+    /// steps of the run).
+    fn drop_work(&mut self, t: &Simulation, base: &Simulation) {
+        let w = t.stats().since(base.stats());
+        self.state.extra_work = self.state.extra_work.plus(&RunStats {
+            steps: 0,
+            retried_steps: 0,
+            ..w
+        });
+    }
+
+    /// [`Search::Bisection`]: the top of the bracket (the base), or the whole bisection.
+    pub(super) fn next_bisection<K: Sink<W>>(
+        &mut self,
+        sim: &mut Simulation,
+        tolerance: f64,
+        floor: f64,
+        sink: &mut K,
+    ) -> Result<Next, CampaignError<K::Error>> {
+        let c_high = self.state.level;
+        let top = !self.state.bracketed;
+        // The top of the bracket, then the bottom (the floor: if the body stands there, the
+        // campaign is over).
+        let mut fail = match self.decide(sim, if top { c_high } else { floor }, true, sink)? {
+            Ok(s) => {
+                *sim = s.sim;
+                self.state.bracketed = true;
+                if !top {
+                    self.state.level = floor;
+                }
+                return Ok(Next::Kept {
+                    report: s.report,
+                    failure_index: s.index,
+                    change: None,
+                    last: false,
+                    end: (!top).then_some(End::Stable),
+                });
+            }
+            Err(cand) => cand,
+        };
+        let mut stand = c_high;
+        while !top && (stand - fail.level).abs() > tolerance {
+            let mid = 0.5 * (stand + fail.level);
+            match self.decide(sim, mid, false, sink)? {
+                Ok(_) => stand = mid,
+                Err(cand) => {
+                    if let Some(t) = &fail.failing {
+                        self.drop_work(t, sim);
+                    }
+                    fail = cand;
+                }
+            }
+        }
+        // The candidate's step is on the onset's own counters, but it is not a step of the
+        // run.
+        if let Some(t) = &fail.failing {
+            self.state.trial_steps += t.stats().steps - sim.stats().steps;
+        }
+        let before = sim.clone();
+        let found = self.found(sim, before, fail.failing, fail.level, fail.criterion, true)?;
+        Ok(Next::Failed(Box::new(found)))
+    }
+
+    /// The failure at `level` as a [`Found`]: `stood` is the state the failing step started
+    /// from, `failing` the failed state itself (`None` for a collapse, whose mechanism is
+    /// then solved for from `stood`, weathered to `level` first if `weather`). The work of the run's `sim` since `stood` (a failed
+    /// attempt) is counted as dropped when the onset is `stood`.
+    fn found(
+        &mut self,
+        sim: &Simulation,
+        mut stood: Simulation,
+        failing: Option<Simulation>,
+        level: f64,
+        criterion: FailureCriterion,
+        weather: bool,
+    ) -> Result<Found, crate::PfemError> {
+        match failing {
+            Some(f) => {
+                let mechanism = f
+                    .particles()
+                    .position
+                    .iter()
+                    .zip(&stood.particles().position)
+                    .map(|(x, y)| [x[0] - y[0], x[1] - y[1]])
+                    .collect();
+                let plastic_increment = f
+                    .particles()
+                    .plastic_strain
+                    .iter()
+                    .zip(&stood.particles().plastic_strain)
+                    .map(|(a, b)| a - b)
+                    .collect();
+                Ok(Found {
+                    sim: f,
+                    level,
+                    criterion,
+                    mechanism,
+                    plastic_increment,
+                })
+            }
+            None => {
+                self.drop_work(sim, &stood);
+                if weather {
+                    self.weathering.weather_to(&mut stood, level)?;
+                }
+                let (mechanism, work) = collapse_mechanism(&stood)?;
+                self.state.extra_work = self.state.extra_work.plus(&work);
+                let n = mechanism.len();
+                Ok(Found {
+                    sim: stood,
+                    level,
+                    criterion,
+                    mechanism,
+                    plastic_increment: vec![0.0; n],
+                })
+            }
+        }
+    }
+}
+
+/// A bisection trial that stood: its state, report and index.
+struct Standing {
+    sim: Simulation,
+    report: crate::StepReport,
+    index: Option<f64>,
+}
+
+/// A failing trial kept by the bisection: its level, the failed state (`None` for a
+/// collapse) and the criterion.
+struct Candidate {
+    level: f64,
+    failing: Option<Simulation>,
+    criterion: FailureCriterion,
+}
