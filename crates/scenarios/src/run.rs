@@ -1,21 +1,22 @@
 //! Running a scene: the step loop with progress, the series table, ParaView frames, the
 //! summary and the plots (DESIGN.md §8).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use serde::Serialize;
 use talus_pfem::campaign::{Campaign, CampaignError, Keep, NoWeathering, Search, Sink, StateEvent};
 use talus_pfem::{PfemError, Simulation};
 
-use crate::output::{
-    CsvWriter, FieldData, Frame, LinePlot, OutputError, PvdWriter, Series, Style, write_svg,
-};
+use crate::output::{FieldData, Frame, LinePlot, OutputError, Series, Style, write_svg};
 use crate::reference::SlidingBlockReference;
 
 mod front;
+mod output;
 mod plots;
 mod recession;
+
+use output::RunOutput;
 
 use crate::scene::{Benchmark, Scene, SceneError};
 pub use front::{
@@ -357,14 +358,10 @@ pub fn frame(sim: &Simulation) -> Frame {
 /// The outputs of a run without weathering as its campaign goes: the series (every
 /// `series_interval` and the last step), the frames, the benchmark's probe and the progress.
 struct StepSink {
-    series: CsvWriter,
+    output: RunOutput,
     row: Vec<f64>,
     probe: Probe,
-    pvd: Option<PvdWriter>,
-    bar: Option<indicatif::ProgressBar>,
-    frame_interval: f64,
     series_interval: f64,
-    next_frame: f64,
     next_row: f64,
     eps: f64,
     last_row_time: f64,
@@ -398,7 +395,7 @@ impl StepSink {
             force[1],
         ]);
         self.probe.record(sim, &mut self.row);
-        self.series.write_row(&self.row)?;
+        self.output.row(&self.row)?;
         self.last_row_time = sim.time();
         Ok(())
     }
@@ -419,19 +416,9 @@ impl Sink<NoWeathering> for StepSink {
                 }
             }
         }
-        if let Some(w) = self.pvd.as_mut() {
-            let due = self.frame_interval > 0.0 && t + eps >= self.next_frame;
-            if due || e.last {
-                w.add_frame(t, &frame(sim))?;
-            }
-            if self.frame_interval > 0.0 {
-                while self.next_frame <= t + eps {
-                    self.next_frame += self.frame_interval;
-                }
-            }
-        }
+        self.output.scheduled_frame(sim, e.last)?;
         self.step += 1;
-        if let Some(bar) = &self.bar {
+        if let Some(bar) = self.output.progress() {
             bar.set_position(self.step);
             bar.set_message(format!("{:.3} s", sim.time()));
         }
@@ -455,40 +442,25 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
         Some(_) => return recession::run_recession(scene, options, wall, sim),
         None => {}
     }
-    let out = options.out_dir.as_path();
-    std::fs::create_dir_all(out).map_err(|source| RunError::Io {
-        path: out.to_path_buf(),
-        source,
-    })?;
-
     let probe = Probe::new(scene, &sim);
     let mut columns: Vec<&str> = SERIES_COLUMNS.to_vec();
     columns.extend(probe.columns());
     let area0 = sim.area();
     let n_steps = scene.time.steps();
+    let dt = scene.time.dt;
+    let mut output = RunOutput::create(options, &columns, &sim, scene.output.frame_interval, dt)?;
+    output.step_progress(options, n_steps, &scene.info.name, "t = {msg}");
     let mut sink = StepSink {
-        series: CsvWriter::create(out.join("series.csv"), &columns)?,
+        output,
         row: Vec::with_capacity(columns.len()),
         probe,
-        pvd: None,
-        bar: None,
-        frame_interval: scene.output.frame_interval,
         series_interval: scene.output.series_interval,
-        next_frame: scene.output.frame_interval,
         next_row: scene.output.series_interval,
-        eps: 1e-9 * scene.time.dt,
+        eps: 1e-9 * dt,
         last_row_time: 0.0,
         step: 0,
     };
-    if options.frames {
-        let mut w = PvdWriter::new(out, "frames")?;
-        w.add_frame(0.0, &frame(&sim))?;
-        sink.pvd = Some(w);
-    }
     sink.write_row(&sim, None)?;
-    sink.bar = options
-        .progress
-        .then(|| step_bar(n_steps, &scene.info.name, "t = {msg}"));
 
     let mut campaign = Campaign::new(
         NoWeathering,
@@ -501,25 +473,16 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
         Ok(_) => None,
         Err(CampaignError::Pfem(e)) => {
             // The last good state (sub-steps that converged before the failure may have
-            // advanced it) gets its row.
+            // advanced it) gets its row and its frame.
             if sim.time() > sink.last_row_time {
                 sink.write_row(&sim, None)?;
             }
+            sink.output.last_good_state(&sim, sim.time())?;
             Some(e)
         }
         Err(CampaignError::Sink(e)) => return Err(e),
     };
-    if let Some(bar) = &sink.bar {
-        bar.finish_and_clear();
-    }
-    if failure.is_some()
-        && let Some(w) = sink.pvd.as_mut()
-        && w.entries().last().is_none_or(|e| e.0 < sim.time())
-    {
-        // The last good state.
-        w.add_frame(sim.time(), &frame(&sim))?;
-    }
-    drop(sink.series);
+    sink.output.finish_progress();
 
     let mut summary = Summary::of_run(
         scene,
@@ -531,9 +494,9 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
     );
     summary.benchmark = sink.probe.summary(&sim, area0);
     if options.plots {
-        write_plots(out, &summary, &columns)?;
+        write_plots(&sink.output, &summary)?;
     }
-    write_summary(out, &summary)?;
+    sink.output.summary(&summary)?;
     match failure {
         Some(source) => Err(RunError::Stopped {
             time: sim.time(),
@@ -543,31 +506,11 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
     }
 }
 
-/// A progress bar over `n_steps` steps, prefixed with the scene's `name`, its message shown
-/// through `message` (a template part such as `"t = {msg}"`).
-fn step_bar(n_steps: u64, name: &str, message: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(n_steps);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} steps, {message} ({{elapsed}} elapsed, eta {{eta}})"
-        ))
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_prefix(name.to_string());
-    bar
-}
-
-fn write_summary(out: &Path, summary: &Summary) -> Result<(), RunError> {
-    let path = out.join("summary.json");
-    let text = serde_json::to_string_pretty(summary).expect("a summary serialises");
-    std::fs::write(&path, text + "\n").map_err(|source| RunError::Io { path, source })
-}
-
 /// The run's plots from its series: kinetic energy against time, and the benchmark's curve
 /// against its reference.
-fn write_plots(out: &Path, summary: &Summary, columns: &[&str]) -> Result<(), RunError> {
-    let table = crate::output::read_csv(out.join("series.csv"))?;
+fn write_plots(output: &RunOutput, summary: &Summary) -> Result<(), RunError> {
+    let out = output.dir();
+    let table = output.series();
     let col = |name: &str| table.column(name).unwrap_or(&[]);
     let t = col("t");
     let pairs = |y: &[f64]| t.iter().zip(y).map(|(&a, &b)| [a, b]).collect::<Vec<_>>();
@@ -582,7 +525,7 @@ fn write_plots(out: &Path, summary: &Summary, columns: &[&str]) -> Result<(), Ru
         Style::Line,
     ));
     write_svg(out.join("kinetic_energy.svg"), &energy)?;
-    if columns.contains(&"slide_distance") {
+    if table.column("slide_distance").is_some() {
         let plot = LinePlot::new(
             format!("{}: slide distance", summary.scene),
             "t (s)",

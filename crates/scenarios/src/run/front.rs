@@ -20,10 +20,8 @@ use talus_pfem::geometry::Polyline;
 use talus_pfem::reduction::{crest, undisturbed_crest};
 use talus_pfem::{PfemError, Simulation, StepReport};
 
-use super::{RunError, RunOptions, Summary, frame, write_summary};
-use crate::output::{
-    CsvWriter, FieldPlot, LinePlot, PvdWriter, Series, Style, write_field_svg, write_svg,
-};
+use super::{RunError, RunOptions, RunOutput, Summary};
+use crate::output::{FieldPlot, LinePlot, Series, Style, write_field_svg, write_svg};
 use crate::scene::{Scene, WeatheringSpec};
 
 /// The simulated times (s) of the paper's figs. 12 and 13, at which a front run writes its
@@ -325,15 +323,11 @@ struct FrontSink<'a> {
     options: &'a RunOptions,
     geometry: FrontGeometry,
     wall: Instant,
-    series: CsvWriter,
+    output: RunOutput,
     row: Vec<f64>,
-    pvd: Option<PvdWriter>,
-    frame_interval: f64,
-    next_frame: f64,
     eps: f64,
     snapshots: Vec<f64>,
     next_snapshot: usize,
-    bar: Option<indicatif::ProgressBar>,
     step: u64,
     max_speed_in_motion: f64,
     tracker: Tracker,
@@ -378,7 +372,7 @@ impl FrontSink<'_> {
             pen,
             self.wall.elapsed().as_secs_f64(),
         ]);
-        self.series.write_row(&self.row)?;
+        self.output.row(&self.row)?;
         Ok(())
     }
 
@@ -431,17 +425,7 @@ impl FrontSink<'_> {
     ) -> Result<(), RunError> {
         let t = sim.time();
         let eps = self.eps;
-        if let Some(w) = self.pvd.as_mut() {
-            let due = self.frame_interval > 0.0 && t + eps >= self.next_frame;
-            if due || last {
-                w.add_frame(t, &frame(sim))?;
-            }
-            if self.frame_interval > 0.0 {
-                while self.next_frame <= t + eps {
-                    self.next_frame += self.frame_interval;
-                }
-            }
-        }
+        self.output.scheduled_frame(sim, last)?;
         let g = &self.geometry;
         while self.next_snapshot < self.snapshots.len()
             && t + eps >= self.snapshots[self.next_snapshot]
@@ -493,7 +477,7 @@ impl Sink<Front> for FrontSink<'_> {
         self.write_outputs(sim, clock, vmax, e.last)?;
         self.tracker.output_time += t_out.elapsed().as_secs_f64();
         self.step += 1;
-        if let Some(bar) = &self.bar {
+        if let Some(bar) = self.output.progress() {
             bar.set_position(self.step);
             let cr = self
                 .geometry
@@ -542,10 +526,6 @@ pub(super) fn run_front(
         })
         .collect::<Result<_, _>>()?;
     let out = options.out_dir.as_path();
-    std::fs::create_dir_all(out).map_err(|source| RunError::Io {
-        path: out.to_path_buf(),
-        source,
-    })?;
     let (lo, hi) = scene.vertical_extent();
     let height = hi - lo;
     let spacing = scene
@@ -577,6 +557,13 @@ pub(super) fn run_front(
         sim.particles().spacing.iter().sum::<f64>() / sim.particles().len().max(1) as f64;
 
     let t_out = Instant::now();
+    let output = RunOutput::create(
+        options,
+        FRONT_COLUMNS,
+        &sim,
+        scene.output.frame_interval,
+        dt,
+    )?;
     let mut sink = FrontSink {
         options,
         geometry: FrontGeometry {
@@ -589,11 +576,8 @@ pub(super) fn run_front(
             mean_spacing,
         },
         wall,
-        series: CsvWriter::create(out.join("series.csv"), FRONT_COLUMNS)?,
+        output,
         row: Vec::with_capacity(FRONT_COLUMNS.len()),
-        pvd: None,
-        frame_interval: scene.output.frame_interval,
-        next_frame: scene.output.frame_interval,
         eps: 1e-9 * dt,
         snapshots: SNAPSHOT_TIMES
             .iter()
@@ -601,7 +585,6 @@ pub(super) fn run_front(
             .filter(|&t| t <= scene.time.duration + 1e-9 * dt)
             .collect(),
         next_snapshot: 1,
-        bar: None,
         step: 0,
         max_speed_in_motion: 0.0,
         tracker: Tracker {
@@ -613,20 +596,14 @@ pub(super) fn run_front(
             output_time: 0.0,
         },
     };
-    if options.frames {
-        let mut w = PvdWriter::new(out, "frames")?;
-        w.add_frame(0.0, &frame(&sim))?;
-        sink.pvd = Some(w);
-    }
     let pen0 = sink.tracker.max_penetration;
     sink.write_row(&sim, &clock, None, pen0)?;
     if options.plots {
         write_snapshot(out, &sim, 0.0, height, spacing)?;
     }
     sink.tracker.output_time += t_out.elapsed().as_secs_f64();
-    sink.bar = options
-        .progress
-        .then(|| super::step_bar(n_steps, &scene.info.name, "{msg}"));
+    sink.output
+        .step_progress(options, n_steps, &scene.info.name, "{msg}");
 
     let mut campaign = Campaign::new(
         Front::new(weathering, clock),
@@ -640,11 +617,9 @@ pub(super) fn run_front(
         Err(CampaignError::Pfem(e)) => Some(e),
         Err(CampaignError::Sink(e)) => return Err(e),
     };
-    if let Some(bar) = &sink.bar {
-        bar.finish_and_clear();
-    }
+    sink.output.finish_progress();
     let FrontSink {
-        mut pvd,
+        mut output,
         mut tracker,
         geometry,
         ..
@@ -652,11 +627,8 @@ pub(super) fn run_front(
     let front_part = campaign.weathering;
     let clock = front_part.clock;
     let t_out = Instant::now();
-    if failure.is_some()
-        && let Some(w) = pvd.as_mut()
-        && w.entries().last().is_none_or(|e| e.0 < sim.time())
-    {
-        w.add_frame(sim.time(), &frame(&sim))?;
+    if failure.is_some() {
+        output.last_good_state(&sim, sim.time())?;
     }
 
     // The final deposit.
@@ -732,7 +704,7 @@ pub(super) fn run_front(
         },
     });
     if options.plots {
-        write_front_plots(out, &summary)?;
+        write_front_plots(&output, &summary)?;
     }
     tracker.output_time += t_out.elapsed().as_secs_f64();
     let wall_time = wall.elapsed().as_secs_f64();
@@ -744,7 +716,7 @@ pub(super) fn run_front(
         c.other_time =
             (wall_time - c.assembly_time - c.solve_time - c.remesh_time - c.output_time).max(0.0);
     }
-    write_summary(out, &summary)?;
+    output.summary(&summary)?;
     match failure {
         Some(source) => Err(stopped(&sim, source)),
         None => Ok(summary),
@@ -860,8 +832,8 @@ fn write_deposit_plot(
 }
 
 /// The paper's fig. 11 for this run: CR/H against WF/H, from the series.
-fn write_front_plots(out: &Path, summary: &Summary) -> Result<(), RunError> {
-    let table = crate::output::read_csv(out.join("series.csv"))?;
+fn write_front_plots(output: &RunOutput, summary: &Summary) -> Result<(), RunError> {
+    let (out, table) = (output.dir(), output.series());
     let col = |name: &str| table.column(name).unwrap_or(&[]);
     let points: Vec<[f64; 2]> = col("wf_over_h")
         .iter()

@@ -11,9 +11,9 @@ use talus_pfem::recession::{Recession, RecessionEnd, RecessionEvent, RecessionFa
 use talus_pfem::reduction::FailureCriterion;
 use talus_pfem::{PfemError, Simulation};
 
-use super::{RunError, RunOptions, Summary, frame, write_summary};
+use super::{RunError, RunOptions, RunOutput, Summary, frame};
 use crate::limit_analysis::{FailureStep, Profile, SearchOptions, failure_sequence};
-use crate::output::{CsvWriter, FieldData, PvdWriter};
+use crate::output::{CsvWriter, FieldData};
 use crate::scene::{Benchmark, Scene};
 
 /// The columns of `series.csv` of a uniform-weathering run: one row per quasi-static state
@@ -188,10 +188,6 @@ pub(super) fn run_recession(
         .recession_params()?
         .expect("called for uniform-weathering scenes");
     let out = options.out_dir.as_path();
-    std::fs::create_dir_all(out).map_err(|source| RunError::Io {
-        path: out.to_path_buf(),
-        source,
-    })?;
     let g = scene.gravity[0].hypot(scene.gravity[1]);
     let strength = scene
         .materials
@@ -228,23 +224,8 @@ pub(super) fn run_recession(
         friction_deg,
     )?;
 
-    let mut series = CsvWriter::create(out.join("series.csv"), RECESSION_COLUMNS)?;
-    let mut pvd = if options.frames {
-        let mut w = PvdWriter::new(out, "frames")?;
-        w.add_frame(0.0, &frame(&sim))?;
-        Some(w)
-    } else {
-        None
-    };
-    let bar = options.progress.then(|| {
-        let bar = indicatif::ProgressBar::new_spinner();
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{prefix} {spinner} {msg} ({elapsed})")
-                .expect("a valid template"),
-        );
-        bar.set_prefix(scene.info.name.clone());
-        bar
-    });
+    let mut output = RunOutput::create(options, RECESSION_COLUMNS, &sim, 0.0, scene.time.dt)?;
+    output.spinner(options, &scene.info.name);
 
     let area0 = sim.area();
     let mut state = 0u64;
@@ -267,7 +248,7 @@ pub(super) fn run_recession(
                     if first_state_failed.is_none() {
                         first_state_failed = Some(failed);
                     }
-                    series.write_row(&[
+                    output.row(&[
                         state as f64,
                         cohesion,
                         cohesion / gamma_h,
@@ -278,7 +259,7 @@ pub(super) fn run_recession(
                         n_particles as f64,
                         wall.elapsed().as_secs_f64(),
                     ])?;
-                    if let Some(bar) = &bar {
+                    if let Some(bar) = output.progress() {
                         bar.set_message(format!(
                             "failures {n_failures}/{}, state {state}: c = {:.1} kPa, I = {}",
                             params.max_failures,
@@ -289,7 +270,7 @@ pub(super) fn run_recession(
                     }
                 }
                 RecessionEvent::Onset { failure, sim } => {
-                    if let Some(w) = pvd.as_mut() {
+                    if options.frames {
                         let f = frame(sim)
                             .with_field(
                                 "mechanism",
@@ -309,7 +290,7 @@ pub(super) fn run_recession(
                                     failure.onset.failed.iter().map(|&b| i64::from(b)).collect(),
                                 ),
                             );
-                        w.add_frame(state as f64, &f)?;
+                        output.frame(state as f64, &f)?;
                     }
                     let field = onset_field(failure);
                     onset_frames.push(OnsetPicture {
@@ -328,8 +309,8 @@ pub(super) fn run_recession(
                         crest_ratio = (c[0] - crest0) / params.height;
                     }
                     failure_walls.push(wall.elapsed().as_secs_f64());
-                    if let Some(w) = pvd.as_mut() {
-                        w.add_frame(state as f64 + 0.5, &frame(sim))?;
+                    if options.frames {
+                        output.frame(state as f64 + 0.5, &frame(sim))?;
                     }
                     write_outline(
                         &out.join(format!("profile-{}.csv", failure.index)),
@@ -345,21 +326,16 @@ pub(super) fn run_recession(
             output_error = Some(e);
         }
     });
-    if let Some(bar) = &bar {
-        bar.finish_and_clear();
-    }
+    output.finish_progress();
     if let Some(e) = output_error {
         return Err(e);
     }
-    drop(series);
     let (recession, stopped): (Option<Recession>, Option<PfemError>) = match outcome {
         Ok(r) => (Some(r), None),
         Err(e) => (None, Some(e)),
     };
-    if stopped.is_some()
-        && let Some(w) = pvd.as_mut()
-    {
-        w.add_frame(state as f64 + 0.75, &frame(&sim))?;
+    if stopped.is_some() {
+        output.last_good_state(&sim, state as f64 + 0.75)?;
     }
     write_outline(&out.join("profile.csv"), &outline(&sim))?;
 
@@ -428,7 +404,7 @@ pub(super) fn run_recession(
             &onset_frames,
         )?;
     }
-    write_summary(out, &summary)?;
+    output.summary(&summary)?;
     match stopped {
         Some(source) => Err(RunError::Stopped {
             time: sim.time(),

@@ -1,0 +1,167 @@
+//! The outputs every run writes, once for all campaigns: the output folder, the series (on
+//! disk and in memory, for the plots), the ParaView frames with their schedule, the progress
+//! bar, the last good state and the summary. A campaign brings its own columns.
+
+use std::path::{Path, PathBuf};
+
+use talus_pfem::Simulation;
+
+use super::{RunError, RunOptions, Summary, frame};
+use crate::output::{CsvWriter, Frame, PvdWriter, SeriesTable};
+
+/// A run's output sink.
+pub(super) struct RunOutput {
+    out: PathBuf,
+    series: CsvWriter,
+    table: SeriesTable,
+    pvd: Option<PvdWriter>,
+    frame_interval: f64,
+    next_frame: f64,
+    eps: f64,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl RunOutput {
+    /// Creates the output folder and `series.csv` with `columns`, and writes the first frame
+    /// of `sim` (if frames are asked for). Frames are then due every `frame_interval` of
+    /// simulated time (0: only the last), to within a part in 10⁹ of the step `dt`.
+    pub fn create(
+        options: &RunOptions,
+        columns: &[&str],
+        sim: &Simulation,
+        frame_interval: f64,
+        dt: f64,
+    ) -> Result<Self, RunError> {
+        let out = options.out_dir.clone();
+        std::fs::create_dir_all(&out).map_err(|source| RunError::Io {
+            path: out.clone(),
+            source,
+        })?;
+        let series = CsvWriter::create(out.join("series.csv"), columns)?;
+        let pvd = if options.frames {
+            let mut w = PvdWriter::new(&out, "frames")?;
+            w.add_frame(0.0, &frame(sim))?;
+            Some(w)
+        } else {
+            None
+        };
+        Ok(Self {
+            out,
+            series,
+            table: SeriesTable {
+                names: columns.iter().map(|c| c.to_string()).collect(),
+                columns: vec![Vec::new(); columns.len()],
+            },
+            pvd,
+            frame_interval,
+            next_frame: frame_interval,
+            eps: 1e-9 * dt,
+            bar: None,
+        })
+    }
+
+    /// The output folder.
+    pub fn dir(&self) -> &Path {
+        &self.out
+    }
+
+    /// The series so far.
+    pub fn series(&self) -> &SeriesTable {
+        &self.table
+    }
+
+    /// Writes one row of the series (and keeps it).
+    pub fn row(&mut self, row: &[f64]) -> Result<(), RunError> {
+        self.series.write_row(row)?;
+        for (c, &v) in self.table.columns.iter_mut().zip(row) {
+            c.push(v);
+        }
+        Ok(())
+    }
+
+    /// Writes `frame` labelled `time`, if frames are asked for.
+    pub fn frame(&mut self, time: f64, frame: &Frame) -> Result<(), RunError> {
+        if let Some(w) = self.pvd.as_mut() {
+            w.add_frame(time, frame)?;
+        }
+        Ok(())
+    }
+
+    /// Writes the frame of `sim` if one is due at its time, or if it is the `last` state.
+    pub fn scheduled_frame(&mut self, sim: &Simulation, last: bool) -> Result<(), RunError> {
+        let Some(w) = self.pvd.as_mut() else {
+            return Ok(());
+        };
+        let (t, eps) = (sim.time(), self.eps);
+        let due = self.frame_interval > 0.0 && t + eps >= self.next_frame;
+        if due || last {
+            w.add_frame(t, &frame(sim))?;
+        }
+        if self.frame_interval > 0.0 {
+            while self.next_frame <= t + eps {
+                self.next_frame += self.frame_interval;
+            }
+        }
+        Ok(())
+    }
+
+    /// After a stop: the last good state `sim` as a final frame labelled `time`, unless a
+    /// frame at or after that label was written already.
+    pub fn last_good_state(&mut self, sim: &Simulation, time: f64) -> Result<(), RunError> {
+        if let Some(w) = self.pvd.as_mut()
+            && w.entries().last().is_none_or(|e| e.0 < time)
+        {
+            w.add_frame(time, &frame(sim))?;
+        }
+        Ok(())
+    }
+
+    /// Shows a progress bar over `n_steps` steps, its message through `message` (a template
+    /// part such as `"t = {msg}"`), if progress is asked for.
+    pub fn step_progress(&mut self, options: &RunOptions, n_steps: u64, name: &str, message: &str) {
+        self.bar = options.progress.then(|| {
+            let bar = indicatif::ProgressBar::new(n_steps);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(&format!(
+                    "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} steps, {message} ({{elapsed}} elapsed, eta {{eta}})"
+                ))
+                .expect("a valid template")
+                .progress_chars("=> "),
+            );
+            bar.set_prefix(name.to_string());
+            bar
+        });
+    }
+
+    /// Shows a spinner (for a run of unknown length), if progress is asked for.
+    pub fn spinner(&mut self, options: &RunOptions, name: &str) {
+        self.bar = options.progress.then(|| {
+            let bar = indicatif::ProgressBar::new_spinner();
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{prefix} {spinner} {msg} ({elapsed})")
+                    .expect("a valid template"),
+            );
+            bar.set_prefix(name.to_string());
+            bar
+        });
+    }
+
+    /// The progress bar, if shown.
+    pub fn progress(&self) -> Option<&indicatif::ProgressBar> {
+        self.bar.as_ref()
+    }
+
+    /// Clears the progress bar.
+    pub fn finish_progress(&mut self) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+    }
+
+    /// Writes `summary.json`.
+    pub fn summary(&self, summary: &Summary) -> Result<(), RunError> {
+        let path = self.out.join("summary.json");
+        let text = serde_json::to_string_pretty(summary).expect("a summary serialises");
+        std::fs::write(&path, text + "\n").map_err(|source| RunError::Io { path, source })
+    }
+}
