@@ -71,67 +71,47 @@ pub struct CaseResult {
     pub max_penetration: f64,
 }
 
-#[derive(Debug)]
-struct Options {
+/// The options of `cargo xtask bench-suite` (see the module documentation).
+#[derive(Debug, clap::Args)]
+pub struct Options {
+    /// Runs per case; the median is reported.
+    #[arg(long, default_value_t = 3, value_parser = positive)]
     repeat: usize,
+    /// Fewer sliding-block spacings, one run each, the cliff's coarse mesh only.
+    #[arg(long)]
     quick: bool,
+    /// Leaves out the uniformly weathering cliff.
+    #[arg(long)]
     skip_cliff: bool,
+    /// Adds the very fine stepping cases of the cliff (hours).
+    #[arg(long)]
     cliff_very_fine_stepping: bool,
+    /// Leaves out the `#[ignore]`d tests.
+    #[arg(long)]
     skip_ignored: bool,
+    /// Leaves out the weathering front.
+    #[arg(long)]
     skip_front: bool,
+    /// The front's three κ on the coarse mesh for the full 16 s.
+    #[arg(long)]
     front_coarse: bool,
+    /// Reads a front case's completed earlier run from its folder instead of running it.
+    #[arg(long)]
     front_reuse: bool,
+    /// Front cases run at once.
+    #[arg(long, default_value_t = 1, value_parser = positive)]
     front_jobs: usize,
+    /// Runs of the fine κ = 1.0 front case held against the cost goal (their median).
+    #[arg(long, default_value_t = 1, value_parser = positive)]
     front_cost_runs: usize,
 }
 
-/// The options, for the usage line.
-pub const USAGE: &str = "bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping] [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N] [--front-cost-runs N]";
-
-fn parse(args: &[String]) -> Result<Options> {
-    let mut o = Options {
-        repeat: 3,
-        quick: false,
-        skip_cliff: false,
-        cliff_very_fine_stepping: false,
-        skip_ignored: false,
-        skip_front: false,
-        front_coarse: false,
-        front_reuse: false,
-        front_jobs: 1,
-        front_cost_runs: 1,
-    };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--repeat" => o.repeat = positive(it.next(), "--repeat")?,
-            "--quick" => o.quick = true,
-            "--skip-cliff" => o.skip_cliff = true,
-            "--cliff-very-fine-stepping" => o.cliff_very_fine_stepping = true,
-            "--skip-ignored" => o.skip_ignored = true,
-            "--skip-front" => o.skip_front = true,
-            "--front-coarse" => o.front_coarse = true,
-            "--front-reuse" => o.front_reuse = true,
-            "--front-jobs" => o.front_jobs = positive(it.next(), "--front-jobs")?,
-            "--front-cost-runs" => {
-                o.front_cost_runs = positive(it.next(), "--front-cost-runs")?;
-            }
-            other => bail!("bench-suite: unknown option {other} (usage: {USAGE})"),
-        }
+/// A positive count.
+fn positive(value: &str) -> Result<usize, String> {
+    match value.parse::<usize>() {
+        Ok(n) if n > 0 => Ok(n),
+        _ => Err(format!("needs a positive number, got {value}")),
     }
-    Ok(o)
-}
-
-/// The positive count that follows the option `name`.
-fn positive(value: Option<&String>, name: &str) -> Result<usize> {
-    let n: usize = value
-        .with_context(|| format!("{name} needs a number"))?
-        .parse()
-        .with_context(|| format!("{name} needs a positive number"))?;
-    if n == 0 {
-        bail!("{name} needs a positive number");
-    }
-    Ok(n)
 }
 
 fn load(root: &Path, name: &str) -> Result<Scene> {
@@ -212,8 +192,7 @@ fn measure(
 }
 
 /// The suite.
-pub fn bench_suite(root: &Path, args: &[String]) -> Result<()> {
-    let options = parse(args)?;
+pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
     let out = root.join("target/bench-suite");
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let repeat = if options.quick { 1 } else { options.repeat };
@@ -592,20 +571,26 @@ fn append_ignored(out: &Path, text: &str, ok: bool) -> Result<()> {
 mod tests {
     use super::*;
 
-    fn args(a: &[&str]) -> Vec<String> {
-        a.iter().map(|s| s.to_string()).collect()
+    fn parse(a: &[&str]) -> Result<Options, clap::Error> {
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            options: Options,
+        }
+        let all = std::iter::once("bench-suite").chain(a.iter().copied());
+        <Cli as clap::Parser>::try_parse_from(all).map(|c| c.options)
     }
 
     #[test]
     fn counts_are_positive_numbers() {
-        let o = parse(&args(&[
+        let o = parse(&[
             "--repeat",
             "5",
             "--front-jobs",
             "2",
             "--front-cost-runs",
             "3",
-        ]))
+        ])
         .unwrap();
         assert_eq!((o.repeat, o.front_jobs, o.front_cost_runs), (5, 2, 3));
         let o = parse(&[]).unwrap();
@@ -616,8 +601,8 @@ mod tests {
             &["--repeat"],
             &["--front-cost-runs", "0"],
         ] {
-            let e = parse(&args(bad)).unwrap_err();
-            assert!(format!("{e:#}").contains(bad[0]), "{e:#}");
+            let e = parse(bad).unwrap_err();
+            assert!(e.to_string().contains(bad[0]), "{e}");
         }
     }
 }

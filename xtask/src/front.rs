@@ -723,34 +723,18 @@ fn measure_all(
         .collect()
 }
 
-/// `f(0), …, f(n − 1)` on `jobs` threads, each taking the next index as it finishes one
-/// (on the calling thread when `jobs` ≤ 1), in the order of the indices.
+/// `f(0), …, f(n − 1)` on a pool of `jobs` threads (on the calling thread when `jobs` ≤ 1),
+/// in the order of the indices.
 fn in_parallel<T: Send>(n: usize, jobs: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    use rayon::prelude::*;
     if jobs <= 1 {
         return (0..n).map(f).collect();
     }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results = std::sync::Mutex::new((0..n).map(|_| None).collect::<Vec<Option<T>>>());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.min(n) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    if i >= n {
-                        break;
-                    }
-                    let value = f(i);
-                    results.lock().expect("a job panicked")[i] = Some(value);
-                }
-            });
-        }
-    });
-    results
-        .into_inner()
-        .expect("a job panicked")
-        .into_iter()
-        .map(|r| r.expect("every index was taken by a job"))
-        .collect()
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .expect("a thread pool")
+        .install(|| (0..n).into_par_iter().map(&f).collect())
 }
 
 /// Runs one case once and reads its summary and series; with `reuse`, a completed earlier

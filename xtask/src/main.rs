@@ -13,26 +13,34 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{Context, Result, bail};
+use clap::Parser;
 
 mod bench;
 mod cliff;
 mod front;
 mod layers;
 
+/// Project chores for talus.
+#[derive(Debug, Parser)]
+#[command(bin_name = "cargo xtask")]
+enum Cli {
+    /// The same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
+    Ci,
+    /// Checks that no talus crate depends on one above it (DESIGN.md §1).
+    Layers,
+    /// Every benchmark at several accuracy levels.
+    BenchSuite(bench::Options),
+}
+
 fn main() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
     let root = workspace_root();
-    match args.first().map(String::as_str) {
-        Some("ci") => ci(&root),
-        Some("bench-suite") => bench::bench_suite(&root, &args[1..]),
-        Some("layers") => {
+    match Cli::parse() {
+        Cli::Ci => ci(&root),
+        Cli::BenchSuite(options) => bench::bench_suite(&root, &options),
+        Cli::Layers => {
             layers::check(&root)?;
             println!("layering holds");
             Ok(())
-        }
-        _ => {
-            eprintln!("usage: cargo xtask <ci | layers | {}>", bench::USAGE);
-            bail!("unknown or missing command")
         }
     }
 }
