@@ -261,28 +261,25 @@ impl RecessionParams {
 
 /// Runs the sequence of failures of a weathering-limited cliff from the simulation's current
 /// state (usually unstressed: the first state at `start_cohesion` is then the geostatic one),
-/// calling `observe` as it goes, and returns it with the run's work (dropped trials
-/// included, also when the sequence stopped on an error). See the module documentation.
-pub fn recession_with_work(
+/// calling `observe` as it goes. See the module documentation; the run's work, dropped
+/// trials included, is that of [`RecessionParams::campaign`]'s state.
+pub fn recession(
     sim: &mut Simulation,
     params: &RecessionParams,
     observe: impl FnMut(RecessionEvent<'_>),
-) -> (Result<Recession, PfemError>, crate::RunStats) {
-    if let Err(e) = params.validate(sim) {
-        return (Err(e), *sim.stats());
-    }
+) -> Result<Recession, PfemError> {
+    params.validate(sim)?;
     let mut campaign = params.campaign();
     let mut sink = Observer {
         observe,
         failures: Vec::new(),
     };
-    let end = match campaign.run(sim, &mut sink) {
-        Ok(end) => end,
-        Err(CampaignError::Pfem(e)) => return (Err(e), campaign.state.work(sim)),
-        Err(CampaignError::Sink(never)) => match never {},
-    };
+    let end = campaign.run(sim, &mut sink).map_err(|e| match e {
+        CampaignError::Pfem(e) => e,
+        CampaignError::Sink(never) => match never {},
+    })?;
     let s = &campaign.state;
-    let recession = Recession {
+    Ok(Recession {
         failures: sink.failures,
         end: match end {
             End::MaxFailures => RecessionEnd::MaxFailures,
@@ -292,15 +289,5 @@ pub fn recession_with_work(
         final_cohesion: s.level,
         states: s.total_states,
         skipped_states: s.total_skipped,
-    };
-    (Ok(recession), s.work(sim))
-}
-
-/// As [`recession_with_work`], without the work.
-pub fn recession(
-    sim: &mut Simulation,
-    params: &RecessionParams,
-    observe: impl FnMut(RecessionEvent<'_>),
-) -> Result<Recession, PfemError> {
-    recession_with_work(sim, params, observe).0
+    })
 }

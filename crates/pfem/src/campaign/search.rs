@@ -58,11 +58,21 @@ enum Verdict {
 }
 
 impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
-    /// Phases 1-3 of one state at `level`: weathers `sim` to it, steps and judges. A failed
-    /// step that the detector does not take for a failure of the body is an error.
+    /// Phases 1-3 of one state at `level`: weathers `sim` to it, steps and judges.
     fn trial(&mut self, sim: &mut Simulation, level: f64) -> Result<Verdict, crate::PfemError> {
         self.weathering.weather_to(sim, level)?;
-        match sim.step() {
+        let result = sim.step();
+        self.judge(sim, result)
+    }
+
+    /// Phase 3: the detector's verdict on a step's result. A failed step that the detector
+    /// does not take for a failure of the body is an error.
+    fn judge(
+        &mut self,
+        sim: &Simulation,
+        result: Result<crate::StepReport, crate::PfemError>,
+    ) -> Result<Verdict, crate::PfemError> {
+        match result {
             Ok(report) => {
                 let j = self.detector.stood(sim);
                 Ok(match j.failure {
@@ -121,30 +131,8 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
         let dt = sim.params().step.dt;
         self.weathering.advance(sim, dt)?;
         let before = self.detector.watches().then(|| sim.clone());
-        let verdict = match sim.step() {
-            Ok(report) => {
-                let j = self.detector.stood(sim);
-                match j.failure {
-                    None => Verdict::Stood {
-                        report,
-                        index: j.index,
-                    },
-                    Some(criterion) => Verdict::Failed {
-                        criterion,
-                        index: j.index,
-                        stood: true,
-                    },
-                }
-            }
-            Err(e) => match (self.detector.no_state(&e), &before) {
-                (Some(criterion), Some(_)) => Verdict::Failed {
-                    criterion,
-                    index: None,
-                    stood: false,
-                },
-                _ => return Err(e.into()),
-            },
-        };
+        let result = sim.step();
+        let verdict = self.judge(sim, result)?;
         self.state.steps += 1;
         let last = self.state.steps >= count;
         match verdict {
@@ -158,7 +146,13 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
             Verdict::Failed {
                 criterion, stood, ..
             } => {
-                let before = before.expect("a watching detector keeps the state before");
+                let Some(before) = before else {
+                    return Err(crate::error::invalid(
+                        "detector",
+                        "declares a failure but does not watch the steps",
+                    )
+                    .into());
+                };
                 let failing = stood.then(|| sim.clone());
                 Ok(Next::Failed(Box::new(self.found(
                     sim,

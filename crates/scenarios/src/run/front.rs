@@ -210,6 +210,9 @@ pub struct FrontSummary {
 
 /// Everything measured per step that the summary needs.
 struct Tracker {
+    /// Particles and total mass after the geostatic state.
+    particles0: usize,
+    mass0: f64,
     area0: f64,
     max_area_drift: f64,
     max_penetration: f64,
@@ -497,6 +500,70 @@ impl Sink<Front> for FrontSink<'_> {
     }
 }
 
+/// The front part of the summary at the end of the run.
+fn front_summary(
+    sim: &Simulation,
+    front_part: &Front,
+    geometry: &FrontGeometry,
+    tracker: Tracker,
+    stats: &talus_pfem::RunStats,
+    (deposit, deposit_error): (Option<crate::deposit::DepositSummary>, Option<String>),
+) -> FrontSummary {
+    let clock = &front_part.clock;
+    let front = clock.params().front;
+    let height = geometry.height;
+    let area1 = sim.area();
+    let final_body_speed = body_max_speed(sim);
+    FrontSummary {
+        time_scale: clock.params().time_scale,
+        clock: clock.params().clock,
+        front_speed: front.front_speed(),
+        front_speed_per_year: front.front_speed() * talus_pfem::material::SECONDS_PER_YEAR,
+        width: front.width(),
+        height,
+        initial_crest: geometry.crest0,
+        final_front_depth: clock.front_depth(),
+        final_wf_over_h: clock.front_depth() / height,
+        final_crest_retreat_ratio: geometry.crest_ratio(sim),
+        final_real_time: clock.real_time(),
+        final_real_time_years: clock.real_time() / talus_pfem::material::SECONDS_PER_YEAR,
+        weathering_time: clock.weathering_time(),
+        dynamic_time: front_part.dynamic_time,
+        motions: tracker.motions,
+        final_max_speed: sim.particles().max_speed(),
+        final_body_max_speed: final_body_speed,
+        final_kinetic_energy: sim.particles().kinetic_energy(),
+        final_at_rest: final_body_speed < clock.params().motion.stop_speed,
+        snapshots: tracker.snapshots,
+        deposit,
+        deposit_error,
+        balance: BalanceSummary {
+            particles: [tracker.particles0, sim.particles().len()],
+            mass: [tracker.mass0, sim.particles().total_mass()],
+            area: [tracker.area0, area1],
+            area_drift: (area1 - tracker.area0) / tracker.area0,
+            max_area_drift: tracker.max_area_drift,
+            remesh_area_change: stats.remesh_area_change,
+            remesh_area_variation: stats.remesh_area_variation,
+            final_penetration: penetration(sim),
+            max_penetration: tracker.max_penetration,
+            mean_spacing: geometry.mean_spacing,
+        },
+        cost: CostSummary {
+            wall_time: 0.0,
+            assembly_time: stats.assembly_time,
+            solve_time: stats.solve_time,
+            remesh_time: stats.remesh_time,
+            output_time: 0.0,
+            other_time: 0.0,
+            steps: stats.steps,
+            solves: stats.solves,
+            remeshes: stats.remeshes,
+            solver_iterations: stats.solver_iterations,
+        },
+    }
+}
+
 /// Runs a front-weathering scene (see [`super::run`]): a campaign of time steps with the
 /// front's weathering, no failure detection and the debris kept.
 pub(super) fn run_front(
@@ -551,8 +618,6 @@ pub(super) fn run_front(
              cannot be measured"
         ))
     })?;
-    let particles0 = sim.particles().len();
-    let mass0 = sim.particles().total_mass();
     let mean_spacing =
         sim.particles().spacing.iter().sum::<f64>() / sim.particles().len().max(1) as f64;
 
@@ -588,6 +653,8 @@ pub(super) fn run_front(
         step: 0,
         max_speed_in_motion: 0.0,
         tracker: Tracker {
+            particles0: sim.particles().len(),
+            mass0: sim.particles().total_mass(),
             area0: sim.area(),
             max_area_drift: 0.0,
             max_penetration: penetration(&sim),
@@ -620,12 +687,11 @@ pub(super) fn run_front(
     sink.output.finish_progress();
     let FrontSink {
         mut output,
-        mut tracker,
+        tracker,
         geometry,
         ..
     } = sink;
     let front_part = campaign.weathering;
-    let clock = front_part.clock;
     let t_out = Instant::now();
     if failure.is_some() {
         output.last_good_state(&sim, sim.time())?;
@@ -643,8 +709,6 @@ pub(super) fn run_front(
     };
 
     let stats = campaign.state.work(&sim);
-    let area1 = sim.area();
-    let front = clock.params().front;
     let mut summary = Summary::of_run(
         scene,
         &sim,
@@ -653,66 +717,25 @@ pub(super) fn run_front(
         wall.elapsed().as_secs_f64(),
         tracker.area0,
     );
-    let final_pen = penetration(&sim);
-    let final_body_speed = body_max_speed(&sim);
-    summary.front = Some(FrontSummary {
-        time_scale: clock.params().time_scale,
-        clock: clock.params().clock,
-        front_speed: front.front_speed(),
-        front_speed_per_year: front.front_speed() * talus_pfem::material::SECONDS_PER_YEAR,
-        width: front.width(),
-        height,
-        initial_crest: crest0,
-        final_front_depth: clock.front_depth(),
-        final_wf_over_h: clock.front_depth() / height,
-        final_crest_retreat_ratio: geometry.crest_ratio(&sim),
-        final_real_time: clock.real_time(),
-        final_real_time_years: clock.real_time() / talus_pfem::material::SECONDS_PER_YEAR,
-        weathering_time: clock.weathering_time(),
-        dynamic_time: front_part.dynamic_time,
-        motions: tracker.motions,
-        final_max_speed: sim.particles().max_speed(),
-        final_body_max_speed: final_body_speed,
-        final_kinetic_energy: sim.particles().kinetic_energy(),
-        final_at_rest: final_body_speed < clock.params().motion.stop_speed,
-        snapshots: tracker.snapshots,
-        deposit,
-        deposit_error,
-        balance: BalanceSummary {
-            particles: [particles0, sim.particles().len()],
-            mass: [mass0, sim.particles().total_mass()],
-            area: [tracker.area0, area1],
-            area_drift: (area1 - tracker.area0) / tracker.area0,
-            max_area_drift: tracker.max_area_drift,
-            remesh_area_change: stats.remesh_area_change,
-            remesh_area_variation: stats.remesh_area_variation,
-            final_penetration: final_pen,
-            max_penetration: tracker.max_penetration,
-            mean_spacing,
-        },
-        cost: CostSummary {
-            wall_time: 0.0,
-            assembly_time: stats.assembly_time,
-            solve_time: stats.solve_time,
-            remesh_time: stats.remesh_time,
-            output_time: 0.0,
-            other_time: 0.0,
-            steps: stats.steps,
-            solves: stats.solves,
-            remeshes: stats.remeshes,
-            solver_iterations: stats.solver_iterations,
-        },
-    });
+    let output_time = tracker.output_time;
+    summary.front = Some(front_summary(
+        &sim,
+        &front_part,
+        &geometry,
+        tracker,
+        &stats,
+        (deposit, deposit_error),
+    ));
     if options.plots {
         write_front_plots(&output, &summary)?;
     }
-    tracker.output_time += t_out.elapsed().as_secs_f64();
+    let output_time = output_time + t_out.elapsed().as_secs_f64();
     let wall_time = wall.elapsed().as_secs_f64();
     summary.wall_time = wall_time;
     if let Some(f) = summary.front.as_mut() {
         let c = &mut f.cost;
         c.wall_time = wall_time;
-        c.output_time = tracker.output_time;
+        c.output_time = output_time;
         c.other_time =
             (wall_time - c.assembly_time - c.solve_time - c.remesh_time - c.output_time).max(0.0);
     }

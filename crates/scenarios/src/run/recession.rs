@@ -6,10 +6,11 @@ use std::path::Path;
 use std::time::Instant;
 
 use serde::Serialize;
+use talus_pfem::Simulation;
+use talus_pfem::campaign::{CampaignError, End, Sink, StateEvent, UniformWeathering};
 use talus_pfem::geometry::boundary_loops;
-use talus_pfem::recession::{Recession, RecessionEnd, RecessionEvent, RecessionFailure};
+use talus_pfem::recession::RecessionFailure;
 use talus_pfem::reduction::FailureCriterion;
-use talus_pfem::{PfemError, Simulation};
 
 use super::{RunError, RunOptions, RunOutput, Summary, frame};
 use crate::limit_analysis::{FailureStep, Profile, SearchOptions, failure_sequence};
@@ -228,136 +229,55 @@ pub(super) fn run_recession(
     output.spinner(options, &scene.info.name);
 
     let area0 = sim.area();
-    let mut state = 0u64;
-    let mut n_failures = 0usize;
-    let mut crest_ratio = 0.0;
-    let mut n_particles = sim.particles().len();
-    let mut failure_walls: Vec<f64> = Vec::new();
-    let mut output_error: Option<RunError> = None;
-    let mut first_state_failed = None;
-    let mut onset_frames: Vec<OnsetPicture> = Vec::new();
-    let (outcome, work) = talus_pfem::recession::recession_with_work(&mut sim, &params, |event| {
-        let result: Result<(), RunError> = (|| {
-            match event {
-                RecessionEvent::State {
-                    cohesion,
-                    failure_index,
-                    failed,
-                } => {
-                    state += 1;
-                    if first_state_failed.is_none() {
-                        first_state_failed = Some(failed);
-                    }
-                    output.row(&[
-                        state as f64,
-                        cohesion,
-                        cohesion / gamma_h,
-                        failure_index.unwrap_or(f64::NAN),
-                        f64::from(u8::from(failed)),
-                        n_failures as f64,
-                        crest_ratio,
-                        n_particles as f64,
-                        wall.elapsed().as_secs_f64(),
-                    ])?;
-                    if let Some(bar) = output.progress() {
-                        bar.set_message(format!(
-                            "failures {n_failures}/{}, state {state}: c = {:.1} kPa, I = {}",
-                            params.max_failures,
-                            cohesion / 1e3,
-                            failure_index.map_or("-".into(), |i| format!("{i:.2e}")),
-                        ));
-                        bar.tick();
-                    }
-                }
-                RecessionEvent::Onset { failure, sim } => {
-                    if options.frames {
-                        let f = frame(sim)
-                            .with_field(
-                                "mechanism",
-                                FieldData::Vector(failure.onset.mechanism.clone()),
-                            )
-                            .with_field(
-                                "mechanism_shear_strain",
-                                FieldData::Scalar(failure.onset.mechanism_shear_strain.clone()),
-                            )
-                            .with_field(
-                                "plastic_strain_increment",
-                                FieldData::Scalar(failure.onset.plastic_strain_increment.clone()),
-                            )
-                            .with_field(
-                                "failed",
-                                FieldData::Int(
-                                    failure.onset.failed.iter().map(|&b| i64::from(b)).collect(),
-                                ),
-                            );
-                        output.frame(state as f64, &f)?;
-                    }
-                    let field = onset_field(failure);
-                    onset_frames.push(OnsetPicture {
-                        index: failure.index,
-                        position: failure.onset.position.clone(),
-                        triangles: failure.onset.triangles.clone(),
-                        field,
-                        plastic: matches!(failure.criterion, FailureCriterion::Displacement { .. }),
-                        failed: failure.onset.failed.clone(),
-                    });
-                }
-                RecessionEvent::Removed { failure, sim } => {
-                    n_failures = failure.index;
-                    n_particles = sim.particles().len();
-                    if let Some(c) = failure.crest_after {
-                        crest_ratio = (c[0] - crest0) / params.height;
-                    }
-                    failure_walls.push(wall.elapsed().as_secs_f64());
-                    if options.frames {
-                        output.frame(state as f64 + 0.5, &frame(sim))?;
-                    }
-                    write_outline(
-                        &out.join(format!("profile-{}.csv", failure.index)),
-                        &outline(sim),
-                    )?;
-                }
-            }
-            Ok(())
-        })();
-        if let Err(e) = result
-            && output_error.is_none()
-        {
-            output_error = Some(e);
-        }
-    });
-    output.finish_progress();
-    if let Some(e) = output_error {
-        return Err(e);
-    }
-    let (recession, stopped): (Option<Recession>, Option<PfemError>) = match outcome {
-        Ok(r) => (Some(r), None),
-        Err(e) => (None, Some(e)),
+    let mut sink = RecessionSink {
+        options,
+        output,
+        wall,
+        gamma_h,
+        crest0,
+        height: params.height,
+        max_failures: params.max_failures,
+        state: 0,
+        n_failures: 0,
+        crest_ratio: 0.0,
+        n_particles: sim.particles().len(),
+        failure_walls: Vec::new(),
+        first_state_failed: None,
+        onset_frames: Vec::new(),
+        failures: Vec::new(),
+    };
+    let mut campaign = params.campaign();
+    let outcome = match params.validate(&sim) {
+        Ok(()) => campaign.run(&mut sim, &mut sink),
+        Err(e) => Err(CampaignError::Pfem(e)),
+    };
+    sink.output.finish_progress();
+    let (end, stopped) = match outcome {
+        Ok(end) => (Some(end), None),
+        Err(CampaignError::Pfem(e)) => (None, Some(e)),
+        Err(CampaignError::Sink(e)) => return Err(e),
     };
     if stopped.is_some() {
-        output.last_good_state(&sim, state as f64 + 0.75)?;
+        sink.output
+            .last_good_state(&sim, sink.state as f64 + 0.75)?;
     }
     write_outline(&out.join("profile.csv"), &outline(&sim))?;
 
-    let failures: Vec<FailureSummary> = recession
-        .as_ref()
-        .map(|r| {
-            r.failures
-                .iter()
-                .zip(&failure_walls)
-                .map(|(f, &w)| {
-                    failure_summary(
-                        f,
-                        crest0,
-                        params.height,
-                        gamma_h,
-                        w,
-                        reference.as_ref().map(|r| &r.0),
-                    )
-                })
-                .collect()
+    let failures: Vec<FailureSummary> = sink
+        .failures
+        .iter()
+        .zip(&sink.failure_walls)
+        .map(|(f, &w)| {
+            failure_summary(
+                f,
+                crest0,
+                params.height,
+                gamma_h,
+                w,
+                reference.as_ref().map(|r| &r.0),
+            )
         })
-        .unwrap_or_default();
+        .collect();
     let (search, decrement) = match params.search {
         talus_pfem::recession::Search::Stepping { decrement } => ("stepping", decrement),
         talus_pfem::recession::Search::Bisection { tolerance } => ("bisection", tolerance),
@@ -365,29 +285,30 @@ pub(super) fn run_recession(
     let mut summary = Summary::of_run(
         scene,
         &sim,
-        &work,
+        &campaign.state.work(&sim),
         stopped.as_ref(),
         wall.elapsed().as_secs_f64(),
         area0,
     );
-    summary.failures = Some(failures);
+    summary.failures = Some(if end.is_some() { failures } else { Vec::new() });
+    let s = &campaign.state;
     summary.recession = Some(RecessionSummary {
         search: search.into(),
         decrement,
         height: params.height,
         unit_weight,
         initial_cohesion: params.start_cohesion,
-        end: match recession.as_ref().map(|r| r.end) {
-            Some(RecessionEnd::MaxFailures) => "max-failures",
-            Some(RecessionEnd::Stable) => "stable",
-            Some(RecessionEnd::Exhausted) => "exhausted",
+        end: match end {
+            Some(End::MaxFailures) => "max-failures",
+            Some(End::Stable) => "stable",
+            Some(End::Exhausted | End::Steps) => "exhausted",
             None => "stopped",
         }
         .into(),
-        final_cohesion: recession.as_ref().map_or(f64::NAN, |r| r.final_cohesion),
-        states: recession.as_ref().map_or(0, |r| r.states),
-        skipped_states: recession.as_ref().map_or(0, |r| r.skipped_states),
-        failed_at_once: first_state_failed.unwrap_or(false),
+        final_cohesion: end.map_or(f64::NAN, |_| s.level),
+        states: end.map_or(0, |_| s.total_states),
+        skipped_states: end.map_or(0, |_| s.total_skipped),
+        failed_at_once: sink.first_state_failed.unwrap_or(false),
         reference: reference.as_ref().map(|(seq, _)| {
             seq.iter()
                 .map(|s| [s.cohesion_ratio, s.crest_retreat_ratio])
@@ -401,16 +322,123 @@ pub(super) fn run_recession(
             &summary,
             &outline(&sim),
             reference.as_ref().map(|r| (&r.0[..], crest0)),
-            &onset_frames,
+            &sink.onset_frames,
         )?;
     }
-    output.summary(&summary)?;
+    sink.output.summary(&summary)?;
     match stopped {
         Some(source) => Err(RunError::Stopped {
             time: sim.time(),
             source,
         }),
         None => Ok(summary),
+    }
+}
+
+/// The outputs of a uniform-weathering run as its campaign goes: one row per state (or
+/// bisection trial), the onset and removal frames, the profiles and the progress.
+struct RecessionSink<'a> {
+    options: &'a RunOptions,
+    output: RunOutput,
+    wall: Instant,
+    /// γH (Pa).
+    gamma_h: f64,
+    /// The initial crest's x (m).
+    crest0: f64,
+    height: f64,
+    max_failures: usize,
+    /// States and trials so far.
+    state: u64,
+    n_failures: usize,
+    /// CR / H after the last removal.
+    crest_ratio: f64,
+    n_particles: usize,
+    /// The wall time of each removal (s).
+    failure_walls: Vec<f64>,
+    first_state_failed: Option<bool>,
+    onset_frames: Vec<OnsetPicture>,
+    failures: Vec<RecessionFailure>,
+}
+
+impl Sink<UniformWeathering> for RecessionSink<'_> {
+    type Error = RunError;
+
+    fn state(&mut self, e: &StateEvent<'_>, w: &UniformWeathering) -> Result<(), RunError> {
+        let cohesion = w.cohesion;
+        self.state += 1;
+        self.first_state_failed.get_or_insert(e.failed);
+        self.output.row(&[
+            self.state as f64,
+            cohesion,
+            cohesion / self.gamma_h,
+            e.failure_index.unwrap_or(f64::NAN),
+            f64::from(u8::from(e.failed)),
+            self.n_failures as f64,
+            self.crest_ratio,
+            self.n_particles as f64,
+            self.wall.elapsed().as_secs_f64(),
+        ])?;
+        if let Some(bar) = self.output.progress() {
+            bar.set_message(format!(
+                "failures {}/{}, state {}: c = {:.1} kPa, I = {}",
+                self.n_failures,
+                self.max_failures,
+                self.state,
+                cohesion / 1e3,
+                e.failure_index.map_or("-".into(), |i| format!("{i:.2e}")),
+            ));
+            bar.tick();
+        }
+        Ok(())
+    }
+
+    fn onset(&mut self, failure: &RecessionFailure, sim: &Simulation) -> Result<(), RunError> {
+        if self.options.frames {
+            let onset = &failure.onset;
+            let f = frame(sim)
+                .with_field("mechanism", FieldData::Vector(onset.mechanism.clone()))
+                .with_field(
+                    "mechanism_shear_strain",
+                    FieldData::Scalar(onset.mechanism_shear_strain.clone()),
+                )
+                .with_field(
+                    "plastic_strain_increment",
+                    FieldData::Scalar(onset.plastic_strain_increment.clone()),
+                )
+                .with_field(
+                    "failed",
+                    FieldData::Int(onset.failed.iter().map(|&b| i64::from(b)).collect()),
+                );
+            self.output.frame(self.state as f64, &f)?;
+        }
+        self.onset_frames.push(OnsetPicture {
+            index: failure.index,
+            position: failure.onset.position.clone(),
+            triangles: failure.onset.triangles.clone(),
+            field: onset_field(failure),
+            plastic: matches!(failure.criterion, FailureCriterion::Displacement { .. }),
+            failed: failure.onset.failed.clone(),
+        });
+        Ok(())
+    }
+
+    fn removed(&mut self, failure: &RecessionFailure, sim: &Simulation) -> Result<(), RunError> {
+        self.n_failures = failure.index;
+        self.n_particles = sim.particles().len();
+        if let Some(c) = failure.crest_after {
+            self.crest_ratio = (c[0] - self.crest0) / self.height;
+        }
+        self.failure_walls.push(self.wall.elapsed().as_secs_f64());
+        if self.options.frames {
+            self.output.frame(self.state as f64 + 0.5, &frame(sim))?;
+        }
+        let dir = self.output.dir();
+        write_outline(
+            &dir.join(format!("profile-{}.csv", failure.index)),
+            &outline(sim),
+        )?;
+        self.failures.push(failure.clone());
+        Ok(())
     }
 }
 
