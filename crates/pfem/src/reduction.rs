@@ -161,12 +161,26 @@ fn crest_among(
     tolerance: f64,
     keep: impl Fn(usize) -> bool,
 ) -> Option<[f64; 2]> {
+    crest_particle_among(sim, level, tolerance, keep).map(|k| sim.particles().position[k])
+}
+
+/// The index of the particle [`crest`] finds (the lowest index among equals).
+pub fn crest_particle(sim: &Simulation, level: f64, tolerance: f64) -> Option<usize> {
+    crest_particle_among(sim, level, tolerance, |_| true)
+}
+
+fn crest_particle_among(
+    sim: &Simulation,
+    level: f64,
+    tolerance: f64,
+    keep: impl Fn(usize) -> bool,
+) -> Option<usize> {
     let cells = sim.cells();
     sim.particles()
         .position
         .iter()
         .enumerate()
         .filter(|&(k, p)| cells.is_boundary(k) && (p[1] - level).abs() <= tolerance && keep(k))
-        .map(|(_, &p)| p)
-        .min_by(|a, b| a[0].total_cmp(&b[0]))
+        .min_by(|a, b| a.1[0].total_cmp(&b.1[0]))
+        .map(|(k, _)| k)
 }

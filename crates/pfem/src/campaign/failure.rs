@@ -144,16 +144,7 @@ impl CrestIndex {
 
     /// The crest particle of `sim`, if a free-surface particle lies on the top level.
     pub fn crest_particle(&self, sim: &Simulation) -> Option<usize> {
-        let cells = sim.cells();
-        sim.particles()
-            .position
-            .iter()
-            .enumerate()
-            .filter(|&(k, p)| {
-                cells.is_boundary(k) && (p[1] - self.top_level).abs() <= self.level_tolerance
-            })
-            .min_by(|a, b| a.1[0].total_cmp(&b.1[0]).then(a.0.cmp(&b.0)))
-            .map(|(k, _)| k)
+        crate::reduction::crest_particle(sim, self.top_level, self.level_tolerance)
     }
 }
 
