@@ -238,3 +238,57 @@ fn pressure_cones_are_no_narrower_than_the_radius_floor() {
         );
     }
 }
+
+#[test]
+fn the_elastic_block_is_one_stress_triple_per_cell() {
+    // Quasi-static and elastic: the stresses and the contact forces are all the program has.
+    let sim = block_on_plane(elastic(2000.0, 1e8, 0.3), false, true, Inertia::QuasiStatic);
+    let cells = sim.cells().areas().iter().filter(|&&a| a > 0.0).count();
+    let (counts, layout) = counts_and_layout(&sim);
+    assert_eq!(layout.stress.unwrap().len(), 3 * cells);
+    let contact = layout.normal.unwrap().len() + layout.shear.map_or(0, |q| q.len());
+    assert_eq!(counts.variables, 3 * cells + contact);
+}
+
+#[test]
+fn the_equilibrium_block_has_a_row_per_free_degree_of_freedom() {
+    let mut sim = block_on_plane(elastic(2000.0, 1e8, 0.3), false, false, Inertia::Dynamic);
+    let n = sim.particles().len();
+    assert_eq!(counts_and_layout(&sim).0.zero_rows, 2 * n);
+    // Fix the bottom row of particles in both directions, and one more in x alone.
+    let bottom: Vec<usize> = (0..n)
+        .filter(|&k| sim.particles().position[k][1].abs() < 1e-9)
+        .collect();
+    assert!(!bottom.is_empty());
+    for &k in &bottom {
+        sim.particles_mut().fixed[k] = [true, true];
+    }
+    let other = (0..n).find(|k| !bottom.contains(k)).unwrap();
+    sim.particles_mut().fixed[other][0] = true;
+    let (counts, layout) = counts_and_layout(&sim);
+    assert_eq!(counts.zero_rows, 2 * n - 2 * bottom.len() - 1);
+    assert_eq!(layout.equilibrium.len(), counts.zero_rows);
+}
+
+#[test]
+fn the_contact_block_has_shear_forces_only_for_laws_with_friction_or_cohesion() {
+    let frictionless = Simulation::new(
+        block_particles([0.0, 0.0], 2.0, 1.0, 0.0, 0.25),
+        vec![elastic(2000.0, 1e8, 0.3)],
+        vec![plane([0.0, 0.0], 0.0, talus_pfem::ContactLaw::Frictionless)],
+        effects(Inertia::Dynamic, true),
+        params(0.01, Scaling::for_body(1.0, 2000.0, G, 0.0)),
+    )
+    .unwrap();
+    let (counts, layout) = counts_and_layout(&frictionless);
+    let contacts = layout.normal.unwrap().len();
+    assert!(contacts > 0);
+    assert!(layout.shear.is_none() && layout.friction.is_none());
+    assert_eq!(counts.nonnegative_rows, contacts, "p ≥ 0 alone");
+    // With friction: a shear force and two friction rows per contact.
+    let sim = block_on_plane(elastic(2000.0, 1e8, 0.3), false, true, Inertia::Dynamic);
+    let (counts, layout) = counts_and_layout(&sim);
+    let contacts = layout.normal.unwrap().len();
+    assert_eq!(layout.shear.unwrap().len(), contacts);
+    assert_eq!(counts.nonnegative_rows, 3 * contacts);
+}

@@ -48,10 +48,14 @@ use std::time::Instant;
 use talus_conic::{
     ConBlock, ProblemBuilder, ProblemCounts, Settings, Solution, SolveStatus, VarBlock, solve,
 };
-use talus_material::{
-    MaterialParams, apex_mean_stress, fixed_pressure_cone_rows, mohr_coulomb_cone_rows,
-};
+use talus_material::MaterialParams;
 use talus_smoothing::SmoothingCells;
+
+mod contact;
+mod elastic;
+mod equilibrium;
+mod inertia;
+mod plasticity;
 
 use crate::boundary::{Contact, RigidBoundary};
 use crate::effects::{Effects, Inertia};
@@ -226,362 +230,200 @@ pub(crate) fn carries_stress(area: f64, mass: f64, density: f64) -> bool {
     area > DEGENERATE_CELL * mass / density
 }
 
-/// Assembles the step's cone program (scaled; see [`crate::scaling`]).
-pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayout), PfemError> {
-    let StepInput {
-        particles,
-        cells,
-        contacts,
-        materials,
-        boundaries,
-        effects,
-        params,
-        held,
-        mean_stress,
-    } = *input;
-    params.validate()?;
-    if let Some(m) = mean_stress
-        && m.len() != particles.len()
+/// What phase 1 of the assembly found: which particles carry stress and which degrees of
+/// freedom carry a row, the contacts that enter, and the counts of each block. Every block
+/// of the program reads it.
+struct Plan<'a> {
+    input: &'a StepInput<'a>,
+    n: usize,
+    dynamic: bool,
+    /// The cell (stress block) of each particle, or [`NONE`].
+    cell_of: Vec<usize>,
+    n_cells: usize,
+    /// The equilibrium row of each degree of freedom, or [`NONE`].
+    row_of: Vec<usize>,
+    n_rows: usize,
+    /// The contacts that enter (none without the contact effect).
+    contacts: &'a [Contact],
+    /// The shear variable of each contact, or [`NONE`].
+    shear_of: Vec<usize>,
+    n_shear: usize,
+    n_plastic: usize,
+    n_cut: usize,
+    /// The reference stress, length and force of the scaling.
+    s_ref: f64,
+    l_ref: f64,
+    f_ref: f64,
+}
+
+impl<'a> Plan<'a> {
+    /// Phase 1: which particles carry stress, which degrees of freedom carry a row.
+    fn new(input: &'a StepInput<'a>) -> Result<Self, PfemError> {
+        let StepInput {
+            particles,
+            cells,
+            contacts,
+            materials,
+            boundaries,
+            effects,
+            params,
+            held,
+            ..
+        } = *input;
+        let n = particles.len();
+        let dynamic = effects.inertia == Inertia::Dynamic;
+        let areas = cells.areas();
+        let mut cell_of = vec![NONE; n];
+        let mut n_cells = 0;
+        for k in 0..n {
+            let density = materials[particles.material[k]].density();
+            if carries_stress(areas[k], particles.mass[k], density) {
+                cell_of[k] = n_cells;
+                n_cells += 1;
+            }
+        }
+        let mut row_of = vec![NONE; 2 * n];
+        let mut n_rows = 0;
+        for k in 0..n {
+            // Quasi-static steps hold particles that carry no stress (in no triangle, or on
+            // a degenerate cell), and those asked to be.
+            let is_held = !dynamic && held.get(k).copied().unwrap_or(false);
+            let active = particles.mass[k] > 0.0 && (dynamic || cell_of[k] != NONE) && !is_held;
+            for d in 0..2 {
+                if active && !particles.fixed[k][d] {
+                    row_of[2 * k + d] = n_rows;
+                    n_rows += 1;
+                }
+            }
+        }
+        if n_rows == 0 {
+            return Err(invalid(
+                "particles",
+                "no particle has a free degree of freedom: there is nothing to solve",
+            ));
+        }
+        let contacts: &[Contact] = if effects.contact { contacts } else { &[] };
+        let mut shear_of = vec![NONE; contacts.len()];
+        let mut n_shear = 0;
+        for (i, c) in contacts.iter().enumerate() {
+            let law = boundaries[c.boundary].law();
+            // |q| ≤ μp + cℓ bounds q (p = 0 unless the contact closes); frictionless contacts
+            // without cohesion have no tangential force at all.
+            if law.friction_coefficient() > 0.0 || law.cohesion() > 0.0 {
+                shear_of[i] = n_shear;
+                n_shear += 1;
+            }
+        }
+        let mut plan = Plan {
+            input,
+            n,
+            dynamic,
+            cell_of,
+            n_cells,
+            row_of,
+            n_rows,
+            contacts,
+            shear_of,
+            n_shear,
+            n_plastic: 0,
+            n_cut: 0,
+            s_ref: params.scaling.stress(),
+            l_ref: params.scaling.length(),
+            f_ref: params.scaling.force(),
+        };
+        plan.n_plastic = (0..n)
+            .filter(|&k| plan.cell_of[k] != NONE && plan.plastic(k))
+            .count();
+        plan.n_cut = (0..n)
+            .filter(|&k| plan.cell_of[k] != NONE && plan.plastic(k) && plan.cut_off(k))
+            .count();
+        Ok(plan)
+    }
+
+    /// The material of particle `k`.
+    fn material(&self, k: usize) -> &MaterialParams {
+        &self.input.materials[self.input.particles.material[k]]
+    }
+}
+
+/// The input's own consistency: one mean stress and one hold flag per particle (if any),
+/// cells for the particles.
+fn check_input(input: &StepInput<'_>) -> Result<(), PfemError> {
+    let n = input.particles.len();
+    input.params.validate()?;
+    if let Some(m) = input.mean_stress
+        && m.len() != n
     {
         return Err(invalid(
             "mean_stress",
-            format!(
-                "one mean stress per particle: {} for {}",
-                m.len(),
-                particles.len()
-            ),
+            format!("one mean stress per particle: {} for {n}", m.len()),
         ));
     }
-    if !held.is_empty() && held.len() != particles.len() {
+    if !input.held.is_empty() && input.held.len() != n {
         return Err(invalid(
             "held",
-            format!(
-                "one flag per particle: {} for {}",
-                held.len(),
-                particles.len()
-            ),
+            format!("one flag per particle: {} for {n}", input.held.len()),
         ));
     }
-    let n = particles.len();
-    if cells.n_nodes() != n {
+    if input.cells.n_nodes() != n {
         return Err(invalid(
             "cells",
-            format!("{} nodes for {n} particles", cells.n_nodes()),
+            format!("{} nodes for {n} particles", input.cells.n_nodes()),
         ));
     }
-    let s_ref = params.scaling.stress();
-    let l_ref = params.scaling.length();
-    let f_ref = params.scaling.force();
-    let dynamic = effects.inertia == Inertia::Dynamic;
-    let (dt, th1, th2) = (params.dt, params.theta1, params.theta2);
-    let g = if effects.gravity {
-        params.gravity
-    } else {
-        [0.0, 0.0]
-    };
+    Ok(())
+}
 
-    // Phase 1: which particles carry stress, which degrees of freedom carry a row.
-    let areas = cells.areas();
-    let mut cell_of = vec![NONE; n];
-    let mut n_cells = 0;
-    for k in 0..n {
-        let density = materials[particles.material[k]].density();
-        if carries_stress(areas[k], particles.mass[k], density) {
-            cell_of[k] = n_cells;
-            n_cells += 1;
-        }
-    }
-    let mut row_of = vec![NONE; 2 * n];
-    let mut n_rows = 0;
-    for k in 0..n {
-        // Quasi-static steps hold particles that carry no stress (in no triangle, or on a
-        // degenerate cell), and those asked to be.
-        let is_held = !dynamic && held.get(k).copied().unwrap_or(false);
-        let active = particles.mass[k] > 0.0 && (dynamic || cell_of[k] != NONE) && !is_held;
-        for d in 0..2 {
-            if active && !particles.fixed[k][d] {
-                row_of[2 * k + d] = n_rows;
-                n_rows += 1;
-            }
-        }
-    }
-    if n_rows == 0 {
-        return Err(invalid(
-            "particles",
-            "no particle has a free degree of freedom: there is nothing to solve",
-        ));
-    }
-    let plastic = |k: usize| -> bool {
-        effects.plasticity && materials[particles.material[k]].mohr_coulomb().is_some()
-    };
-    let n_plastic = (0..n).filter(|&k| cell_of[k] != NONE && plastic(k)).count();
-    // The fixed-pressure cones of non-associated materials, each with a tension cut-off.
-    let fixed_pressure = |k: usize| -> bool {
-        mean_stress.is_some()
-            && materials[particles.material[k]]
-                .mohr_coulomb()
-                .is_some_and(|mc| !mc.is_associated())
-    };
-    let cut_off = |k: usize| -> bool {
-        fixed_pressure(k)
-            && materials[particles.material[k]]
-                .mohr_coulomb()
-                .is_some_and(|mc| mc.sin_friction() > 0.0)
-    };
-    let n_cut = (0..n)
-        .filter(|&k| cell_of[k] != NONE && plastic(k) && cut_off(k))
-        .count();
-    let contacts: &[Contact] = if effects.contact { contacts } else { &[] };
-    let mut shear_of = vec![NONE; contacts.len()];
-    let mut n_shear = 0;
-    let mut n_friction = 0;
-    for (i, c) in contacts.iter().enumerate() {
-        let law = boundaries[c.boundary].law();
-        // |q| ≤ μp + cℓ bounds q (p = 0 unless the contact closes); frictionless contacts
-        // without cohesion have no tangential force at all.
-        let shear = law.friction_coefficient() > 0.0 || law.cohesion() > 0.0;
-        if shear {
-            shear_of[i] = n_shear;
-            n_shear += 1;
-            n_friction += 1;
-        }
-    }
-
-    // Phase 2: declare the blocks.
+/// Assembles the step's cone program (scaled; see [`crate::scaling`]) from the blocks the
+/// scene's effects switch on, one file each under `step/`: the stresses and their
+/// complementary energy (`elastic`), the equilibrium rows (`equilibrium`), the inertial forces
+/// of a dynamic step (`inertia`), the contacts (`contact`) and the yield cones
+/// (`plasticity`).
+pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayout), PfemError> {
+    check_input(input)?;
+    let plan = Plan::new(input)?;
     let mut b = ProblemBuilder::with_capacity(
-        cells.internal_force_nnz() + n_rows + 2 * contacts.len() + 9 * n_plastic + 2 * n_cut,
-        9 * n_cells + n_rows,
+        input.cells.internal_force_nnz()
+            + plan.n_rows
+            + 2 * plan.contacts.len()
+            + 9 * plan.n_plastic
+            + 2 * plan.n_cut,
+        9 * plan.n_cells + plan.n_rows,
     );
-    let stress = (n_cells > 0)
-        .then(|| b.add_variables("stress", 3 * n_cells))
-        .transpose()?;
-    let inertia = (dynamic && n_rows > 0)
-        .then(|| b.add_variables("inertia", n_rows))
-        .transpose()?;
-    let normal = (!contacts.is_empty())
-        .then(|| b.add_variables("contact_normal", contacts.len()))
-        .transpose()?;
-    let shear = (n_shear > 0)
-        .then(|| b.add_variables("contact_shear", n_shear))
-        .transpose()?;
-    let equilibrium = b.add_equalities("equilibrium", n_rows)?;
-    let contact_normal = (!contacts.is_empty())
-        .then(|| b.add_nonnegatives("contact_nonnegative", contacts.len()))
-        .transpose()?;
-    let friction = (n_friction > 0)
-        .then(|| b.add_nonnegatives("friction", 2 * n_friction))
-        .transpose()?;
-    let yield_cones = (n_plastic > 0)
-        .then(|| b.add_second_order_cones("mohr_coulomb", 3, n_plastic))
-        .transpose()?;
-    let tension_cutoffs = (n_cut > 0)
-        .then(|| b.add_nonnegatives("tension_cutoff", n_cut))
-        .transpose()?;
-
-    // Phase 3: complementary energy ½ A_k Δσᵀ C Δσ (eq. A5), scaled by 1/(S L²).
-    if let Some(sv) = stress {
-        for k in 0..n {
-            let c = cell_of[k];
-            if c == NONE {
-                continue;
-            }
-            let compliance = materials[particles.material[k]].elastic().compliance();
-            let w = areas[k] / (l_ref * l_ref) * s_ref;
-            let mut block = [0.0; 9];
-            for r in 0..3 {
-                for q in 0..3 {
-                    block[3 * r + q] = w * compliance[r][q];
-                }
-            }
-            b.add_quadratic_dense(sv, &[3 * c, 3 * c + 1, 3 * c + 2], &block)?;
-            let sn = particles.stress[k];
-            for r in 0..3 {
-                let lin: f64 = (0..3).map(|q| block[3 * r + q] * sn[q] / s_ref).sum();
-                b.add_linear(sv, 3 * c + r, -lin)?;
-            }
-        }
-    }
-
-    // Phase 4: equilibrium rows Bᵀσ + R − Σ(n p + t q) = f̂ (eqs. 17, 19), scaled by 1/F₀.
-    if let Some(sv) = stress {
-        let mut err = None;
-        cells.for_each_internal_force_entry(|dof, col, w| {
-            let row = row_of[dof];
-            let (k, comp) = (col / 3, col % 3);
-            if row != NONE
-                && cell_of[k] != NONE
-                && err.is_none()
-                && let Err(e) =
-                    b.add_coefficient(equilibrium, row, sv, 3 * cell_of[k] + comp, w / l_ref)
-            {
-                err = Some(e);
-            }
-        });
-        if let Some(e) = err {
-            return Err(e.into());
-        }
-    }
-    // Stresses at t_n enter f̃ when θ1 < 1 (eq. 17); a quasi-static step is plain
-    // equilibrium, Bᵀσ = f.
-    let old_internal = (dynamic && th1 < 1.0).then(|| cells.internal_force(&particles.stress));
-    for k in 0..n {
-        let m = particles.mass[k];
-        for d in 0..2 {
-            let row = row_of[2 * k + d];
-            if row == NONE {
-                continue;
-            }
-            let mut rhs = if dynamic {
-                (m * g[d] + m * particles.velocity[k][d] / (th2 * dt)) / th1
-            } else {
-                m * g[d]
-            };
-            if let Some(f) = &old_internal {
-                rhs -= (1.0 - th1) / th1 * f[2 * k + d];
-            }
-            b.add_rhs(equilibrium, row, rhs / f_ref)?;
-            if let Some(rv) = inertia {
-                b.add_coefficient(equilibrium, row, rv, row, 1.0)?;
-                // ½ Δt² θ1 θ2 R²/m (eq. 5 with ρ̂ = ρ/(θ1 θ2)), scaled.
-                b.add_quadratic(rv, row, rv, row, dt * dt * th1 * th2 * s_ref / m)?;
-            }
-        }
-    }
-
-    // Phase 5: contacts (eqs. 18-20).
-    let mut friction_row = 0;
-    for (i, c) in contacts.iter().enumerate() {
-        let pv = normal.expect("contacts have a normal block");
-        let k = c.particle;
-        let t = c.tangent();
-        for d in 0..2 {
-            let row = row_of[2 * k + d];
-            if row == NONE {
-                continue;
-            }
-            b.add_coefficient(equilibrium, row, pv, i, -c.normal[d])?;
-            if shear_of[i] != NONE {
-                let qv = shear.expect("a shear block");
-                b.add_coefficient(equilibrium, row, qv, shear_of[i], -t[d])?;
-            }
-        }
-        let law = boundaries[c.boundary].law();
-        // The gap plus the associated dilation μ ŝ (see the module docs).
-        let mu = law.friction_coefficient();
-        b.add_linear(pv, i, (c.gap + mu * c.slip_estimate) / l_ref)?;
-        b.add_row(
-            contact_normal.expect("a contact block"),
-            i,
-            &[(pv, i, -1.0)],
-            0.0,
-        )?;
-        if let Some(fv) = friction
-            && shear_of[i] != NONE
-        {
-            let qv = shear.expect("a shear block");
-            let q = shear_of[i];
-            // The dynamic rows are eq. 3, divided by θ1: so are the contact forces in them,
-            // and the cohesive bound with them.
-            let cohesion = if c.touches(particles.spacing[k]) {
-                law.cohesion() * c.length / (f_ref * contact_force_factor(input))
-            } else {
-                0.0
-            };
-            // μp + cℓ − q ≥ 0 and μp + cℓ + q ≥ 0, i.e. |q| ≤ μp + cℓ.
-            b.add_row(fv, friction_row, &[(pv, i, -mu), (qv, q, 1.0)], cohesion)?;
-            b.add_row(
-                fv,
-                friction_row + 1,
-                &[(pv, i, -mu), (qv, q, -1.0)],
-                cohesion,
-            )?;
-            friction_row += 2;
-        }
-    }
-
-    // Phase 6: Mohr-Coulomb cones, s = b − Aσ ∈ SOC(3) (DESIGN.md §2). Non-associated
-    // materials: the Davis reduced strength (c* = βc_k, tan φ* = β tan φ), or with mean
-    // stress estimates the fixed-pressure cone and the tension cut-off 2c cot φ − (σxx + σyy)
-    // ≥ 0.
-    if let (Some(sv), Some(yc)) = (stress, yield_cones) {
-        let mut cone = 0;
-        let mut cut = 0;
-        for k in 0..n {
-            let c = cell_of[k];
-            if c == NONE || !plastic(k) {
-                continue;
-            }
-            let mc = materials[particles.material[k]]
-                .mohr_coulomb()
-                .expect("plastic materials have a strength");
-            let (a, rhs) = match mean_stress {
-                Some(mean) if fixed_pressure(k) => {
-                    let (a, mut rhs) = fixed_pressure_cone_rows(
-                        particles.cohesion[k],
-                        mc.sin_friction(),
-                        mc.cos_friction(),
-                        mc.dilation_rad().sin(),
-                        mean[k],
-                    );
-                    // The first entry is 2R at σm = 0: at least twice the floor.
-                    rhs[0] = rhs[0].max(2.0 * params.yield_radius_floor);
-                    (a, rhs)
-                }
-                _ => {
-                    let beta = mc.davis_factor();
-                    let reduced = mc.davis_reduced();
-                    mohr_coulomb_cone_rows(
-                        beta * particles.cohesion[k],
-                        reduced.sin_friction(),
-                        reduced.cos_friction(),
-                    )
-                }
-            };
-            for r in 0..3 {
-                b.add_row(
-                    yc,
-                    3 * cone + r,
-                    &[
-                        (sv, 3 * c, a[r][0]),
-                        (sv, 3 * c + 1, a[r][1]),
-                        (sv, 3 * c + 2, a[r][2]),
-                    ],
-                    rhs[r] / s_ref,
-                )?;
-            }
-            cone += 1;
-            if let Some(tc) = tension_cutoffs
-                && cut_off(k)
-            {
-                let apex =
-                    apex_mean_stress(particles.cohesion[k], mc.sin_friction(), mc.cos_friction());
-                b.add_row(
-                    tc,
-                    cut,
-                    &[(sv, 3 * c, 1.0), (sv, 3 * c + 1, 1.0)],
-                    2.0 * apex / s_ref,
-                )?;
-                cut += 1;
-            }
-        }
-    }
-
+    // Each block declares its variables, then its rows and cones.
+    let stress = elastic::declare(&mut b, &plan)?;
+    let inertia = inertia::declare(&mut b, &plan)?;
+    let (normal, shear) = contact::declare_variables(&mut b, &plan)?;
+    let equilibrium = equilibrium::declare(&mut b, &plan)?;
+    let (contact_normal, friction) = contact::declare_rows(&mut b, &plan)?;
+    let (yield_cones, tension_cutoffs) = plasticity::declare(&mut b, &plan)?;
+    let layout = StepLayout {
+        stress,
+        inertia,
+        normal,
+        shear,
+        equilibrium,
+        contact_normal,
+        friction,
+        yield_cones,
+        tension_cutoffs,
+        cell_of: Vec::new(),
+        row_of: Vec::new(),
+        shear_of: Vec::new(),
+    };
+    elastic::assemble(&mut b, &plan, &layout)?;
+    equilibrium::assemble(&mut b, &plan, &layout)?;
+    inertia::assemble(&mut b, &plan, &layout)?;
+    contact::assemble(&mut b, &plan, &layout)?;
+    plasticity::assemble(&mut b, &plan, &layout)?;
     let problem = b.build()?;
     Ok((
         problem,
         StepLayout {
-            stress,
-            inertia,
-            normal,
-            shear,
-            equilibrium,
-            contact_normal,
-            friction,
-            yield_cones,
-            tension_cutoffs,
-            cell_of,
-            row_of,
-            shear_of,
+            cell_of: plan.cell_of,
+            row_of: plan.row_of,
+            shear_of: plan.shear_of,
+            ..layout
         },
     ))
 }

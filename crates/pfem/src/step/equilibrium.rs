@@ -1,0 +1,75 @@
+//! The equilibrium rows Bᵀσ + R − Σ(n p + t q) = f̂ (paper eqs. 17, 19), two a free node,
+//! scaled by 1/F₀: the internal force and the known right-hand side. The inertial and
+//! contact blocks add their own columns to these rows.
+
+use talus_conic::{ConBlock, ProblemBuilder};
+
+use super::{NONE, Plan, StepLayout};
+use crate::error::PfemError;
+
+/// The equilibrium rows.
+pub(super) fn declare(b: &mut ProblemBuilder, plan: &Plan<'_>) -> Result<ConBlock, PfemError> {
+    Ok(b.add_equalities("equilibrium", plan.n_rows)?)
+}
+
+/// The internal force Bᵀσ and the right-hand side f̂.
+pub(super) fn assemble(
+    b: &mut ProblemBuilder,
+    plan: &Plan<'_>,
+    layout: &StepLayout,
+) -> Result<(), PfemError> {
+    let input = plan.input;
+    let (particles, cells, params) = (input.particles, input.cells, input.params);
+    let equilibrium = layout.equilibrium;
+    if let Some(sv) = layout.stress {
+        let mut err = None;
+        cells.for_each_internal_force_entry(|dof, col, w| {
+            let row = plan.row_of[dof];
+            let (k, comp) = (col / 3, col % 3);
+            if row != NONE
+                && plan.cell_of[k] != NONE
+                && err.is_none()
+                && let Err(e) = b.add_coefficient(
+                    equilibrium,
+                    row,
+                    sv,
+                    3 * plan.cell_of[k] + comp,
+                    w / plan.l_ref,
+                )
+            {
+                err = Some(e);
+            }
+        });
+        if let Some(e) = err {
+            return Err(e.into());
+        }
+    }
+    let (dt, th1, th2) = (params.dt, params.theta1, params.theta2);
+    let g = if input.effects.gravity {
+        params.gravity
+    } else {
+        [0.0, 0.0]
+    };
+    // Stresses at t_n enter f̃ when θ1 < 1 (eq. 17); a quasi-static step is plain
+    // equilibrium, Bᵀσ = f.
+    let old_internal = (plan.dynamic && th1 < 1.0).then(|| cells.internal_force(&particles.stress));
+    for k in 0..plan.n {
+        let m = particles.mass[k];
+        for d in 0..2 {
+            let row = plan.row_of[2 * k + d];
+            if row == NONE {
+                continue;
+            }
+            let mut rhs = if plan.dynamic {
+                (m * g[d] + m * particles.velocity[k][d] / (th2 * dt)) / th1
+            } else {
+                m * g[d]
+            };
+            if let Some(f) = &old_internal {
+                rhs -= (1.0 - th1) / th1 * f[2 * k + d];
+            }
+            b.add_rhs(equilibrium, row, rhs / plan.f_ref)?;
+        }
+    }
+    Ok(())
+}
