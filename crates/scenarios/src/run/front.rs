@@ -461,6 +461,25 @@ impl FrontSink<'_> {
     }
 }
 
+impl FrontSink<'_> {
+    /// The row and the snapshot of the geostatic state, output since `t_out` counted.
+    fn first_state(
+        &mut self,
+        sim: &Simulation,
+        clock: &FrontClock,
+        t_out: Instant,
+    ) -> Result<(), RunError> {
+        let pen0 = self.tracker.max_penetration;
+        self.write_row(sim, clock, None, pen0)?;
+        if self.options.plots {
+            let g = &self.geometry;
+            write_snapshot(&self.options.out_dir, sim, 0.0, g.height, g.spacing)?;
+        }
+        self.tracker.output_time += t_out.elapsed().as_secs_f64();
+        Ok(())
+    }
+}
+
 impl Sink<Front> for FrontSink<'_> {
     type Error = RunError;
 
@@ -564,14 +583,8 @@ fn front_summary(
     }
 }
 
-/// Runs a front-weathering scene (see [`super::run`]): a campaign of time steps with the
-/// front's weathering, no failure detection and the debris kept.
-pub(super) fn run_front(
-    scene: &Scene,
-    options: &RunOptions,
-    wall: Instant,
-    mut sim: Simulation,
-) -> Result<Summary, RunError> {
+/// The front's parameters and exposed surfaces of a front-weathering scene.
+fn front_inputs(scene: &Scene) -> Result<(FrontParams, Vec<Polyline>), RunError> {
     let params: FrontParams = scene
         .weathering
         .as_ref()
@@ -592,7 +605,88 @@ pub(super) fn run_front(
             })
         })
         .collect::<Result<_, _>>()?;
-    let out = options.out_dir.as_path();
+    Ok((params, exposed))
+}
+
+impl<'a> FrontSink<'a> {
+    /// The sink of a front run whose geostatic state is `sim`.
+    fn new(
+        options: &'a RunOptions,
+        geometry: FrontGeometry,
+        wall: Instant,
+        output: RunOutput,
+        scene: &Scene,
+        sim: &Simulation,
+    ) -> Self {
+        let dt = scene.time.dt;
+        FrontSink {
+            options,
+            geometry,
+            wall,
+            output,
+            row: Vec::with_capacity(FRONT_COLUMNS.len()),
+            eps: 1e-9 * dt,
+            snapshots: SNAPSHOT_TIMES
+                .iter()
+                .copied()
+                .filter(|&t| t <= scene.time.duration + 1e-9 * dt)
+                .collect(),
+            next_snapshot: 1,
+            step: 0,
+            max_speed_in_motion: 0.0,
+            tracker: Tracker {
+                particles0: sim.particles().len(),
+                mass0: sim.particles().total_mass(),
+                area0: sim.area(),
+                max_area_drift: 0.0,
+                max_penetration: penetration(sim),
+                motions: Vec::new(),
+                snapshots: Vec::new(),
+                output_time: 0.0,
+            },
+        }
+    }
+}
+
+/// The final deposit (and its plot, fig. 14), or why it could not be analysed.
+fn final_deposit(
+    sim: &Simulation,
+    geometry: &FrontGeometry,
+    options: &RunOptions,
+    scene: &Scene,
+) -> Result<(Option<crate::deposit::DepositSummary>, Option<String>), RunError> {
+    Ok(match geometry.deposit(sim) {
+        Ok(d) => {
+            if options.plots {
+                write_deposit_plot(&options.out_dir, sim, &d, scene, geometry.height)?;
+            }
+            (Some(d.summary()), None)
+        }
+        Err(e) => (None, Some(e.to_string())),
+    })
+}
+
+/// Closes the run's cost: its wall time, the output time, and the rest.
+fn close_cost(summary: &mut Summary, wall_time: f64, output_time: f64) {
+    summary.wall_time = wall_time;
+    if let Some(f) = summary.front.as_mut() {
+        let c = &mut f.cost;
+        c.wall_time = wall_time;
+        c.output_time = output_time;
+        c.other_time =
+            (wall_time - c.assembly_time - c.solve_time - c.remesh_time - c.output_time).max(0.0);
+    }
+}
+
+/// Runs a front-weathering scene (see [`super::run`]): a campaign of time steps with the
+/// front's weathering, no failure detection and the debris kept.
+pub(super) fn run_front(
+    scene: &Scene,
+    options: &RunOptions,
+    wall: Instant,
+    mut sim: Simulation,
+) -> Result<Summary, RunError> {
+    let (params, exposed) = front_inputs(scene)?;
     let (lo, hi) = scene.vertical_extent();
     let height = hi - lo;
     let spacing = scene
@@ -629,46 +723,17 @@ pub(super) fn run_front(
         scene.output.frame_interval,
         dt,
     )?;
-    let mut sink = FrontSink {
-        options,
-        geometry: FrontGeometry {
-            lo,
-            hi,
-            height,
-            spacing,
-            tolerance,
-            crest0,
-            mean_spacing,
-        },
-        wall,
-        output,
-        row: Vec::with_capacity(FRONT_COLUMNS.len()),
-        eps: 1e-9 * dt,
-        snapshots: SNAPSHOT_TIMES
-            .iter()
-            .copied()
-            .filter(|&t| t <= scene.time.duration + 1e-9 * dt)
-            .collect(),
-        next_snapshot: 1,
-        step: 0,
-        max_speed_in_motion: 0.0,
-        tracker: Tracker {
-            particles0: sim.particles().len(),
-            mass0: sim.particles().total_mass(),
-            area0: sim.area(),
-            max_area_drift: 0.0,
-            max_penetration: penetration(&sim),
-            motions: Vec::new(),
-            snapshots: Vec::new(),
-            output_time: 0.0,
-        },
+    let geometry = FrontGeometry {
+        lo,
+        hi,
+        height,
+        spacing,
+        tolerance,
+        crest0,
+        mean_spacing,
     };
-    let pen0 = sink.tracker.max_penetration;
-    sink.write_row(&sim, &clock, None, pen0)?;
-    if options.plots {
-        write_snapshot(out, &sim, 0.0, height, spacing)?;
-    }
-    sink.tracker.output_time += t_out.elapsed().as_secs_f64();
+    let mut sink = FrontSink::new(options, geometry, wall, output, scene, &sim);
+    sink.first_state(&sim, &clock, t_out)?;
     sink.output
         .step_progress(options, n_steps, &scene.info.name, "{msg}");
 
@@ -697,16 +762,7 @@ pub(super) fn run_front(
         output.last_good_state(&sim, sim.time())?;
     }
 
-    // The final deposit.
-    let (deposit, deposit_error) = match geometry.deposit(&sim) {
-        Ok(d) => {
-            if options.plots {
-                write_deposit_plot(out, &sim, &d, scene, height)?;
-            }
-            (Some(d.summary()), None)
-        }
-        Err(e) => (None, Some(e.to_string())),
-    };
+    let deposit = final_deposit(&sim, &geometry, options, scene)?;
 
     let stats = campaign.state.work(&sim);
     let mut summary = Summary::of_run(
@@ -724,21 +780,16 @@ pub(super) fn run_front(
         &geometry,
         tracker,
         &stats,
-        (deposit, deposit_error),
+        deposit,
     ));
     if options.plots {
         write_front_plots(&output, &summary)?;
     }
-    let output_time = output_time + t_out.elapsed().as_secs_f64();
-    let wall_time = wall.elapsed().as_secs_f64();
-    summary.wall_time = wall_time;
-    if let Some(f) = summary.front.as_mut() {
-        let c = &mut f.cost;
-        c.wall_time = wall_time;
-        c.output_time = output_time;
-        c.other_time =
-            (wall_time - c.assembly_time - c.solve_time - c.remesh_time - c.output_time).max(0.0);
-    }
+    close_cost(
+        &mut summary,
+        wall.elapsed().as_secs_f64(),
+        output_time + t_out.elapsed().as_secs_f64(),
+    );
     output.summary(&summary)?;
     match failure {
         Some(source) => Err(stopped(&sim, source)),

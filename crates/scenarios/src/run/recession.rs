@@ -9,8 +9,8 @@ use serde::Serialize;
 use talus_pfem::Simulation;
 use talus_pfem::campaign::{CampaignError, End, Sink, StateEvent, UniformWeathering};
 use talus_pfem::geometry::boundary_loops;
-use talus_pfem::recession::RecessionFailure;
-use talus_pfem::reduction::FailureCriterion;
+use talus_pfem::recession::{RecessionFailure, RecessionParams};
+use talus_pfem::reduction::{FailureCriterion, crest};
 
 use super::{RunError, RunOptions, RunOutput, Summary, frame};
 use crate::limit_analysis::{FailureStep, Profile, SearchOptions, failure_sequence};
@@ -178,6 +178,50 @@ fn write_outline(path: &Path, points: &[[f64; 2]]) -> Result<(), RunError> {
     Ok(())
 }
 
+/// The unit weight γ = ρ |g| (N/m³) and the friction angle (degrees) of the scene's
+/// material with a strength.
+fn strength_of(scene: &Scene) -> (f64, f64) {
+    let g = scene.gravity[0].hypot(scene.gravity[1]);
+    let strength = scene
+        .materials
+        .iter()
+        .find(|m| m.mohr_coulomb.is_some())
+        .expect("validated: a strength material");
+    let friction_deg = strength.mohr_coulomb.expect("found").friction_deg;
+    (strength.density * g, friction_deg)
+}
+
+impl<'a> RecessionSink<'a> {
+    /// The sink of a run of `params` whose cliff is `sim`, of γH = `gamma_h` (Pa), its
+    /// initial crest at x = `crest0`.
+    fn new(
+        options: &'a RunOptions,
+        output: RunOutput,
+        wall: Instant,
+        params: &RecessionParams,
+        (gamma_h, crest0): (f64, f64),
+        sim: &Simulation,
+    ) -> Self {
+        Self {
+            options,
+            output,
+            wall,
+            gamma_h,
+            crest0,
+            height: params.height,
+            max_failures: params.max_failures,
+            state: 0,
+            n_failures: 0,
+            crest_ratio: 0.0,
+            n_particles: sim.particles().len(),
+            failure_walls: Vec::new(),
+            first_state_failed: None,
+            onset_frames: Vec::new(),
+            failures: Vec::new(),
+        }
+    }
+}
+
 /// Runs a uniform-weathering scene (see [`super::run`]).
 pub(super) fn run_recession(
     scene: &Scene,
@@ -189,33 +233,15 @@ pub(super) fn run_recession(
         .recession_params()?
         .expect("called for uniform-weathering scenes");
     let out = options.out_dir.as_path();
-    let g = scene.gravity[0].hypot(scene.gravity[1]);
-    let strength = scene
-        .materials
-        .iter()
-        .find(|m| m.mohr_coulomb.is_some())
-        .expect("validated: a strength material");
-    let unit_weight = strength.density * g;
-    let friction_deg = strength.mohr_coulomb.expect("found").friction_deg;
+    let (unit_weight, friction_deg) = strength_of(scene);
     let gamma_h = unit_weight * params.height;
     // The initial crest: the free-surface particle on the top level furthest towards −x.
-    let cells = sim.cells();
-    let crest0 = sim
-        .particles()
-        .position
-        .iter()
-        .enumerate()
-        .filter(|&(k, p)| {
-            cells.is_boundary(k) && (p[1] - params.top_level).abs() <= params.level_tolerance
-        })
-        .map(|(_, p)| p[0])
-        .fold(f64::INFINITY, f64::min);
-    if !crest0.is_finite() {
+    let Some([crest0, _]) = crest(&sim, params.top_level, params.level_tolerance) else {
         return Err(RunError::Reference(format!(
             "no free-surface particle lies on the top level y = {} m (failure.top_level)",
             params.top_level
         )));
-    }
+    };
     let reference = reference(
         scene,
         params.height,
@@ -229,23 +255,7 @@ pub(super) fn run_recession(
     output.spinner(options, &scene.info.name);
 
     let area0 = sim.area();
-    let mut sink = RecessionSink {
-        options,
-        output,
-        wall,
-        gamma_h,
-        crest0,
-        height: params.height,
-        max_failures: params.max_failures,
-        state: 0,
-        n_failures: 0,
-        crest_ratio: 0.0,
-        n_particles: sim.particles().len(),
-        failure_walls: Vec::new(),
-        first_state_failed: None,
-        onset_frames: Vec::new(),
-        failures: Vec::new(),
-    };
+    let mut sink = RecessionSink::new(options, output, wall, &params, (gamma_h, crest0), &sim);
     let mut campaign = params.campaign();
     let outcome = match params.validate(&sim) {
         Ok(()) => campaign.run(&mut sim, &mut sink),
