@@ -1,8 +1,9 @@
 //! Project chores for talus, run as `cargo xtask <command>`.
 //!
 //! - `ci`: the same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
-//! - `solver-bench [--repeats N] [SCENE …]`: both cone-solver backends on each scene's first
-//!   step program, side by side; writes `target/bench-suite/solver.md` and `solver.json`.
+//! - `solver-bench [--repeats N] [--programs DIR] [SCENE …]`: both cone-solver backends on
+//!   each scene's first step program and on captured programs, side by side; writes
+//!   `target/bench-suite/solver.md`, `solver.json` and `solver.svg`.
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
 //! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
 //!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]`:
@@ -15,6 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{Context, Result, bail};
+use clap::Parser;
 
 mod bench;
 mod cliff;
@@ -22,24 +24,30 @@ mod front;
 mod layers;
 mod solver;
 
+/// Project chores for talus.
+#[derive(Debug, Parser)]
+#[command(bin_name = "cargo xtask")]
+enum Cli {
+    /// The same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
+    Ci,
+    /// Checks that no talus crate depends on one above it (DESIGN.md §1).
+    Layers,
+    /// Every benchmark at several accuracy levels.
+    BenchSuite(bench::Options),
+    /// Both cone-solver backends on the same step programs, side by side.
+    SolverBench(solver::Options),
+}
+
 fn main() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
     let root = workspace_root();
-    match args.first().map(String::as_str) {
-        Some("ci") => ci(&root),
-        Some("bench-suite") => bench::bench_suite(&root, &args[1..]),
-        Some("solver-bench") => solver::solver_bench(&root, &args[1..]),
-        Some("layers") => {
+    match Cli::parse() {
+        Cli::Ci => ci(&root),
+        Cli::BenchSuite(options) => bench::bench_suite(&root, &options),
+        Cli::SolverBench(options) => solver::solver_bench(&root, &options),
+        Cli::Layers => {
             layers::check(&root)?;
             println!("layering holds");
             Ok(())
-        }
-        _ => {
-            eprintln!(
-                "usage: cargo xtask <ci | layers | solver-bench [--repeats N] [SCENE …] | {}>",
-                bench::USAGE
-            );
-            bail!("unknown or missing command")
         }
     }
 }

@@ -13,7 +13,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use serde::Serialize;
 use talus_scenarios::pfem::conic::capture::ProgramFile;
 use talus_scenarios::pfem::conic::{Backend, Problem, Settings, Solution, SolveStatus, solve};
@@ -95,33 +95,26 @@ fn growth_exponent(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-/// Runs the solver comparison. Arguments: `[--repeats N] [--programs DIR] [SCENE …]`.
-pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
-    let mut repeats = 3usize;
-    let mut scenes: Vec<String> = Vec::new();
-    let mut program_dirs: Vec<String> = Vec::new();
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--repeats" => {
-                repeats = it
-                    .next()
-                    .context("--repeats needs a number")?
-                    .parse()
-                    .context("--repeats needs a whole number")?;
-                if repeats == 0 {
-                    bail!("--repeats must be at least 1");
-                }
-            }
-            "--programs" => program_dirs.push(
-                it.next()
-                    .context("--programs needs a folder of captured programs")?
-                    .clone(),
-            ),
-            s if s.starts_with("--") => bail!("unknown option {s}"),
-            s => scenes.push(s.to_owned()),
-        }
-    }
+/// The options of `cargo xtask solver-bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Options {
+    /// Solves of each program per backend; the medians are reported.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
+    repeats: u64,
+    /// A folder of captured programs (`talus run --capture-programs N`), replayed too; may be
+    /// given more than once.
+    #[arg(long = "programs", value_name = "DIR")]
+    program_dirs: Vec<String>,
+    /// Scene files whose first step program is solved; the uniform cliffs from about 900 to
+    /// 15,000 particles when neither scenes nor programs are given.
+    scenes: Vec<String>,
+}
+
+/// Runs the solver comparison.
+pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
+    let repeats = options.repeats as usize;
+    let mut scenes = options.scenes.clone();
+    let program_dirs = &options.program_dirs;
     if scenes.is_empty() && program_dirs.is_empty() {
         scenes = DEFAULT_SCENES.iter().map(|s| (*s).to_owned()).collect();
     }
@@ -142,7 +135,7 @@ pub fn solver_bench(root: &Path, args: &[String]) -> Result<()> {
             scene.solver_settings()?,
         ));
     }
-    for dir in &program_dirs {
+    for dir in program_dirs {
         let mut files: Vec<_> = std::fs::read_dir(dir)
             .with_context(|| format!("reading {dir}"))?
             .filter_map(|e| e.ok().map(|e| e.path()))

@@ -1,20 +1,22 @@
 //! Running a scene: the step loop with progress, the series table, ParaView frames, the
 //! summary and the plots (DESIGN.md §8).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use serde::Serialize;
+use talus_pfem::campaign::{Campaign, CampaignError, Keep, NoWeathering, Search, Sink, StateEvent};
 use talus_pfem::{PfemError, Simulation};
 
-use crate::output::{
-    CsvWriter, FieldData, Frame, LinePlot, OutputError, PvdWriter, Series, Style, write_svg,
-};
+use crate::output::{FieldData, Frame, LinePlot, OutputError, Series, Style, write_svg};
 use crate::reference::SlidingBlockReference;
 
 mod front;
+mod output;
 mod plots;
 mod recession;
+
+use output::RunOutput;
 
 use crate::scene::{Benchmark, Scene, SceneError};
 pub use front::{
@@ -134,17 +136,16 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// The headline numbers every run has, from the simulation's state and counters; the
-    /// benchmark and the recession parts are left empty.
+    /// The headline numbers every run has, from the simulation's state and the run's
+    /// work; the benchmark and the recession parts are left empty.
     fn of_run(
         scene: &Scene,
         sim: &Simulation,
+        stats: &talus_pfem::RunStats,
         stopped: Option<&PfemError>,
-        dt: f64,
         wall_time: f64,
         area0: f64,
     ) -> Self {
-        let stats = *sim.stats();
         Summary {
             scene: scene.info.name.clone(),
             description: scene.info.description.clone(),
@@ -156,7 +157,7 @@ impl Summary {
             failure: stopped.map(|e| e.to_string()),
             particles: sim.particles().len(),
             triangles: sim.triangles().len(),
-            dt,
+            dt: scene.time.dt,
             simulated_time: sim.time(),
             steps: stats.steps,
             solves: stats.solves,
@@ -354,6 +355,77 @@ pub fn frame(sim: &Simulation) -> Frame {
         )
 }
 
+/// The outputs of a run without weathering as its campaign goes: the series (every
+/// `series_interval` and the last step), the frames, the benchmark's probe and the progress.
+struct StepSink {
+    output: RunOutput,
+    row: Vec<f64>,
+    probe: Probe,
+    series_interval: f64,
+    next_row: f64,
+    eps: f64,
+    last_row_time: f64,
+    step: u64,
+}
+
+impl StepSink {
+    /// One row of the series, `report` the step's.
+    fn write_row(
+        &mut self,
+        sim: &Simulation,
+        report: Option<&talus_pfem::StepReport>,
+    ) -> Result<(), RunError> {
+        let p = sim.particles();
+        let c = p.centre_of_mass();
+        let force = sim
+            .boundary_forces()
+            .iter()
+            .fold([0.0, 0.0], |a, f| [a[0] + f[0], a[1] + f[1]]);
+        self.row.clear();
+        self.row.extend([
+            sim.time(),
+            p.kinetic_energy(),
+            p.max_speed(),
+            c[0],
+            c[1],
+            report.map_or(0.0, |r| r.iterations as f64),
+            report.map_or(0.0, |r| f64::from(r.substeps)),
+            report.map_or(0.0, |r| r.contacts as f64),
+            force[0],
+            force[1],
+        ]);
+        self.probe.record(sim, &mut self.row);
+        self.output.row(&self.row)?;
+        self.last_row_time = sim.time();
+        Ok(())
+    }
+}
+
+impl Sink<NoWeathering> for StepSink {
+    type Error = RunError;
+
+    fn state(&mut self, e: &StateEvent<'_>, _w: &NoWeathering) -> Result<(), RunError> {
+        let sim = e.sim;
+        let t = sim.time();
+        let eps = self.eps;
+        if self.series_interval <= 0.0 || t + eps >= self.next_row || e.last {
+            self.write_row(sim, e.report)?;
+            if self.series_interval > 0.0 {
+                while self.next_row <= t + eps {
+                    self.next_row += self.series_interval;
+                }
+            }
+        }
+        self.output.scheduled_frame(sim, e.last)?;
+        self.step += 1;
+        if let Some(bar) = self.output.progress() {
+            bar.set_position(self.step);
+            bar.set_message(format!("{:.3} s", sim.time()));
+        }
+        Ok(())
+    }
+}
+
 /// Runs `scene`, writing `summary.json`, `series.csv`, `frames.pvd` with its `.vtu` frames and
 /// SVG plots into `options.out_dir`.
 ///
@@ -370,133 +442,61 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
         Some(_) => return recession::run_recession(scene, options, wall, sim),
         None => {}
     }
-    let out = options.out_dir.as_path();
-    std::fs::create_dir_all(out).map_err(|source| RunError::Io {
-        path: out.to_path_buf(),
-        source,
-    })?;
-
-    let mut probe = Probe::new(scene, &sim);
+    let probe = Probe::new(scene, &sim);
     let mut columns: Vec<&str> = SERIES_COLUMNS.to_vec();
     columns.extend(probe.columns());
-    let mut series = CsvWriter::create(out.join("series.csv"), &columns)?;
-    let mut pvd = if options.frames {
-        let mut w = PvdWriter::new(out, "frames")?;
-        w.add_frame(0.0, &frame(&sim))?;
-        Some(w)
-    } else {
-        None
-    };
     let area0 = sim.area();
-    let dt = scene.time.dt;
     let n_steps = scene.time.steps();
-    let mut row = Vec::with_capacity(columns.len());
-    let write_row = |sim: &Simulation,
-                     report: Option<&talus_pfem::StepReport>,
-                     probe: &mut Probe,
-                     row: &mut Vec<f64>,
-                     series: &mut CsvWriter|
-     -> Result<(), RunError> {
-        let p = sim.particles();
-        let c = p.centre_of_mass();
-        let force = sim
-            .boundary_forces()
-            .iter()
-            .fold([0.0, 0.0], |a, f| [a[0] + f[0], a[1] + f[1]]);
-        row.clear();
-        row.extend([
-            sim.time(),
-            p.kinetic_energy(),
-            p.max_speed(),
-            c[0],
-            c[1],
-            report.map_or(0.0, |r| r.iterations as f64),
-            report.map_or(0.0, |r| f64::from(r.substeps)),
-            report.map_or(0.0, |r| r.contacts as f64),
-            force[0],
-            force[1],
-        ]);
-        probe.record(sim, row);
-        series.write_row(row)?;
-        Ok(())
+    let dt = scene.time.dt;
+    let mut output = RunOutput::create(options, &columns, &sim, scene.output.frame_interval, dt)?;
+    output.step_progress(options, n_steps, &scene.info.name, "t = {msg}");
+    let mut sink = StepSink {
+        output,
+        row: Vec::with_capacity(columns.len()),
+        probe,
+        series_interval: scene.output.series_interval,
+        next_row: scene.output.series_interval,
+        eps: 1e-9 * dt,
+        last_row_time: 0.0,
+        step: 0,
     };
-    write_row(&sim, None, &mut probe, &mut row, &mut series)?;
-    let mut last_row_time = sim.time();
+    sink.write_row(&sim, None)?;
 
-    let bar = options
-        .progress
-        .then(|| step_bar(n_steps, &scene.info.name, "t = {msg}"));
-    let frame_interval = scene.output.frame_interval;
-    let series_interval = scene.output.series_interval;
-    let mut next_frame = frame_interval;
-    let mut next_row = series_interval;
-    let eps = 1e-9 * dt;
-    let mut failure = None;
-    for i in 0..n_steps {
-        match sim.step() {
-            Ok(report) => {
-                let t = sim.time();
-                let last = i + 1 == n_steps;
-                if series_interval <= 0.0 || t + eps >= next_row || last {
-                    write_row(&sim, Some(&report), &mut probe, &mut row, &mut series)?;
-                    last_row_time = t;
-                    if series_interval > 0.0 {
-                        while next_row <= t + eps {
-                            next_row += series_interval;
-                        }
-                    }
-                }
-                if let Some(w) = pvd.as_mut() {
-                    let due = frame_interval > 0.0 && t + eps >= next_frame;
-                    if due || last {
-                        w.add_frame(t, &frame(&sim))?;
-                    }
-                    if frame_interval > 0.0 {
-                        while next_frame <= t + eps {
-                            next_frame += frame_interval;
-                        }
-                    }
-                }
+    let mut campaign = Campaign::new(
+        NoWeathering,
+        (),
+        Keep,
+        Search::Steps { count: n_steps },
+        0.0,
+    );
+    let failure = match campaign.run(&mut sim, &mut sink) {
+        Ok(_) => None,
+        Err(CampaignError::Pfem(e)) => {
+            // The last good state (sub-steps that converged before the failure may have
+            // advanced it) gets its row and its frame.
+            if sim.time() > sink.last_row_time {
+                sink.write_row(&sim, None)?;
             }
-            Err(e) => {
-                // The last good state (sub-steps that converged before the failure may have
-                // advanced it) gets its row.
-                if sim.time() > last_row_time {
-                    write_row(&sim, None, &mut probe, &mut row, &mut series)?;
-                }
-                failure = Some(e);
-                break;
-            }
+            sink.output.last_good_state(&sim, sim.time())?;
+            Some(e)
         }
-        if let Some(bar) = &bar {
-            bar.set_position(i + 1);
-            bar.set_message(format!("{:.3} s", sim.time()));
-        }
-    }
-    if let Some(bar) = &bar {
-        bar.finish_and_clear();
-    }
-    if failure.is_some()
-        && let Some(w) = pvd.as_mut()
-        && w.entries().last().is_none_or(|e| e.0 < sim.time())
-    {
-        // The last good state.
-        w.add_frame(sim.time(), &frame(&sim))?;
-    }
+        Err(CampaignError::Sink(e)) => return Err(e),
+    };
+    sink.output.finish_progress();
 
     let mut summary = Summary::of_run(
         scene,
         &sim,
+        &campaign.state.work(&sim),
         failure.as_ref(),
-        dt,
         wall.elapsed().as_secs_f64(),
         area0,
     );
-    summary.benchmark = probe.summary(&sim, area0);
+    summary.benchmark = sink.probe.summary(&sim, area0);
     if options.plots {
-        write_plots(out, &summary, &columns)?;
+        write_plots(&sink.output, &summary)?;
     }
-    write_summary(out, &summary)?;
+    sink.output.summary(&summary)?;
     match failure {
         Some(source) => Err(RunError::Stopped {
             time: sim.time(),
@@ -506,31 +506,11 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
     }
 }
 
-/// A progress bar over `n_steps` steps, prefixed with the scene's `name`, its message shown
-/// through `message` (a template part such as `"t = {msg}"`).
-fn step_bar(n_steps: u64, name: &str, message: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(n_steps);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} steps, {message} ({{elapsed}} elapsed, eta {{eta}})"
-        ))
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_prefix(name.to_string());
-    bar
-}
-
-fn write_summary(out: &Path, summary: &Summary) -> Result<(), RunError> {
-    let path = out.join("summary.json");
-    let text = serde_json::to_string_pretty(summary).expect("a summary serialises");
-    std::fs::write(&path, text + "\n").map_err(|source| RunError::Io { path, source })
-}
-
 /// The run's plots from its series: kinetic energy against time, and the benchmark's curve
 /// against its reference.
-fn write_plots(out: &Path, summary: &Summary, columns: &[&str]) -> Result<(), RunError> {
-    let table = crate::output::read_csv(out.join("series.csv"))?;
+fn write_plots(output: &RunOutput, summary: &Summary) -> Result<(), RunError> {
+    let out = output.dir();
+    let table = output.series();
     let col = |name: &str| table.column(name).unwrap_or(&[]);
     let t = col("t");
     let pairs = |y: &[f64]| t.iter().zip(y).map(|(&a, &b)| [a, b]).collect::<Vec<_>>();
@@ -545,7 +525,7 @@ fn write_plots(out: &Path, summary: &Summary, columns: &[&str]) -> Result<(), Ru
         Style::Line,
     ));
     write_svg(out.join("kinetic_energy.svg"), &energy)?;
-    if columns.contains(&"slide_distance") {
+    if table.column("slide_distance").is_some() {
         let plot = LinePlot::new(
             format!("{}: slide distance", summary.scene),
             "t (s)",
