@@ -116,6 +116,7 @@ pub(crate) fn collapse_mechanism(sim: &Simulation) -> Result<(Vec<[f64; 2]>, Run
     let work = RunStats {
         solves: 1,
         solver_iterations: u64::from(r.iterations),
+        solver_fallbacks: u64::from(r.solver_fallback),
         assembly_time: r.assembly_time,
         solve_time: r.solve_time,
         ..Default::default()

@@ -96,6 +96,10 @@ pub struct RunStats {
     pub retried_steps: u64,
     /// Interior-point iterations, summed over all solves.
     pub solver_iterations: u64,
+    /// Solves that the structured backend handed to Clarabel (`[solver] backend =
+    /// "structured"`): a program without its block structure, or a structured solve that
+    /// ended in neither a solution nor a certificate of infeasibility.
+    pub solver_fallbacks: u64,
     /// Remeshes (Delaunay + alpha shape) done.
     pub remeshes: u64,
     /// Wall time assembling programs (s).
@@ -120,6 +124,7 @@ impl RunStats {
             solves: self.solves + other.solves,
             retried_steps: self.retried_steps + other.retried_steps,
             solver_iterations: self.solver_iterations + other.solver_iterations,
+            solver_fallbacks: self.solver_fallbacks + other.solver_fallbacks,
             remeshes: self.remeshes + other.remeshes,
             assembly_time: self.assembly_time + other.assembly_time,
             solve_time: self.solve_time + other.solve_time,
@@ -137,6 +142,7 @@ impl RunStats {
             solves: self.solves - earlier.solves,
             retried_steps: self.retried_steps - earlier.retried_steps,
             solver_iterations: self.solver_iterations - earlier.solver_iterations,
+            solver_fallbacks: self.solver_fallbacks - earlier.solver_fallbacks,
             remeshes: self.remeshes - earlier.remeshes,
             assembly_time: self.assembly_time - earlier.assembly_time,
             solve_time: self.solve_time - earlier.solve_time,
@@ -158,6 +164,8 @@ pub struct StepReport {
     pub substeps: u32,
     /// Interior-point iterations in this step, all attempts included.
     pub iterations: u64,
+    /// Solves of this step that the structured backend handed to Clarabel.
+    pub solver_fallbacks: u64,
     /// The force each rigid boundary exerts on the body at the end of the step (N/m).
     pub boundary_forces: Vec<[f64; 2]>,
     /// The number of potential contacts in the last sub-step.
@@ -406,6 +414,7 @@ impl Simulation {
     pub fn step(&mut self) -> Result<StepReport, PfemError> {
         // Phase 1: remesh when the scene asks for it.
         let remeshes = self.stats.remeshes;
+        let fallbacks = self.stats.solver_fallbacks;
         if self.stats.steps > 0 && self.effects.remesh_before(self.stats.steps, self.moved()) {
             self.remesh()?;
         }
@@ -415,6 +424,7 @@ impl Simulation {
             min_dt: dt,
             substeps: 0,
             iterations: 0,
+            solver_fallbacks: 0,
             boundary_forces: Vec::new(),
             contacts: 0,
             remeshes: 0,
@@ -429,6 +439,7 @@ impl Simulation {
             left = cover.rest;
         }
         report.remeshes = self.stats.remeshes - remeshes;
+        report.solver_fallbacks = self.stats.solver_fallbacks - fallbacks;
         if report.remeshes > 0 {
             report.remesh_area = self.last_remesh_area;
         }
@@ -670,6 +681,7 @@ impl Simulation {
             iterations_total += result.iterations;
             self.stats.solves += 1;
             self.stats.solver_iterations += u64::from(result.iterations);
+            self.stats.solver_fallbacks += u64::from(result.solver_fallback);
             self.stats.assembly_time += result.assembly_time;
             self.stats.solve_time += result.solve_time;
             result.iterations = iterations_total;

@@ -112,6 +112,8 @@ pub struct Summary {
     pub retried_steps: u64,
     /// Interior-point iterations, all solves.
     pub solver_iterations: u64,
+    /// Solves that the structured backend handed to Clarabel (0 with Clarabel itself).
+    pub solver_fallbacks: u64,
     /// Wall time of the whole run, outputs included (s).
     pub wall_time: f64,
     /// Wall time assembling programs (s).
@@ -163,6 +165,7 @@ impl Summary {
             solves: stats.solves,
             retried_steps: stats.retried_steps,
             solver_iterations: stats.solver_iterations,
+            solver_fallbacks: stats.solver_fallbacks,
             wall_time,
             assembly_time: stats.assembly_time,
             solve_time: stats.solve_time,
@@ -314,6 +317,7 @@ pub const SERIES_COLUMNS: &[&str] = &[
     "com_x",
     "com_y",
     "iterations",
+    "solver_fallbacks",
     "substeps",
     "contacts",
     "boundary_force_x",
@@ -389,6 +393,7 @@ impl StepSink {
             c[0],
             c[1],
             report.map_or(0.0, |r| r.iterations as f64),
+            report.map_or(0.0, |r| r.solver_fallbacks as f64),
             report.map_or(0.0, |r| f64::from(r.substeps)),
             report.map_or(0.0, |r| r.contacts as f64),
             force[0],

@@ -168,6 +168,8 @@ pub struct StepResult {
     pub boundary_forces: Vec<[f64; 2]>,
     /// Interior-point iterations.
     pub iterations: u32,
+    /// Whether the structured solver backend fell back to Clarabel for this program.
+    pub solver_fallback: bool,
     /// Wall time spent assembling the program (s).
     pub assembly_time: f64,
     /// Wall time spent in the solver, set-up and factorisations included (s).
@@ -509,6 +511,7 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
         contact_forces,
         boundary_forces,
         iterations: solution.iterations,
+        solver_fallback: solution.fallback,
         assembly_time: 0.0,
         solve_time: solution.setup_time + solution.solve_time,
         counts: ProblemCounts::default(),

@@ -50,6 +50,7 @@ pub const FRONT_COLUMNS: &[&str] = &[
     "area",
     "remeshed",
     "iterations",
+    "solver_fallbacks",
     "substeps",
     "contacts",
     "base_penetration",
@@ -122,6 +123,8 @@ pub struct CostSummary {
     pub remeshes: u64,
     /// Interior-point iterations.
     pub solver_iterations: u64,
+    /// Solves that the structured backend handed to Clarabel.
+    pub solver_fallbacks: u64,
 }
 
 /// The state at one of the paper's frame times (figs. 12-14), measured as the final deposit
@@ -370,6 +373,7 @@ impl FrontSink<'_> {
             sim.area(),
             report.map_or(0.0, |r| r.remeshes as f64),
             report.map_or(0.0, |r| r.iterations as f64),
+            report.map_or(0.0, |r| r.solver_fallbacks as f64),
             report.map_or(0.0, |r| f64::from(r.substeps)),
             report.map_or(0.0, |r| r.contacts as f64),
             pen,
@@ -579,6 +583,7 @@ fn front_summary(
             solves: stats.solves,
             remeshes: stats.remeshes,
             solver_iterations: stats.solver_iterations,
+            solver_fallbacks: stats.solver_fallbacks,
         },
     }
 }
