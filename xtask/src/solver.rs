@@ -16,7 +16,9 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use talus_scenarios::pfem::conic::capture::ProgramFile;
-use talus_scenarios::pfem::conic::{Backend, Problem, Settings, Solution, SolveStatus, solve};
+use talus_scenarios::pfem::conic::{
+    Backend, Problem, Settings, Solution, SolveOrdering, SolveStatus, solve,
+};
 use talus_scenarios::scene::Scene;
 
 /// The scenes measured by default: uniform cliffs from about 900 to 15,000 particles.
@@ -46,6 +48,8 @@ pub struct BackendTiming {
     pub fallback: bool,
     /// Refinement steps of the structured backend's solves.
     pub refinements: u32,
+    /// Entries of the structured backend's Cholesky factor.
+    pub factor_nnz: usize,
 }
 
 /// Both backends on one program.
@@ -105,9 +109,21 @@ pub struct Options {
     /// given more than once.
     #[arg(long = "programs", value_name = "DIR")]
     program_dirs: Vec<String>,
+    /// The structured backend's ordering of its reduced system.
+    #[arg(long, value_enum, default_value_t = OrderingArg::Amd)]
+    ordering: OrderingArg,
     /// Scene files whose first step program is solved; the uniform cliffs from about 900 to
     /// 15,000 particles when neither scenes nor programs are given.
     scenes: Vec<String>,
+}
+
+/// The orderings `--ordering` names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum OrderingArg {
+    /// Approximate minimum degree.
+    Amd,
+    /// Nested dissection from the particles' coordinates.
+    NestedDissection,
 }
 
 /// Runs the solver comparison.
@@ -123,17 +139,17 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
     let mut sources: Vec<(String, usize, Problem, Settings)> = Vec::new();
     for scene_path in &scenes {
         let path = root.join(scene_path);
-        let scene = Scene::from_file(&path).with_context(|| format!("reading {scene_path}"))?;
+        let mut scene = Scene::from_file(&path).with_context(|| format!("reading {scene_path}"))?;
+        scene.solver.ordering = Some(match options.ordering {
+            OrderingArg::Amd => SolveOrdering::Amd,
+            OrderingArg::NestedDissection => SolveOrdering::NestedDissection,
+        });
+        let settings = scene.solver_settings()?;
         let sim = scene
             .build()
             .with_context(|| format!("building {scene_path}"))?;
         let (problem, _) = sim.next_program().context("assembling the first program")?;
-        sources.push((
-            scene_path.clone(),
-            sim.particles().len(),
-            problem,
-            scene.solver_settings()?,
-        ));
+        sources.push((scene_path.clone(), sim.particles().len(), problem, settings));
     }
     for dir in program_dirs {
         let mut files: Vec<_> = std::fs::read_dir(dir)
@@ -184,6 +200,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
                 kkt_solve: median(runs[i].iter().map(|s| s.kkt_solve_time).collect()),
                 fallback: last.fallback,
                 refinements: last.refinements,
+                factor_nnz: last.factor_nnz,
             }
         };
         let (c, s) = (&runs[0][0], &runs[1][0]);
@@ -206,7 +223,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
         };
         println!(
             "{}: {} particles; clarabel {:.3} s ({} it, {:.1} ms/it), structured {:.3} s ({} it, \
-             {:.1} ms/it, factor {:.3} s, solves {:.3} s, {} refinements){}; speed-up {:.2}×; Δx {:.1e}, Δz {:.1e}",
+             {:.1} ms/it, factor {:.3} s with {} entries, solves {:.3} s, {} refinements){}; speed-up {:.2}×; Δx {:.1e}, Δz {:.1e}",
             row.scene,
             row.particles,
             row.clarabel.solve,
@@ -216,6 +233,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
             row.structured.iterations,
             1e3 * row.structured.per_iteration,
             row.structured.factor,
+            row.structured.factor_nnz,
             row.structured.kkt_solve,
             row.structured.refinements,
             if row.structured.fallback {

@@ -138,6 +138,9 @@ pub struct Solution {
     /// Iterative-refinement steps over the solves with the factors (structured backend; 0
     /// for Clarabel).
     pub refinements: u32,
+    /// Entries of the Cholesky factor of the reduced system (structured backend through
+    /// [`solve`]; 0 otherwise).
+    pub factor_nnz: usize,
 }
 
 impl Solution {
@@ -359,6 +362,7 @@ fn run_clarabel(inner: &mut DefaultSolver<f64>) -> Solution {
         factorizations: 0,
         kkt_solve_time: 0.0,
         refinements: 0,
+        factor_nnz: 0,
     }
 }
 
@@ -394,6 +398,7 @@ fn accept_or_fall_back(
             factorizations: r.factorizations,
             kkt_solve_time: r.kkt_solve_time,
             refinements: r.refinements,
+            factor_nnz: 0,
         };
     }
     let start = Instant::now();
@@ -429,12 +434,14 @@ pub fn solve(problem: &Problem, settings: &Settings) -> Result<Solution, ConicEr
             let attempt = structured::solve(problem, settings).ok();
             let elapsed = t0.elapsed().as_secs_f64();
             let setup = attempt.as_ref().map_or(elapsed, |(_, c)| c.setup_time);
+            let factor_nnz = attempt.as_ref().map_or(0, |(_, c)| c.factor_nnz);
             let mut sol = accept_or_fall_back(
                 problem,
                 settings,
                 attempt.map(|(r, _)| (r, elapsed - setup)),
             );
             sol.setup_time += setup;
+            sol.factor_nnz = factor_nnz;
             Ok(sol)
         }
     }

@@ -2,7 +2,7 @@
 //! scaled by 1/F₀: the internal force and the known right-hand side. The inertial and
 //! contact blocks add their own columns to these rows.
 
-use talus_conic::{ConBlock, ProblemBuilder};
+use talus_conic::{ConBlock, ProblemBuilder, SolveOrdering};
 
 use super::{NONE, Plan, StepLayout};
 use crate::error::PfemError;
@@ -53,6 +53,8 @@ pub(super) fn assemble(
     // Stresses at t_n enter f̃ when θ1 < 1 (eq. 17); a quasi-static step is plain
     // equilibrium, Bᵀσ = f.
     let old_internal = (plan.dynamic && th1 < 1.0).then(|| cells.internal_force(&particles.stress));
+    // The structured solver's nested dissection orders the rows by their nodes' places.
+    let coordinates = params.solver.ordering == SolveOrdering::NestedDissection;
     for k in 0..plan.n {
         let m = particles.mass[k];
         for d in 0..2 {
@@ -69,6 +71,9 @@ pub(super) fn assemble(
                 rhs -= (1.0 - th1) / th1 * f[2 * k + d];
             }
             b.add_rhs(equilibrium, row, rhs / plan.f_ref)?;
+            if coordinates {
+                b.set_row_coordinates(equilibrium, row, particles.position[k])?;
+            }
         }
     }
     Ok(())
