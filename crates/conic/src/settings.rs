@@ -56,8 +56,9 @@ pub enum Backend {
     /// reduced block by block to `S = E H⁻¹ Eᵀ` over the equality rows, factored by a sparse
     /// Cholesky. It needs `P` block diagonal and every cone inside one block (blocks of at
     /// most 24 variables), as in finite-element step programs. A program without that
-    /// structure, and a solve that ends in anything but solved or a certificate of
-    /// infeasibility, is solved again by Clarabel ([`Solution::fallback`](crate::Solution)).
+    /// structure, and a solve that ends in anything but solved, a certificate of
+    /// infeasibility or the caller's iteration or time limit, is solved again by Clarabel
+    /// ([`Solution::fallback`](crate::Solution)).
     Structured,
 }
 
@@ -135,7 +136,9 @@ pub struct Settings {
     /// of 36,054), for the same interior-point iterations (4,566 with it, 4,572 without)
     /// and the same trajectory to six digits. Turn it on for answers accurate beyond about
     /// 10⁻⁸ of their size: a free fall solved to a tolerance of 10⁻¹⁰ follows its discrete
-    /// solution to 4·10⁻⁹ without it and to better than 10⁻⁹ with it.
+    /// solution to 4·10⁻⁹ without it and to better than 10⁻⁹ with it. The structured
+    /// backend refines to the same tolerances when it is on, and otherwise only the solves
+    /// whose residual exceeds 10⁻⁷ of their right-hand side.
     pub iterative_refinement: bool,
     /// The interior-point implementation. Default [`Backend::Clarabel`].
     pub backend: Backend,

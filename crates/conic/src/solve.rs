@@ -122,7 +122,7 @@ pub struct Solution {
     pub backend: Backend,
     /// Whether the structured backend was asked for and Clarabel solved the program again
     /// (a program without the block structure, or a structured solve that ended in anything
-    /// but solved or a certificate of infeasibility).
+    /// but solved, a certificate of infeasibility or the caller's iteration or time limit).
     pub fallback: bool,
     /// The structured solve's status when it fell back; `None` if it did not run or did not
     /// fall back. A program without the structure gives `None` too.
@@ -366,8 +366,10 @@ fn run_clarabel(inner: &mut DefaultSolver<f64>) -> Solution {
     }
 }
 
-/// A structured result that is solved or a certificate stands; anything else (or no
-/// attempt, for a program without the structure) is solved again by Clarabel.
+/// A structured result that is solved or a certificate stands, and so does one stopped by
+/// the caller's own limits (`max_iter`, `max_time`: Clarabel takes the same iterations, and
+/// a second solve would break a time limit); anything else (or no attempt, for a program
+/// without the structure) is solved again by Clarabel.
 fn accept_or_fall_back(
     problem: &Problem,
     settings: &Settings,
@@ -376,7 +378,11 @@ fn accept_or_fall_back(
     if let Some((r, time)) = &attempt
         && matches!(
             r.status,
-            SolveStatus::Solved | SolveStatus::PrimalInfeasible | SolveStatus::DualInfeasible
+            SolveStatus::Solved
+                | SolveStatus::PrimalInfeasible
+                | SolveStatus::DualInfeasible
+                | SolveStatus::MaxIterations
+                | SolveStatus::MaxTime
         )
     {
         return Solution {

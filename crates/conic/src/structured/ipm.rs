@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use super::blocks::Analysis;
 use super::cones::{MAX_DIM, Scaling, norm};
-use super::kkt::{Kkt, Mats};
+use super::kkt::{Kkt, Mats, Refinement};
 use crate::{Problem, Settings, SolveStatus};
 
 // Clarabel's defaults for what talus's settings do not expose.
@@ -551,6 +551,11 @@ pub(crate) fn solve(
     let start = Instant::now();
     let (n, m) = (an.n, an.m);
     kkt.refinements = 0;
+    kkt.refinement = if settings.iterative_refinement {
+        Refinement::CLARABEL
+    } else {
+        Refinement::SAFETY_NET
+    };
     let data = Data::new(problem, an, settings.equilibrate);
     let mut cones = ConeState::new(an);
     let mut v = Vars::new(n, m);

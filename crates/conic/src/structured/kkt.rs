@@ -61,6 +61,8 @@ pub(crate) struct Kkt {
     dz: Vec<f64>,
     /// Refinement steps taken in all solves so far.
     pub refinements: u32,
+    /// How far solves are refined.
+    pub refinement: Refinement,
 }
 
 /// The matrices of the (equilibrated) program, by reference.
@@ -92,6 +94,39 @@ const REFINE_MAX: u32 = 3;
 const REFINE_ABS: f64 = 1e-7;
 const REFINE_REL: f64 = 1e-7;
 const REFINE_STOP_RATIO: f64 = 2.0;
+
+/// How far each solve is refined.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Refinement {
+    /// The most steps.
+    pub max_steps: u32,
+    /// The absolute residual below which a solve is kept.
+    pub abs: f64,
+    /// The residual, relative to the right-hand side's largest entry, below which a solve is
+    /// kept.
+    pub rel: f64,
+    /// Whether the residual is that of the unregularised system (so that refinement removes
+    /// the static regularisation's error too, as Clarabel's does) or of the regularised one.
+    pub unregularised: bool,
+}
+
+impl Refinement {
+    /// The safety net of the default settings.
+    pub const SAFETY_NET: Refinement = Refinement {
+        max_steps: REFINE_MAX,
+        abs: REFINE_ABS,
+        rel: REFINE_REL,
+        unregularised: false,
+    };
+    /// Clarabel's refinement (`Settings::iterative_refinement`): up to 10 steps towards
+    /// 10⁻¹² + 10⁻¹³ ‖rhs‖∞.
+    pub const CLARABEL: Refinement = Refinement {
+        max_steps: 10,
+        abs: 1e-12,
+        rel: 1e-13,
+        unregularised: true,
+    };
+}
 
 /// LU factorisation with partial pivoting in place of a row-major `n × n` matrix:
 /// `P A = L U`, `piv[k]` the row swapped into row `k` at step `k`. `false` if singular.
@@ -197,6 +232,7 @@ impl Kkt {
             dx: vec![0.0; an.n],
             dz: vec![0.0; an.m],
             refinements: 0,
+            refinement: Refinement::SAFETY_NET,
         }
     }
 
@@ -366,9 +402,9 @@ impl Kkt {
             return false;
         }
         let norm_rhs = rx.iter().chain(rz).fold(0.0f64, |m, v| m.max(v.abs()));
-        let tol = REFINE_ABS + REFINE_REL * norm_rhs;
+        let tol = self.refinement.abs + self.refinement.rel * norm_rhs;
         let mut res = self.residual(an, mats, rx, rz, x, z);
-        for _ in 0..REFINE_MAX {
+        for _ in 0..self.refinement.max_steps {
             if !(res > tol) {
                 break;
             }
@@ -412,8 +448,8 @@ impl Kkt {
         x.iter().all(|v| v.is_finite()) && z.iter().all(|v| v.is_finite())
     }
 
-    /// `(res_x, res_z) = (r_x, r_z) − K (x, z)` with the regularised `K`; returns its
-    /// largest entry.
+    /// `(res_x, res_z) = (r_x, r_z) − K (x, z)` with the regularised `K` (or the
+    /// unregularised one, as the refinement asks); returns its largest entry.
     fn residual(
         &mut self,
         an: &Analysis,
@@ -423,7 +459,11 @@ impl Kkt {
         x: &[f64],
         z: &[f64],
     ) -> f64 {
-        let eps = self.eps;
+        let eps = if self.refinement.unregularised {
+            0.0
+        } else {
+            self.eps
+        };
         let (res_x, res_z) = (&mut self.res_x, &mut self.res_z);
         for j in 0..an.n {
             res_x[j] = rx[j] - eps * x[j];
