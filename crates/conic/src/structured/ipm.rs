@@ -540,8 +540,335 @@ impl<'a> ConeState<'a> {
     }
 }
 
+/// The time spent in the reduced system.
+#[derive(Debug, Default, Clone, Copy)]
+struct Times {
+    factor: f64,
+    kkt_solve: f64,
+    factorizations: u32,
+}
+
+/// The buffers of one solve besides the iterate.
+struct Work {
+    /// The constant solve K⁻¹ (−q, b) of the current factorisation.
+    x2: Vec<f64>,
+    z2: Vec<f64>,
+    workx: Vec<f64>,
+    workz: Vec<f64>,
+    ds_const: Vec<f64>,
+    step: Vars,
+    rhs: Vars,
+}
+
+impl Work {
+    fn new(n: usize, m: usize) -> Self {
+        Work {
+            x2: vec![0.0; n],
+            z2: vec![0.0; m],
+            workx: vec![0.0; n],
+            workz: vec![0.0; m],
+            ds_const: vec![0.0; m],
+            step: Vars::new(n, m),
+            rhs: Vars::new(n, m),
+        }
+    }
+}
+
+/// Factors the reduced system at the cones' current scalings, timed.
+fn factor(
+    an: &Analysis,
+    kkt: &mut Kkt,
+    data: &Data<'_>,
+    cones: &ConeState<'_>,
+    t: &mut Times,
+) -> bool {
+    let t0 = Instant::now();
+    let ok = kkt.update(an, &cones.sc, &data.p, &data.a);
+    t.factor += t0.elapsed().as_secs_f64();
+    t.factorizations += 1;
+    ok
+}
+
+/// One solve with the factors, timed.
+#[allow(clippy::too_many_arguments)]
+fn timed_solve(
+    an: &Analysis,
+    kkt: &mut Kkt,
+    data: &Data<'_>,
+    rx: &[f64],
+    rz: &[f64],
+    x: &mut [f64],
+    z: &mut [f64],
+    t: &mut Times,
+) -> bool {
+    let t0 = Instant::now();
+    let ok = kkt.solve(an, data.mats(), rx, rz, x, z);
+    t.kkt_solve += t0.elapsed().as_secs_f64();
+    ok
+}
+
+/// The constant solve `(x2, z2) = K⁻¹ (−q, b)` of a new factorisation.
+fn constant_solve(
+    an: &Analysis,
+    kkt: &mut Kkt,
+    data: &Data<'_>,
+    w: &mut Work,
+    t: &mut Times,
+) -> bool {
+    for (x, q) in w.workx.iter_mut().zip(&data.q) {
+        *x = -q;
+    }
+    timed_solve(an, kkt, data, &w.workx, &data.b, &mut w.x2, &mut w.z2, t)
+}
+
+/// Clarabel's default start for symmetric cones: the KKT solution at the identity scaling,
+/// shifted into the cones. `false` on a numerical failure.
+fn initial_point(
+    an: &Analysis,
+    kkt: &mut Kkt,
+    data: &Data<'_>,
+    cones: &mut ConeState<'_>,
+    v: &mut Vars,
+    w: &mut Work,
+    t: &mut Times,
+) -> bool {
+    let (n, m) = (an.n, an.m);
+    cones.set_identity();
+    if !factor(an, kkt, data, cones, t) {
+        return false;
+    }
+    let mut ok = constant_solve(an, kkt, data, w, t);
+    if data.p_nnz == 0 {
+        // An LP: x and −s from (0, b), z from (−q, 0).
+        w.workx.fill(0.0);
+        let mut s = vec![0.0; m];
+        ok &= timed_solve(an, kkt, data, &w.workx, &data.b, &mut v.x, &mut s, t);
+        for (dst, src) in v.s.iter_mut().zip(&s) {
+            *dst = -src;
+        }
+        for (x, q) in w.workx.iter_mut().zip(&data.q) {
+            *x = -q;
+        }
+        w.workz.fill(0.0);
+        let mut xx = vec![0.0; n];
+        ok &= timed_solve(an, kkt, data, &w.workx, &w.workz, &mut xx, &mut v.z, t);
+    } else {
+        v.x.copy_from_slice(&w.x2);
+        v.z.copy_from_slice(&w.z2);
+        for (s, z) in v.s.iter_mut().zip(&v.z) {
+            *s = -z;
+        }
+    }
+    cones.shift_to_interior(&mut v.s, true);
+    cones.shift_to_interior(&mut v.z, false);
+    v.tau = 1.0;
+    v.kappa = 1.0;
+    ok
+}
+
+/// Clarabel's termination test at an iterate (`check_termination`): converged, certified,
+/// stalled, or out of iterations or time.
+fn check_termination(
+    info: &Info,
+    prev: &Info,
+    r: &Residuals,
+    settings: &Settings,
+    iter: u32,
+    elapsed: f64,
+) -> Option<SolveStatus> {
+    let st = info.convergence(
+        r,
+        settings.tol_gap_abs,
+        settings.tol_gap_rel,
+        settings.tol_feas,
+        settings.tol_infeas_abs,
+        settings.tol_infeas_rel,
+        TOL_KTRATIO,
+        false,
+    );
+    if st.is_some() {
+        return st;
+    }
+    if iter > 1 && (info.res_dual > prev.res_dual || info.res_primal > prev.res_primal) {
+        let gap_met = prev.gap_abs < settings.tol_gap_abs || prev.gap_rel < settings.tol_gap_rel;
+        let blown_up = (info.res_dual > settings.tol_feas * 100.0
+            && info.res_dual > prev.res_dual * 100.0)
+            || (info.res_primal > settings.tol_feas * 100.0
+                && info.res_primal > prev.res_primal * 100.0);
+        if (info.ktratio < f64::EPSILON * 100.0 && gap_met) || (info.ktratio < 1.0 && blown_up) {
+            return Some(SolveStatus::InsufficientProgress);
+        }
+    }
+    if settings.max_iter == iter {
+        Some(SolveStatus::MaxIterations)
+    } else if settings.max_time.is_some_and(|t| elapsed > t) {
+        Some(SolveStatus::MaxTime)
+    } else {
+        None
+    }
+}
+
+/// The Mehrotra direction into `w.step`: the affine (predictor) direction, then the
+/// combined one with the centring σ = (1 − α_aff)³ and the second-order correction
+/// (`mcorr` scales it, Clarabel's `m`: α_aff on the first iteration, 1 after).
+#[allow(clippy::too_many_arguments)]
+fn mehrotra_direction(
+    an: &Analysis,
+    kkt: &mut Kkt,
+    data: &Data<'_>,
+    cones: &ConeState<'_>,
+    v: &Vars,
+    r: &Residuals,
+    mu: f64,
+    first: bool,
+    w: &mut Work,
+    t: &mut Times,
+) -> bool {
+    let Work {
+        x2,
+        z2,
+        workx,
+        workz,
+        ds_const,
+        step,
+        rhs,
+    } = w;
+    // The affine direction.
+    rhs.x.copy_from_slice(&r.rx);
+    rhs.z.copy_from_slice(&r.rz);
+    rhs.s.fill(0.0);
+    for (c, sc) in an.cones.iter().zip(&cones.sc) {
+        let rg = c.cone.start..c.cone.start + c.cone.dim;
+        c.cone.affine_ds(sc, &mut rhs.s[rg]);
+    }
+    rhs.tau = r.rtau;
+    rhs.kappa = v.tau * v.kappa;
+    let mut solve = |rhs: &Vars, step: &mut Vars, affine: bool| {
+        newton_step(
+            an,
+            kkt,
+            data,
+            cones,
+            v,
+            rhs,
+            x2,
+            z2,
+            affine,
+            step,
+            ds_const,
+            workx,
+            workz,
+            &mut t.kkt_solve,
+        )
+    };
+    if !solve(rhs, step, true) {
+        return false;
+    }
+    let alpha = step_length(an, v, step, false);
+    let sigma = (1.0 - alpha).powi(3);
+    let mcorr = if first { alpha } else { 1.0 };
+    // The combined direction.
+    let sigma_mu = sigma * mu;
+    for (d, rx) in rhs.x.iter_mut().zip(&r.rx) {
+        *d = (1.0 - sigma) * rx;
+    }
+    rhs.tau = (1.0 - sigma) * r.rtau;
+    rhs.kappa = -sigma_mu + mcorr * step.tau * step.kappa + v.tau * v.kappa;
+    if mcorr != 1.0 {
+        for zz in &mut step.z {
+            *zz *= mcorr;
+        }
+    }
+    let mut shift = [0.0; MAX_DIM];
+    for (c, sc) in an.cones.iter().zip(&cones.sc) {
+        let rg = c.cone.start..c.cone.start + c.cone.dim;
+        let d = c.cone.dim;
+        c.cone.combined_ds_shift(
+            sc,
+            &step.z[rg.clone()],
+            &step.s[rg.clone()],
+            sigma_mu,
+            &mut shift[..d],
+        );
+        for (k, i) in rg.enumerate() {
+            rhs.s[i] += shift[k];
+        }
+    }
+    for (d, rz) in rhs.z.iter_mut().zip(&r.rz) {
+        *d = (1.0 - sigma) * rz;
+    }
+    solve(rhs, step, false)
+}
+
+/// The unscaled result: `(x, s, z)/τ`, or `/κ` for a certificate, the equilibration undone.
+fn unscaled(
+    status: SolveStatus,
+    v: &Vars,
+    info: &Info,
+    iter: u32,
+    data: &Data<'_>,
+    t: Times,
+) -> IpmResult {
+    let infeasible = status.is_infeasible();
+    let scaleinv = if infeasible {
+        1.0 / v.kappa
+    } else {
+        1.0 / v.tau
+    };
+    let cinv = 1.0 / data.c;
+    let scale = |x: &[f64], w: &[f64], f: f64| -> Vec<f64> {
+        x.iter().zip(w).map(|(x, w)| x * w * f).collect()
+    };
+    IpmResult {
+        status,
+        x: scale(&v.x, &data.d, scaleinv),
+        z: scale(&v.z, &data.e, scaleinv * cinv),
+        s: scale(&v.s, &data.einv, scaleinv),
+        objective: if infeasible {
+            f64::NAN
+        } else {
+            info.cost_primal
+        },
+        dual_objective: if infeasible { f64::NAN } else { info.cost_dual },
+        iterations: iter,
+        primal_residual: info.res_primal,
+        dual_residual: info.res_dual,
+        factor_time: t.factor,
+        kkt_solve_time: t.kkt_solve,
+        factorizations: t.factorizations,
+        refinements: 0,
+    }
+}
+
+/// Clarabel's post-processing: a stop without a solution is tested against the reduced
+/// tolerances.
+fn reduced_status(status: SolveStatus, info: &Info, r: &Residuals) -> SolveStatus {
+    if !matches!(
+        status,
+        SolveStatus::NumericalError
+            | SolveStatus::InsufficientProgress
+            | SolveStatus::MaxIterations
+            | SolveStatus::MaxTime
+    ) {
+        return status;
+    }
+    info.convergence(
+        r,
+        REDUCED_TOL_GAP_ABS,
+        REDUCED_TOL_GAP_REL,
+        REDUCED_TOL_FEAS,
+        REDUCED_TOL_INFEAS_ABS,
+        REDUCED_TOL_INFEAS_REL,
+        REDUCED_TOL_KTRATIO,
+        true,
+    )
+    .unwrap_or(status)
+}
+
 /// The structured interior-point method on `problem`, with the analysis `an` of its
-/// pattern and the reduced system `kkt` made for it.
+/// pattern and the reduced system `kkt` made for it. The phases are Clarabel's: the initial
+/// point, then per iteration the residuals, the termination test, the scaling, the
+/// factorisation, the Mehrotra direction and the step.
 pub(crate) fn solve(
     problem: &Problem,
     an: &Analysis,
@@ -560,132 +887,24 @@ pub(crate) fn solve(
     let mut cones = ConeState::new(an);
     let mut v = Vars::new(n, m);
     let mut r = Residuals::new(n, m);
-    let mut factor_time = 0.0;
-    let mut kkt_solve_time = 0.0;
-    let mut factorizations = 0;
-    let mut x2 = vec![0.0; n];
-    let mut z2 = vec![0.0; m];
-    let mut workx = vec![0.0; n];
-    let mut workz = vec![0.0; m];
+    let mut w = Work::new(n, m);
+    let mut t = Times::default();
 
-    let factor = |kkt: &mut Kkt, cones: &ConeState<'_>, t: &mut f64, k: &mut u32| -> bool {
-        let t0 = Instant::now();
-        let ok = kkt.update(an, &cones.sc, &data.p, &data.a);
-        *t += t0.elapsed().as_secs_f64();
-        *k += 1;
-        ok
-    };
-    let kkt_solve =
-        |kkt: &mut Kkt, rx: &[f64], rz: &[f64], x: &mut [f64], z: &mut [f64], t: &mut f64| {
-            let t0 = Instant::now();
-            let ok = kkt.solve(an, data.mats(), rx, rz, x, z);
-            *t += t0.elapsed().as_secs_f64();
-            ok
-        };
-
-    let finish = |status: SolveStatus, v: &Vars, info: &Info, iter: u32, ft, kt, nf| {
-        let infeasible = status.is_infeasible();
-        let scaleinv = if infeasible {
-            1.0 / v.kappa
-        } else {
-            1.0 / v.tau
-        };
-        let cinv = 1.0 / data.c;
-        IpmResult {
-            status,
-            x: v.x
-                .iter()
-                .zip(&data.d)
-                .map(|(x, d)| x * d * scaleinv)
-                .collect(),
-            z: v.z
-                .iter()
-                .zip(&data.e)
-                .map(|(z, e)| z * e * scaleinv * cinv)
-                .collect(),
-            s: v.s
-                .iter()
-                .zip(&data.einv)
-                .map(|(s, e)| s * e * scaleinv)
-                .collect(),
-            objective: if infeasible {
-                f64::NAN
-            } else {
-                info.cost_primal
-            },
-            dual_objective: if infeasible { f64::NAN } else { info.cost_dual },
-            iterations: iter,
-            primal_residual: info.res_primal,
-            dual_residual: info.res_dual,
-            factor_time: ft,
-            kkt_solve_time: kt,
-            factorizations: nf,
-            refinements: 0,
-        }
-    };
-
-    // The initial point (Clarabel's default start for symmetric cones).
-    cones.set_identity();
-    if !factor(kkt, &cones, &mut factor_time, &mut factorizations) {
-        return finish(
+    if !initial_point(an, kkt, &data, &mut cones, &mut v, &mut w, &mut t) {
+        return unscaled(
             SolveStatus::NumericalError,
             &v,
             &Info::default(),
             0,
-            factor_time,
-            kkt_solve_time,
-            factorizations,
+            &data,
+            t,
         );
     }
-    for (w, q) in workx.iter_mut().zip(&data.q) {
-        *w = -q;
-    }
-    let mut ok = kkt_solve(kkt, &workx, &data.b, &mut x2, &mut z2, &mut kkt_solve_time);
-    if data.p_nnz == 0 {
-        workx.fill(0.0);
-        let mut s = vec![0.0; m];
-        ok &= kkt_solve(kkt, &workx, &data.b, &mut v.x, &mut s, &mut kkt_solve_time);
-        for (dst, src) in v.s.iter_mut().zip(&s) {
-            *dst = -src;
-        }
-        for (w, q) in workx.iter_mut().zip(&data.q) {
-            *w = -q;
-        }
-        workz.fill(0.0);
-        let mut xx = vec![0.0; n];
-        ok &= kkt_solve(kkt, &workx, &workz, &mut xx, &mut v.z, &mut kkt_solve_time);
-    } else {
-        v.x.copy_from_slice(&x2);
-        v.z.copy_from_slice(&z2);
-        for (s, z) in v.s.iter_mut().zip(&v.z) {
-            *s = -z;
-        }
-    }
-    if !ok {
-        return finish(
-            SolveStatus::NumericalError,
-            &v,
-            &Info::default(),
-            0,
-            factor_time,
-            kkt_solve_time,
-            factorizations,
-        );
-    }
-    cones.shift_to_interior(&mut v.s, true);
-    cones.shift_to_interior(&mut v.z, false);
-    v.tau = 1.0;
-    v.kappa = 1.0;
-
     let mut iter: u32 = 0;
     let mut prev = v.clone();
     let mut prev_info = Info::default();
     let mut info;
-    let mut step = Vars::new(n, m);
-    let mut rhs = Vars::new(n, m);
-    let mut ds_const = vec![0.0; m];
-    let status;
-    loop {
+    let status = loop {
         r.update(&v, &data);
         let mu = (r.dot_sz + v.tau * v.kappa) / (cones.degree + 1) as f64;
         info = Info::update(&data, &v, &r);
@@ -701,195 +920,46 @@ pub(crate) fn solve(
                 mu
             );
         }
-
-        // Termination (Clarabel's check_termination).
-        let mut st = info.convergence(
-            &r,
-            settings.tol_gap_abs,
-            settings.tol_gap_rel,
-            settings.tol_feas,
-            settings.tol_infeas_abs,
-            settings.tol_infeas_rel,
-            TOL_KTRATIO,
-            false,
-        );
-        if st.is_none()
-            && iter > 1
-            && (info.res_dual > prev_info.res_dual || info.res_primal > prev_info.res_primal)
-        {
-            if info.ktratio < f64::EPSILON * 100.0
-                && (prev_info.gap_abs < settings.tol_gap_abs
-                    || prev_info.gap_rel < settings.tol_gap_rel)
-            {
-                st = Some(SolveStatus::InsufficientProgress);
-            }
-            if info.ktratio < 1.0
-                && ((info.res_dual > settings.tol_feas * 100.0
-                    && info.res_dual > prev_info.res_dual * 100.0)
-                    || (info.res_primal > settings.tol_feas * 100.0
-                        && info.res_primal > prev_info.res_primal * 100.0))
-            {
-                st = Some(SolveStatus::InsufficientProgress);
-            }
-        }
-        if st.is_none() {
-            if settings.max_iter == iter {
-                st = Some(SolveStatus::MaxIterations);
-            } else if settings
-                .max_time
-                .is_some_and(|t| start.elapsed().as_secs_f64() > t)
-            {
-                st = Some(SolveStatus::MaxTime);
-            }
-        }
-        if let Some(s) = st {
+        let elapsed = start.elapsed().as_secs_f64();
+        if let Some(s) = check_termination(&info, &prev_info, &r, settings, iter, elapsed) {
             if s == SolveStatus::InsufficientProgress {
                 v = prev.clone();
                 info = prev_info;
                 r.update(&v, &data);
             }
-            status = s;
-            break;
+            break s;
         }
-
         if !cones.update_scaling(&v.s, &v.z) {
-            status = SolveStatus::NumericalError;
-            break;
+            break SolveStatus::NumericalError;
         }
         iter += 1;
-        let mut ok = factor(kkt, &cones, &mut factor_time, &mut factorizations);
-        if ok {
-            for (w, q) in workx.iter_mut().zip(&data.q) {
-                *w = -q;
-            }
-            ok = kkt_solve(kkt, &workx, &data.b, &mut x2, &mut z2, &mut kkt_solve_time);
-        }
-
-        // The affine (predictor) direction.
-        rhs.x.copy_from_slice(&r.rx);
-        rhs.z.copy_from_slice(&r.rz);
-        rhs.s.fill(0.0);
-        for (c, sc) in an.cones.iter().zip(&cones.sc) {
-            let rg = c.cone.start..c.cone.start + c.cone.dim;
-            c.cone.affine_ds(sc, &mut rhs.s[rg]);
-        }
-        rhs.tau = r.rtau;
-        rhs.kappa = v.tau * v.kappa;
-        if ok {
-            ok = newton_step(
+        let ok = factor(an, kkt, &data, &cones, &mut t)
+            && constant_solve(an, kkt, &data, &mut w, &mut t)
+            && mehrotra_direction(
                 an,
                 kkt,
                 &data,
                 &cones,
                 &v,
-                &rhs,
-                &x2,
-                &z2,
-                true,
-                &mut step,
-                &mut ds_const,
-                &mut workx,
-                &mut workz,
-                &mut kkt_solve_time,
+                &r,
+                mu,
+                iter == 1,
+                &mut w,
+                &mut t,
             );
-        }
-        if ok {
-            let alpha = step_length(an, &v, &step, false);
-            let sigma = (1.0 - alpha).powi(3);
-            let mcorr = if iter > 1 { 1.0 } else { alpha };
-            // The combined (corrector) direction.
-            let sigma_mu = sigma * mu;
-            for (d, rx) in rhs.x.iter_mut().zip(&r.rx) {
-                *d = (1.0 - sigma) * rx;
-            }
-            rhs.tau = (1.0 - sigma) * r.rtau;
-            rhs.kappa = -sigma_mu + mcorr * step.tau * step.kappa + v.tau * v.kappa;
-            if mcorr != 1.0 {
-                for zz in &mut step.z {
-                    *zz *= mcorr;
-                }
-            }
-            let mut shift = [0.0; MAX_DIM];
-            for (c, sc) in an.cones.iter().zip(&cones.sc) {
-                let rg = c.cone.start..c.cone.start + c.cone.dim;
-                let d = c.cone.dim;
-                c.cone.combined_ds_shift(
-                    sc,
-                    &step.z[rg.clone()],
-                    &step.s[rg.clone()],
-                    sigma_mu,
-                    &mut shift[..d],
-                );
-                for (k, i) in rg.enumerate() {
-                    rhs.s[i] += shift[k];
-                }
-            }
-            for (d, rz) in rhs.z.iter_mut().zip(&r.rz) {
-                *d = (1.0 - sigma) * rz;
-            }
-            ok = newton_step(
-                an,
-                kkt,
-                &data,
-                &cones,
-                &v,
-                &rhs,
-                &x2,
-                &z2,
-                false,
-                &mut step,
-                &mut ds_const,
-                &mut workx,
-                &mut workz,
-                &mut kkt_solve_time,
-            );
-        }
         if !ok {
-            status = SolveStatus::NumericalError;
-            break;
+            break SolveStatus::NumericalError;
         }
-        let alpha = step_length(an, &v, &step, true);
+        let alpha = step_length(an, &v, &w.step, true);
         if alpha <= MIN_TERMINATE_STEP_LENGTH {
-            status = SolveStatus::InsufficientProgress;
-            break;
+            break SolveStatus::InsufficientProgress;
         }
         prev_info = info;
         prev.clone_from(&v);
-        v.add_step(&step, alpha);
-    }
-
-    // Clarabel's post-processing: a stop without a solution is tested against the reduced
-    // tolerances.
-    let status = if matches!(
-        status,
-        SolveStatus::NumericalError
-            | SolveStatus::InsufficientProgress
-            | SolveStatus::MaxIterations
-            | SolveStatus::MaxTime
-    ) {
-        info.convergence(
-            &r,
-            REDUCED_TOL_GAP_ABS,
-            REDUCED_TOL_GAP_REL,
-            REDUCED_TOL_FEAS,
-            REDUCED_TOL_INFEAS_ABS,
-            REDUCED_TOL_INFEAS_REL,
-            REDUCED_TOL_KTRATIO,
-            true,
-        )
-        .unwrap_or(status)
-    } else {
-        status
+        v.add_step(&w.step, alpha);
     };
-    let mut result = finish(
-        status,
-        &v,
-        &info,
-        iter,
-        factor_time,
-        kkt_solve_time,
-        factorizations,
-    );
+    let status = reduced_status(status, &info, &r);
+    let mut result = unscaled(status, &v, &info, iter, &data, t);
     result.refinements = kkt.refinements;
     result
 }
