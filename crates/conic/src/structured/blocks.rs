@@ -158,18 +158,50 @@ pub(crate) enum Ordering {
 
 impl Analysis {
     /// Analyses `problem`'s structure; `coords`, when given with nested dissection, holds a
-    /// point per equality row for the ordering.
+    /// point per equality row for the ordering. The phases: the rows, the blocks, each
+    /// block's entries, the pattern of S, its symbolic factorisation.
     pub fn new(
         problem: &Problem,
         ordering: Ordering,
         coords: Option<&[[f64; 2]]>,
     ) -> Result<Analysis, NotStructured> {
-        let n = problem.c.len();
-        let m = problem.b.len();
-        let a = &problem.a;
-        let p = &problem.p;
+        let rows = Rows::of(problem)?;
+        let (mut blocks, block_of, first_var_of_cone) = find_blocks(problem, &rows)?;
+        let cones = index_entries(problem, &rows, &mut blocks, &block_of, &first_var_of_cone);
+        let (s_colptr, s_rowidx, s_diag) = s_pattern(rows.eq_rows.len(), &mut blocks);
+        let symbolic = symbolic_factor(&s_colptr, &s_rowidx, ordering, coords)?;
+        Ok(Analysis {
+            n: problem.c.len(),
+            m: problem.b.len(),
+            eq_rows: rows.eq_rows,
+            eq_of_row: rows.eq_of_row,
+            cones,
+            blocks,
+            s_colptr,
+            s_rowidx,
+            s_diag,
+            symbolic,
+            fingerprint: Fingerprint::of(problem),
+        })
+    }
 
-        // Rows: the equalities and the other cones.
+    /// Entries in the factor of `S`.
+    pub fn factor_nnz(&self) -> usize {
+        self.symbolic.len_val()
+    }
+}
+
+/// The rows of a program: the equalities and the other cones.
+struct Rows {
+    eq_rows: Vec<usize>,
+    eq_of_row: Vec<usize>,
+    cones: Vec<Cone>,
+    cone_of_row: Vec<usize>,
+}
+
+impl Rows {
+    fn of(problem: &Problem) -> Result<Rows, NotStructured> {
+        let m = problem.b.len();
         let mut eq_rows = Vec::new();
         let mut eq_of_row = vec![NONE; m];
         let mut cones = Vec::new();
@@ -216,210 +248,247 @@ impl Analysis {
             }
         }
 
-        // Blocks: variables joined by P's entries and by the cones.
-        let mut parent: Vec<usize> = (0..n).collect();
-        for j in 0..n {
-            for k in p.colptr[j]..p.colptr[j + 1] {
-                union(&mut parent, p.rowval[k], j);
-            }
-        }
-        let mut first_var_of_cone = vec![NONE; cones.len()];
-        for j in 0..n {
-            for k in a.colptr[j]..a.colptr[j + 1] {
-                let c = cone_of_row[a.rowval[k]];
-                if c == NONE {
-                    continue;
-                }
-                if first_var_of_cone[c] == NONE {
-                    first_var_of_cone[c] = j;
-                } else {
-                    union(&mut parent, first_var_of_cone[c], j);
-                }
-            }
-        }
-        // The root of a component is its smallest variable (unions keep the smaller root), so
-        // it is met first and names the block of all the others.
-        let mut block_of = vec![NONE; n];
-        let mut blocks: Vec<Block> = Vec::new();
-        for j in 0..n {
-            let r = find(&mut parent, j);
-            if block_of[r] == NONE {
-                block_of[r] = blocks.len();
-                blocks.push(Block {
-                    vars: Vec::new(),
-                    p_idx: Vec::new(),
-                    cones: Vec::new(),
-                    rows: Vec::new(),
-                    e_idx: Vec::new(),
-                    s_pos: Vec::new(),
-                });
-            }
-            let b = block_of[r];
-            block_of[j] = b;
-            blocks[b].vars.push(j);
-            if blocks[b].vars.len() > MAX_BLOCK {
-                return Err(NotStructured(format!(
-                    "a block of more than {MAX_BLOCK} variables joined by P and the cones"
-                )));
-            }
-        }
-        let mut local = vec![NONE; n];
-        for b in &blocks {
-            for (i, &v) in b.vars.iter().enumerate() {
-                local[v] = i;
-            }
-        }
-
-        // P's entries by block.
-        for b in &mut blocks {
-            let bs = b.vars.len();
-            b.p_idx = vec![NONE; bs * bs];
-        }
-        for j in 0..n {
-            for k in p.colptr[j]..p.colptr[j + 1] {
-                let i = p.rowval[k];
-                let b = &mut blocks[block_of[j]];
-                let bs = b.vars.len();
-                let (li, lj) = (local[i], local[j]);
-                b.p_idx[li * bs + lj] = k;
-                b.p_idx[lj * bs + li] = k;
-            }
-        }
-
-        // Cones by block, and their rows of A.
-        let mut cone_blocks: Vec<ConeBlock> = cones
-            .into_iter()
-            .enumerate()
-            .map(|(i, cone)| {
-                let v = first_var_of_cone[i];
-                let block = if v == NONE { NONE } else { block_of[v] };
-                let bs = if block == NONE {
-                    0
-                } else {
-                    blocks[block].vars.len()
-                };
-                ConeBlock {
-                    g_idx: vec![NONE; cone.dim * bs],
-                    cone,
-                    block,
-                }
-            })
-            .collect();
-        for (i, c) in cone_blocks.iter().enumerate() {
-            if c.block != NONE {
-                blocks[c.block].cones.push(i);
-            }
-        }
-        // Equality rows by block.
-        for j in 0..n {
-            for k in a.colptr[j]..a.colptr[j + 1] {
-                let r = a.rowval[k];
-                let b = block_of[j];
-                let e = eq_of_row[r];
-                if e != NONE {
-                    blocks[b].rows.push(e);
-                } else {
-                    let c = &mut cone_blocks[cone_of_row[r]];
-                    let bs = blocks[b].vars.len();
-                    c.g_idx[(r - c.cone.start) * bs + local[j]] = k;
-                }
-            }
-        }
-        for b in &mut blocks {
-            b.rows.sort_unstable();
-            b.rows.dedup();
-            b.e_idx = vec![NONE; b.rows.len() * b.vars.len()];
-        }
-        for j in 0..n {
-            for k in a.colptr[j]..a.colptr[j + 1] {
-                let e = eq_of_row[a.rowval[k]];
-                if e == NONE {
-                    continue;
-                }
-                let b = &mut blocks[block_of[j]];
-                let r = b.rows.binary_search(&e).expect("row recorded above");
-                let bs = b.vars.len();
-                b.e_idx[r * bs + local[j]] = k;
-            }
-        }
-
-        // S's pattern: the union of rows² over blocks, and the diagonal.
-        let ne = eq_rows.len();
-        let mut cols: Vec<Vec<usize>> = (0..ne).map(|i| vec![i]).collect();
-        for b in &blocks {
-            for (ri, &r) in b.rows.iter().enumerate() {
-                for &q in &b.rows[..=ri] {
-                    // Lower triangle: row r ≥ column q.
-                    cols[q].push(r);
-                }
-            }
-        }
-        let mut s_colptr = Vec::with_capacity(ne + 1);
-        let mut s_rowidx = Vec::new();
-        s_colptr.push(0);
-        for col in &mut cols {
-            col.sort_unstable();
-            col.dedup();
-            s_rowidx.extend_from_slice(col);
-            s_colptr.push(s_rowidx.len());
-        }
-        drop(cols);
-        let pos = |r: usize, q: usize| -> usize {
-            let range = s_colptr[q]..s_colptr[q + 1];
-            s_colptr[q]
-                + s_rowidx[range]
-                    .binary_search(&r)
-                    .expect("entry in S's pattern")
-        };
-        let s_diag: Vec<usize> = (0..ne).map(|i| pos(i, i)).collect();
-        for b in &mut blocks {
-            let mut s_pos = Vec::with_capacity(b.rows.len() * (b.rows.len() + 1) / 2);
-            for (ri, &r) in b.rows.iter().enumerate() {
-                for &q in &b.rows[..=ri] {
-                    s_pos.push(pos(r, q));
-                }
-            }
-            b.s_pos = s_pos;
-        }
-
-        let pattern = SymbolicSparseColMatRef::new_checked(ne, ne, &s_colptr, None, &s_rowidx);
-        let symbolic = match (ordering, coords) {
-            (Ordering::NestedDissection, Some(xy)) if xy.len() == ne => {
-                let (fwd, inv) = super::ordering::nested_dissection(xy, &s_colptr, &s_rowidx);
-                let perm = Perm::new_checked(fwd.into_boxed_slice(), inv.into_boxed_slice(), ne);
-                factorize_symbolic_cholesky(
-                    pattern,
-                    Side::Lower,
-                    SymmetricOrdering::Custom(perm.as_ref()),
-                    CholeskySymbolicParams::default(),
-                )
-            }
-            _ => factorize_symbolic_cholesky(
-                pattern,
-                Side::Lower,
-                SymmetricOrdering::Amd,
-                CholeskySymbolicParams::default(),
-            ),
-        }
-        .map_err(|e| NotStructured(format!("the symbolic factorisation failed: {e:?}")))?;
-
-        Ok(Analysis {
-            n,
-            m,
+        Ok(Rows {
             eq_rows,
             eq_of_row,
-            cones: cone_blocks,
-            blocks,
-            s_colptr,
-            s_rowidx,
-            s_diag,
-            symbolic,
-            fingerprint: Fingerprint::of(problem),
+            cones,
+            cone_of_row,
         })
     }
+}
 
-    /// Entries in the factor of `S`.
-    pub fn factor_nnz(&self) -> usize {
-        self.symbolic.len_val()
+/// The blocks: variables joined by P's entries and by the cones. Returns the blocks (their
+/// variables only), the block of each variable and the first variable of each cone.
+#[allow(clippy::type_complexity)]
+fn find_blocks(
+    problem: &Problem,
+    rows: &Rows,
+) -> Result<(Vec<Block>, Vec<usize>, Vec<usize>), NotStructured> {
+    let n = problem.c.len();
+    let (a, p) = (&problem.a, &problem.p);
+    let (cones, cone_of_row) = (&rows.cones, &rows.cone_of_row);
+    let mut parent: Vec<usize> = (0..n).collect();
+    for j in 0..n {
+        for k in p.colptr[j]..p.colptr[j + 1] {
+            union(&mut parent, p.rowval[k], j);
+        }
     }
+    let mut first_var_of_cone = vec![NONE; cones.len()];
+    for j in 0..n {
+        for k in a.colptr[j]..a.colptr[j + 1] {
+            let c = cone_of_row[a.rowval[k]];
+            if c == NONE {
+                continue;
+            }
+            if first_var_of_cone[c] == NONE {
+                first_var_of_cone[c] = j;
+            } else {
+                union(&mut parent, first_var_of_cone[c], j);
+            }
+        }
+    }
+    // The root of a component is its smallest variable (unions keep the smaller root), so
+    // it is met first and names the block of all the others.
+    let mut block_of = vec![NONE; n];
+    let mut blocks: Vec<Block> = Vec::new();
+    for j in 0..n {
+        let r = find(&mut parent, j);
+        if block_of[r] == NONE {
+            block_of[r] = blocks.len();
+            blocks.push(Block {
+                vars: Vec::new(),
+                p_idx: Vec::new(),
+                cones: Vec::new(),
+                rows: Vec::new(),
+                e_idx: Vec::new(),
+                s_pos: Vec::new(),
+            });
+        }
+        let b = block_of[r];
+        block_of[j] = b;
+        blocks[b].vars.push(j);
+        if blocks[b].vars.len() > MAX_BLOCK {
+            return Err(NotStructured(format!(
+                "a block of more than {MAX_BLOCK} variables joined by P and the cones"
+            )));
+        }
+    }
+    let mut local = vec![NONE; n];
+    for b in &blocks {
+        for (i, &v) in b.vars.iter().enumerate() {
+            local[v] = i;
+        }
+    }
+
+    Ok((blocks, block_of, first_var_of_cone))
+}
+
+/// Each block's entries of P and E, and each cone's rows of A by block column; returns the
+/// cones with their blocks.
+fn index_entries(
+    problem: &Problem,
+    rows: &Rows,
+    blocks: &mut [Block],
+    block_of: &[usize],
+    first_var_of_cone: &[usize],
+) -> Vec<ConeBlock> {
+    let n = problem.c.len();
+    let (a, p) = (&problem.a, &problem.p);
+    let (eq_of_row, cone_of_row) = (&rows.eq_of_row, &rows.cone_of_row);
+    let cones = rows.cones.clone();
+    let mut local = vec![NONE; n];
+    for b in blocks.iter() {
+        for (i, &v) in b.vars.iter().enumerate() {
+            local[v] = i;
+        }
+    }
+    // P's entries by block.
+    for b in blocks.iter_mut() {
+        let bs = b.vars.len();
+        b.p_idx = vec![NONE; bs * bs];
+    }
+    for j in 0..n {
+        for k in p.colptr[j]..p.colptr[j + 1] {
+            let i = p.rowval[k];
+            let b = &mut blocks[block_of[j]];
+            let bs = b.vars.len();
+            let (li, lj) = (local[i], local[j]);
+            b.p_idx[li * bs + lj] = k;
+            b.p_idx[lj * bs + li] = k;
+        }
+    }
+
+    // Cones by block, and their rows of A.
+    let mut cone_blocks: Vec<ConeBlock> = cones
+        .into_iter()
+        .enumerate()
+        .map(|(i, cone)| {
+            let v = first_var_of_cone[i];
+            let block = if v == NONE { NONE } else { block_of[v] };
+            let bs = if block == NONE {
+                0
+            } else {
+                blocks[block].vars.len()
+            };
+            ConeBlock {
+                g_idx: vec![NONE; cone.dim * bs],
+                cone,
+                block,
+            }
+        })
+        .collect();
+    for (i, c) in cone_blocks.iter().enumerate() {
+        if c.block != NONE {
+            blocks[c.block].cones.push(i);
+        }
+    }
+    // Equality rows by block.
+    for j in 0..n {
+        for k in a.colptr[j]..a.colptr[j + 1] {
+            let r = a.rowval[k];
+            let b = block_of[j];
+            let e = eq_of_row[r];
+            if e != NONE {
+                blocks[b].rows.push(e);
+            } else {
+                let c = &mut cone_blocks[cone_of_row[r]];
+                let bs = blocks[b].vars.len();
+                c.g_idx[(r - c.cone.start) * bs + local[j]] = k;
+            }
+        }
+    }
+    for b in blocks.iter_mut() {
+        b.rows.sort_unstable();
+        b.rows.dedup();
+        b.e_idx = vec![NONE; b.rows.len() * b.vars.len()];
+    }
+    for j in 0..n {
+        for k in a.colptr[j]..a.colptr[j + 1] {
+            let e = eq_of_row[a.rowval[k]];
+            if e == NONE {
+                continue;
+            }
+            let b = &mut blocks[block_of[j]];
+            let r = b.rows.binary_search(&e).expect("row recorded above");
+            let bs = b.vars.len();
+            b.e_idx[r * bs + local[j]] = k;
+        }
+    }
+
+    cone_blocks
+}
+
+/// S's lower pattern (column pointers, rows, the diagonal's positions): the union of rows²
+/// over blocks, and the diagonal; fills each block's `s_pos`.
+fn s_pattern(ne: usize, blocks: &mut [Block]) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    let mut cols: Vec<Vec<usize>> = (0..ne).map(|i| vec![i]).collect();
+    for b in blocks.iter() {
+        for (ri, &r) in b.rows.iter().enumerate() {
+            for &q in &b.rows[..=ri] {
+                // Lower triangle: row r ≥ column q.
+                cols[q].push(r);
+            }
+        }
+    }
+    let mut s_colptr = Vec::with_capacity(ne + 1);
+    let mut s_rowidx = Vec::new();
+    s_colptr.push(0);
+    for col in &mut cols {
+        col.sort_unstable();
+        col.dedup();
+        s_rowidx.extend_from_slice(col);
+        s_colptr.push(s_rowidx.len());
+    }
+    drop(cols);
+    let pos = |r: usize, q: usize| -> usize {
+        let range = s_colptr[q]..s_colptr[q + 1];
+        s_colptr[q]
+            + s_rowidx[range]
+                .binary_search(&r)
+                .expect("entry in S's pattern")
+    };
+    let s_diag: Vec<usize> = (0..ne).map(|i| pos(i, i)).collect();
+    for b in blocks.iter_mut() {
+        let mut s_pos = Vec::with_capacity(b.rows.len() * (b.rows.len() + 1) / 2);
+        for (ri, &r) in b.rows.iter().enumerate() {
+            for &q in &b.rows[..=ri] {
+                s_pos.push(pos(r, q));
+            }
+        }
+        b.s_pos = s_pos;
+    }
+
+    (s_colptr, s_rowidx, s_diag)
+}
+
+/// The symbolic Cholesky factorisation of S in the asked-for ordering (AMD where nested
+/// dissection has no coordinates).
+fn symbolic_factor(
+    s_colptr: &[usize],
+    s_rowidx: &[usize],
+    ordering: Ordering,
+    coords: Option<&[[f64; 2]]>,
+) -> Result<SymbolicCholesky<usize>, NotStructured> {
+    let ne = s_colptr.len() - 1;
+    let pattern = SymbolicSparseColMatRef::new_checked(ne, ne, s_colptr, None, s_rowidx);
+    let symbolic = match (ordering, coords) {
+        (Ordering::NestedDissection, Some(xy)) if xy.len() == ne => {
+            let (fwd, inv) = super::ordering::nested_dissection(xy, s_colptr, s_rowidx);
+            let perm = Perm::new_checked(fwd.into_boxed_slice(), inv.into_boxed_slice(), ne);
+            factorize_symbolic_cholesky(
+                pattern,
+                Side::Lower,
+                SymmetricOrdering::Custom(perm.as_ref()),
+                CholeskySymbolicParams::default(),
+            )
+        }
+        _ => factorize_symbolic_cholesky(
+            pattern,
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        ),
+    }
+    .map_err(|e| NotStructured(format!("the symbolic factorisation failed: {e:?}")))?;
+    Ok(symbolic)
 }
