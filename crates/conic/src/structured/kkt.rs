@@ -191,6 +191,9 @@ type BlockWork<'a> = (
     &'a Block,
 );
 
+/// A block's LU buffers and pivots.
+type LuBuffers<'a> = (&'a mut Vec<f64>, &'a mut Vec<usize>);
+
 /// Below this many blocks the block work runs on the calling thread.
 const PARALLEL_BLOCKS: usize = 1024;
 
@@ -265,76 +268,8 @@ impl Kkt {
 
         // K_b, its LU and E_b H_b⁻¹ E_bᵀ per block.
         let cone_hs = &self.cone_hs;
-        let work = |(((lu, piv), sb), b): BlockWork<'_>| -> bool {
-            let bs = b.vars.len();
-            let nl = piv.len();
-            lu.fill(0.0);
-            for i in 0..bs {
-                for j in 0..bs {
-                    let k = b.p_idx[i * bs + j];
-                    if k != NONE {
-                        lu[i * nl + j] = p[k];
-                    }
-                }
-                lu[i * nl + i] += eps;
-            }
-            let mut off = bs;
-            for &ci in &b.cones {
-                let c = &an.cones[ci];
-                let d = c.cone.dim;
-                for r in 0..d {
-                    for j in 0..bs {
-                        let k = c.g_idx[r * bs + j];
-                        if k != NONE {
-                            lu[(off + r) * nl + j] = a[k];
-                            lu[j * nl + off + r] = a[k];
-                        }
-                    }
-                    for q in 0..d {
-                        lu[(off + r) * nl + off + q] = -cone_hs[ci][r * d + q];
-                    }
-                }
-                off += d;
-            }
-            if !dense_lu(lu, nl, piv) {
-                return false;
-            }
-            // H_b⁻¹, the leading block of K_b⁻¹, a column at a time; then
-            // S_b = E_b H_b⁻¹ E_bᵀ through T = E_b H_b⁻¹.
-            let mut hinv = [0.0; MAX_BLOCK * MAX_BLOCK];
-            let mut col = [0.0; MAX_LOCAL];
-            for j in 0..bs {
-                col[..nl].fill(0.0);
-                col[j] = 1.0;
-                lu_solve(lu, piv, nl, &mut col[..nl]);
-                for i in 0..bs {
-                    hinv[i * bs + j] = col[i];
-                }
-            }
-            let nr = b.rows.len();
-            let mut e = vec![0.0; 2 * nr * bs];
-            let (e, t) = e.split_at_mut(nr * bs);
-            for (v, &k) in e.iter_mut().zip(&b.e_idx) {
-                if k != NONE {
-                    *v = a[k];
-                }
-            }
-            for r in 0..nr {
-                let er = &e[r * bs..(r + 1) * bs];
-                for j in 0..bs {
-                    t[r * bs + j] = (0..bs).map(|i| er[i] * hinv[i * bs + j]).sum();
-                }
-            }
-            let mut k = 0;
-            for r in 0..nr {
-                let tr = &t[r * bs..(r + 1) * bs];
-                for q in 0..=r {
-                    let eq = &e[q * bs..(q + 1) * bs];
-                    sb[k] = (0..bs).map(|j| tr[j] * eq[j]).sum();
-                    k += 1;
-                }
-            }
-            true
+        let work = |((lu_piv, sb), b): BlockWork<'_>| -> bool {
+            factor_block(an, b, cone_hs, p, a, eps, lu_piv, sb)
         };
         // Small programs stay on this thread: handing their blocks to the pool costs more
         // than the work.
@@ -616,6 +551,90 @@ impl Kkt {
             }
         }
     }
+}
+
+/// Forms block `b`'s local system `K_b = [P_b + εI, G_bᵀ; G_b, −W_b²]` into `lu`, factors it,
+/// and writes the lower triangle of `E_b H_b⁻¹ E_bᵀ` into `sb`. `false` if `K_b` is singular.
+#[allow(clippy::too_many_arguments)]
+fn factor_block(
+    an: &Analysis,
+    b: &Block,
+    cone_hs: &[Vec<f64>],
+    p: &[f64],
+    a: &[f64],
+    eps: f64,
+    (lu, piv): LuBuffers<'_>,
+    sb: &mut [f64],
+) -> bool {
+    let bs = b.vars.len();
+    let nl = piv.len();
+    lu.fill(0.0);
+    for i in 0..bs {
+        for j in 0..bs {
+            let k = b.p_idx[i * bs + j];
+            if k != NONE {
+                lu[i * nl + j] = p[k];
+            }
+        }
+        lu[i * nl + i] += eps;
+    }
+    let mut off = bs;
+    for &ci in &b.cones {
+        let c = &an.cones[ci];
+        let d = c.cone.dim;
+        for r in 0..d {
+            for j in 0..bs {
+                let k = c.g_idx[r * bs + j];
+                if k != NONE {
+                    lu[(off + r) * nl + j] = a[k];
+                    lu[j * nl + off + r] = a[k];
+                }
+            }
+            for q in 0..d {
+                lu[(off + r) * nl + off + q] = -cone_hs[ci][r * d + q];
+            }
+        }
+        off += d;
+    }
+    if !dense_lu(lu, nl, piv) {
+        return false;
+    }
+    // H_b⁻¹, the leading block of K_b⁻¹, a column at a time; then
+    // S_b = E_b H_b⁻¹ E_bᵀ through T = E_b H_b⁻¹.
+    let mut hinv = [0.0; MAX_BLOCK * MAX_BLOCK];
+    let mut col = [0.0; MAX_LOCAL];
+    for j in 0..bs {
+        col[..nl].fill(0.0);
+        col[j] = 1.0;
+        lu_solve(lu, piv, nl, &mut col[..nl]);
+        for i in 0..bs {
+            hinv[i * bs + j] = col[i];
+        }
+    }
+    let nr = b.rows.len();
+    let mut e = vec![0.0; 2 * nr * bs];
+    let (e, t) = e.split_at_mut(nr * bs);
+    for (v, &k) in e.iter_mut().zip(&b.e_idx) {
+        if k != NONE {
+            *v = a[k];
+        }
+    }
+    for r in 0..nr {
+        let er = &e[r * bs..(r + 1) * bs];
+        for j in 0..bs {
+            t[r * bs + j] = (0..bs).map(|i| er[i] * hinv[i * bs + j]).sum();
+        }
+    }
+    let mut k = 0;
+    for r in 0..nr {
+        let tr = &t[r * bs..(r + 1) * bs];
+        for q in 0..=r {
+            let eq = &e[q * bs..(q + 1) * bs];
+            sb[k] = (0..bs).map(|j| tr[j] * eq[j]).sum();
+            k += 1;
+        }
+    }
+    true
 }
 
 #[cfg(test)]
