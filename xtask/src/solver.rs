@@ -128,15 +128,41 @@ enum OrderingArg {
 
 /// Runs the solver comparison.
 pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
-    let repeats = options.repeats as usize;
+    let mut rows = Vec::new();
+    for (name, particles, problem, settings) in &sources(root, options)? {
+        rows.push(measure(
+            name,
+            *particles,
+            problem,
+            settings,
+            options.repeats as usize,
+        )?);
+    }
+    let md = report(&rows);
+    let out = root.join("target/bench-suite");
+    std::fs::create_dir_all(&out)?;
+    std::fs::write(out.join("solver.md"), md)?;
+    std::fs::write(
+        out.join("solver.json"),
+        serde_json::to_string_pretty(&rows)?,
+    )?;
+    std::fs::write(out.join("solver.svg"), plot(&rows))?;
+    println!("wrote {}", out.join("solver.md").display());
+    Ok(())
+}
+
+/// A program to measure: its name, particles, the program and the settings to solve it with.
+type Source = (String, usize, Problem, Settings);
+
+/// Each scene's first program, then every captured program (its particles counted as half
+/// its equality rows, its settings the defaults).
+fn sources(root: &Path, options: &Options) -> Result<Vec<Source>> {
     let mut scenes = options.scenes.clone();
     let program_dirs = &options.program_dirs;
     if scenes.is_empty() && program_dirs.is_empty() {
         scenes = DEFAULT_SCENES.iter().map(|s| (*s).to_owned()).collect();
     }
-    // (name, particles, program, settings): each scene's first program, then every captured
-    // program (its particles counted as half its equality rows, its settings the defaults).
-    let mut sources: Vec<(String, usize, Problem, Settings)> = Vec::new();
+    let mut sources: Vec<Source> = Vec::new();
     for scene_path in &scenes {
         let path = root.join(scene_path);
         let mut scene = Scene::from_file(&path).with_context(|| format!("reading {scene_path}"))?;
@@ -172,88 +198,100 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
             ));
         }
     }
-    let mut rows = Vec::new();
-    for (scene_path, particles, problem, base) in &sources {
-        let mut runs: [Vec<Solution>; 2] = [Vec::new(), Vec::new()];
-        let mut walls: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
-        for _ in 0..repeats {
-            for (i, backend) in [Backend::Clarabel, Backend::Structured].iter().enumerate() {
-                let settings = Settings {
-                    backend: *backend,
-                    ..base.clone()
-                };
-                let t0 = Instant::now();
-                let sol = solve(problem, &settings)?;
-                walls[i].push(t0.elapsed().as_secs_f64());
-                runs[i].push(sol);
-            }
+    Ok(sources)
+}
+
+/// Both backends on one program, alternating, `repeats` times each.
+fn measure(
+    scene_path: &str,
+    particles: usize,
+    problem: &Problem,
+    base: &Settings,
+    repeats: usize,
+) -> Result<ProgramTiming> {
+    let mut runs: [Vec<Solution>; 2] = [Vec::new(), Vec::new()];
+    let mut walls: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    for _ in 0..repeats {
+        for (i, backend) in [Backend::Clarabel, Backend::Structured].iter().enumerate() {
+            let settings = Settings {
+                backend: *backend,
+                ..base.clone()
+            };
+            let t0 = Instant::now();
+            let sol = solve(problem, &settings)?;
+            walls[i].push(t0.elapsed().as_secs_f64());
+            runs[i].push(sol);
         }
-        let timing = |i: usize| -> BackendTiming {
-            let last = runs[i].last().expect("at least one run");
-            let solve = median(walls[i].clone());
-            BackendTiming {
-                status: format!("{:?}", last.status),
-                iterations: last.iterations,
-                solve,
-                per_iteration: solve / f64::from(last.iterations.max(1)),
-                factor: median(runs[i].iter().map(|s| s.factor_time).collect()),
-                kkt_solve: median(runs[i].iter().map(|s| s.kkt_solve_time).collect()),
-                fallback: last.fallback,
-                refinements: last.refinements,
-                factor_nnz: last.factor_nnz,
-            }
-        };
-        let (c, s) = (&runs[0][0], &runs[1][0]);
-        if c.status != s.status {
-            println!(
-                "{scene_path}: STATUS DIFFERS: Clarabel {:?}, structured {:?}",
-                c.status, s.status
-            );
-        }
-        let both = c.status == SolveStatus::Solved && s.status == SolveStatus::Solved;
-        let row = ProgramTiming {
-            scene: scene_path.clone(),
-            particles: *particles,
-            variables: problem.num_variables(),
-            rows: problem.num_rows(),
-            clarabel: timing(0),
-            structured: timing(1),
-            primal_difference: if both { rel_diff(&s.x, &c.x) } else { f64::NAN },
-            dual_difference: if both { rel_diff(&s.z, &c.z) } else { f64::NAN },
-        };
-        println!(
-            "{}: {} particles; clarabel {:.3} s ({} it, {:.1} ms/it), structured {:.3} s ({} it, \
-             {:.1} ms/it, factor {:.3} s with {} entries, solves {:.3} s, {} refinements){}; speed-up {:.2}×; Δx {:.1e}, Δz {:.1e}",
-            row.scene,
-            row.particles,
-            row.clarabel.solve,
-            row.clarabel.iterations,
-            1e3 * row.clarabel.per_iteration,
-            row.structured.solve,
-            row.structured.iterations,
-            1e3 * row.structured.per_iteration,
-            row.structured.factor,
-            row.structured.factor_nnz,
-            row.structured.kkt_solve,
-            row.structured.refinements,
-            if row.structured.fallback {
-                " FELL BACK"
-            } else {
-                ""
-            },
-            row.clarabel.solve / row.structured.solve,
-            row.primal_difference,
-            row.dual_difference,
-        );
-        rows.push(row);
     }
+    let timing = |i: usize| -> BackendTiming {
+        let last = runs[i].last().expect("at least one run");
+        let solve = median(walls[i].clone());
+        BackendTiming {
+            status: format!("{:?}", last.status),
+            iterations: last.iterations,
+            solve,
+            per_iteration: solve / f64::from(last.iterations.max(1)),
+            factor: median(runs[i].iter().map(|s| s.factor_time).collect()),
+            kkt_solve: median(runs[i].iter().map(|s| s.kkt_solve_time).collect()),
+            fallback: last.fallback,
+            refinements: last.refinements,
+            factor_nnz: last.factor_nnz,
+        }
+    };
+    let (c, s) = (&runs[0][0], &runs[1][0]);
+    if c.status != s.status {
+        println!(
+            "{scene_path}: STATUS DIFFERS: Clarabel {:?}, structured {:?}",
+            c.status, s.status
+        );
+    }
+    let both = c.status == SolveStatus::Solved && s.status == SolveStatus::Solved;
+    let row = ProgramTiming {
+        scene: scene_path.to_owned(),
+        particles,
+        variables: problem.num_variables(),
+        rows: problem.num_rows(),
+        clarabel: timing(0),
+        structured: timing(1),
+        primal_difference: if both { rel_diff(&s.x, &c.x) } else { f64::NAN },
+        dual_difference: if both { rel_diff(&s.z, &c.z) } else { f64::NAN },
+    };
+    println!(
+        "{}: {} particles; clarabel {:.3} s ({} it, {:.1} ms/it), structured {:.3} s ({} it, \
+         {:.1} ms/it, factor {:.3} s with {} entries, solves {:.3} s, {} refinements){}; speed-up {:.2}×; Δx {:.1e}, Δz {:.1e}",
+        row.scene,
+        row.particles,
+        row.clarabel.solve,
+        row.clarabel.iterations,
+        1e3 * row.clarabel.per_iteration,
+        row.structured.solve,
+        row.structured.iterations,
+        1e3 * row.structured.per_iteration,
+        row.structured.factor,
+        row.structured.factor_nnz,
+        row.structured.kkt_solve,
+        row.structured.refinements,
+        if row.structured.fallback {
+            " FELL BACK"
+        } else {
+            ""
+        },
+        row.clarabel.solve / row.structured.solve,
+        row.primal_difference,
+        row.dual_difference,
+    );
+    Ok(row)
+}
+
+/// The markdown table of the rows, with the growth exponents.
+fn report(rows: &[ProgramTiming]) -> String {
     let mut md = String::from(
         "# Cone solvers side by side\n\nThe first step program of each scene, solved by both \
          backends in one run (median of the repeats).\n\n| scene | particles | Clarabel s | it | \
          ms/it | structured s | it | ms/it | factor s | speed-up | Δx | Δz |\n|---|---|---|---|\
          ---|---|---|---|---|---|---|---|\n",
     );
-    for r in &rows {
+    for r in rows {
         md.push_str(&format!(
             "| {} | {} | {:.3} | {} | {:.1} | {:.3} | {} | {:.1} | {:.3} | {:.2}×{} | {:.1e} | \
              {:.1e} |\n",
@@ -294,16 +332,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
         print!("{line}");
         md.push_str(&line);
     }
-    let out = root.join("target/bench-suite");
-    std::fs::create_dir_all(&out)?;
-    std::fs::write(out.join("solver.md"), md)?;
-    std::fs::write(
-        out.join("solver.json"),
-        serde_json::to_string_pretty(&rows)?,
-    )?;
-    std::fs::write(out.join("solver.svg"), plot(&rows))?;
-    println!("wrote {}", out.join("solver.md").display());
-    Ok(())
+    md
 }
 
 /// Solve time against particles for both backends, log-log, as an SVG.
