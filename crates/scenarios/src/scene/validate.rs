@@ -1214,6 +1214,63 @@ fn sliding_block_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut P
         let (lo, hi) = block.bounding_box();
         (hi[0] - lo[0]).max(hi[1] - lo[1])
     };
+    let (plane, mut inclinations) = plane_at(scene, dir, scale);
+    let Some((i, u)) = plane else {
+        inclinations.dedup();
+        p.push(
+            "benchmark.slope_deg",
+            format!(
+                "is {}°, but no boundary of the scene is a plane at {}° through the origin, \
+                 where the reference's plane lies ({})",
+                num(slope_deg),
+                num(slope_deg),
+                if inclinations.is_empty() {
+                    "the scene has no boundaries".to_owned()
+                } else {
+                    inclinations.join(", ")
+                }
+            ),
+        );
+        return;
+    };
+    plane_law_problems(scene, i, friction_deg, cohesion, p);
+    if let Some(m) = scene.material_index(&scene.bodies[0].material) {
+        let rho = scene.materials[m].density;
+        let actual = rho * block.area();
+        if rho > 0.0 && actual.is_finite() && !close(actual, mass, 1e-3) {
+            p.push(
+                "benchmark.mass",
+                format!(
+                    "is {} kg, but the block weighs {} kg per metre (ρ = {} kg/m³ over {} m²)",
+                    num(mass),
+                    num(actual),
+                    num(rho),
+                    num(block.area())
+                ),
+            );
+        }
+    }
+    // The base: the block's edges on the plane.
+    let on_plane = |q: [f64; 2]| (q[0] * u[1] - q[1] * u[0]).abs() <= 1e-6 * scale;
+    let base: f64 = polygon_edges(block.vertices())
+        .filter(|&(a, b)| on_plane(a) && on_plane(b))
+        .map(|(a, b)| distance(a, b))
+        .sum();
+    if !close(base, interface_area, 1e-3) {
+        p.push(
+            "benchmark.interface_area",
+            format!(
+                "is {} m, but the block's base on its plane boundaries[{i}] is {} m long",
+                num(interface_area),
+                num(base)
+            ),
+        );
+    }
+}
+
+/// The first boundary segment through the origin along `dir` (its boundary and unit
+/// direction), and every segment's inclination for the message when there is none.
+fn plane_at(scene: &Scene, dir: [f64; 2], scale: f64) -> (Option<(usize, [f64; 2])>, Vec<String>) {
     let mut plane = None;
     let mut inclinations = Vec::new();
     for (i, boundary) in scene.boundaries.iter().enumerate() {
@@ -1241,24 +1298,13 @@ fn sliding_block_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut P
             }
         }
     }
-    let Some((i, u)) = plane else {
-        inclinations.dedup();
-        p.push(
-            "benchmark.slope_deg",
-            format!(
-                "is {}°, but no boundary of the scene is a plane at {}° through the origin, \
-                 where the reference's plane lies ({})",
-                num(slope_deg),
-                num(slope_deg),
-                if inclinations.is_empty() {
-                    "the scene has no boundaries".to_owned()
-                } else {
-                    inclinations.join(", ")
-                }
-            ),
-        );
-        return;
-    };
+    (plane, inclinations)
+}
+
+/// The sliding-block reference's friction and cohesion against those of the block's plane,
+/// boundary `i`.
+fn plane_law_problems(scene: &Scene, i: usize, friction_deg: f64, cohesion: f64, p: &mut Problems) {
+    let close = |a: f64, b: f64, rel: f64| (a - b).abs() <= rel * a.abs().max(b.abs());
     let law = scene.boundaries[i].contact;
     let (phi, c) = match law {
         ContactLaw::Frictionless => (Some(0.0), 0.0),
@@ -1295,38 +1341,6 @@ fn sliding_block_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut P
                 "is {} Pa, but the block's plane boundaries[{i}] has a cohesion of {} Pa",
                 num(cohesion),
                 num(c)
-            ),
-        );
-    }
-    if let Some(m) = scene.material_index(&scene.bodies[0].material) {
-        let rho = scene.materials[m].density;
-        let actual = rho * block.area();
-        if rho > 0.0 && actual.is_finite() && !close(actual, mass, 1e-3) {
-            p.push(
-                "benchmark.mass",
-                format!(
-                    "is {} kg, but the block weighs {} kg per metre (ρ = {} kg/m³ over {} m²)",
-                    num(mass),
-                    num(actual),
-                    num(rho),
-                    num(block.area())
-                ),
-            );
-        }
-    }
-    // The base: the block's edges on the plane.
-    let on_plane = |q: [f64; 2]| (q[0] * u[1] - q[1] * u[0]).abs() <= 1e-6 * scale;
-    let base: f64 = polygon_edges(block.vertices())
-        .filter(|&(a, b)| on_plane(a) && on_plane(b))
-        .map(|(a, b)| distance(a, b))
-        .sum();
-    if !close(base, interface_area, 1e-3) {
-        p.push(
-            "benchmark.interface_area",
-            format!(
-                "is {} m, but the block's base on its plane boundaries[{i}] is {} m long",
-                num(interface_area),
-                num(base)
             ),
         );
     }
