@@ -62,7 +62,8 @@ pub(crate) fn norm(v: &[f64]) -> f64 {
     scale * sum.sqrt()
 }
 
-fn dot(x: &[f64], y: &[f64]) -> f64 {
+/// The dot product.
+pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
     x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
 

@@ -18,7 +18,7 @@
 use std::time::Instant;
 
 use super::blocks::Analysis;
-use super::cones::{MAX_DIM, Scaling, norm};
+use super::cones::{MAX_DIM, Scaling, dot, norm};
 use super::kkt::{Kkt, Mats, Refinement};
 use crate::{Problem, Settings, SolveStatus};
 
@@ -80,10 +80,6 @@ struct Data<'a> {
 
 fn norm_inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-}
-
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
 
 fn norm_scaled(x: &[f64], w: &[f64]) -> f64 {
