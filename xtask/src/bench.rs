@@ -191,35 +191,43 @@ fn measure(
     Ok(result)
 }
 
-/// The suite.
-pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
-    let out = root.join("target/bench-suite");
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let repeat = if options.quick { 1 } else { options.repeat };
-    let mut results = Vec::new();
+/// The six sliding-block cases of the paper (fig. 4(b)).
+const SIX: [&str; 6] = [
+    "sliding-block-45-c0",
+    "sliding-block-45-c1",
+    "sliding-block-45-c10",
+    "sliding-block-60-c0",
+    "sliding-block-60-c1",
+    "sliding-block-60-c10",
+];
 
+/// The mesh spacings of the accuracy sweep (m).
+fn sweep_spacings(quick: bool) -> &'static [f64] {
+    if quick {
+        &[0.25, 0.125]
+    } else {
+        &[0.25, 0.125, 0.0625]
+    }
+}
+
+/// The sliding-block cases: the paper's six, then accuracy against cost over `spacings` × Δt
+/// and θ2 = ½, each measured `repeat` times.
+fn sliding_block_cases(
+    root: &Path,
+    out: &Path,
+    spacings: &[f64],
+    repeat: usize,
+) -> Result<Vec<CaseResult>> {
+    let mut results = Vec::new();
     // 1. The six sliding-block cases of the paper (fig. 4(b)) at their fixture settings.
     eprintln!("sliding block, the paper's six cases");
-    let six = [
-        "sliding-block-45-c0",
-        "sliding-block-45-c1",
-        "sliding-block-45-c10",
-        "sliding-block-60-c0",
-        "sliding-block-60-c1",
-        "sliding-block-60-c10",
-    ];
-    for name in six {
+    for name in SIX {
         let scene = load(root, name)?;
-        results.push(measure("paper", name, name, &scene, &out, repeat)?);
+        results.push(measure("paper", name, name, &scene, out, repeat)?);
     }
 
     // 2. Accuracy against cost: three spacings × three Δt on the 45°, c = 0 case (θ2 = 1).
     eprintln!("sliding block 45° c = 0: mesh spacing × Δt");
-    let spacings: &[f64] = if options.quick {
-        &[0.25, 0.125]
-    } else {
-        &[0.25, 0.125, 0.0625]
-    };
     let dts = [0.02, 0.01, 0.005];
     for &h in spacings {
         for &dt in &dts {
@@ -232,7 +240,7 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
                 &id,
                 "sliding-block-45-c0",
                 &scene,
-                &out,
+                out,
                 repeat,
             )?);
         }
@@ -250,53 +258,83 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
             &id,
             "sliding-block-45-c0",
             &scene,
-            &out,
+            out,
             repeat,
         )?);
     }
+    Ok(results)
+}
+
+/// `part`'s result, or `None` (said on the terminal) when the option `flag` skips `what`.
+fn unless_skipped<T>(
+    skip: bool,
+    what: &str,
+    flag: &str,
+    part: impl FnOnce() -> Result<T>,
+) -> Result<Option<T>> {
+    if skip {
+        eprintln!("{what}: skipped ({flag})");
+        return Ok(None);
+    }
+    part().map(Some)
+}
+
+/// The suite.
+pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
+    let out = root.join("target/bench-suite");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let repeat = if options.quick { 1 } else { options.repeat };
+    let spacings = sweep_spacings(options.quick);
+    let results = sliding_block_cases(root, &out, spacings, repeat)?;
 
     // 4. The uniformly weathering cliff (paper section 5): mesh × search, four failures.
-    let cliff = if options.skip_cliff {
-        eprintln!("uniform-weathering cliff: skipped (--skip-cliff)");
-        None
-    } else {
-        Some(cliff::run_cliff(
-            root,
-            &out,
-            &CliffOptions {
-                repeat,
-                quick: options.quick,
-                very_fine_stepping: options.cliff_very_fine_stepping,
-            },
-        )?)
-    };
+    let cliff = unless_skipped(
+        options.skip_cliff,
+        "uniform-weathering cliff",
+        "--skip-cliff",
+        || {
+            cliff::run_cliff(
+                root,
+                &out,
+                &CliffOptions {
+                    repeat,
+                    quick: options.quick,
+                    very_fine_stepping: options.cliff_very_fine_stepping,
+                },
+            )
+        },
+    )?;
 
     // 5. The weathering front (paper section 6): three κ, the debris staying.
-    let front = if options.skip_front {
-        eprintln!("weathering front: skipped (--skip-front)");
-        None
-    } else {
-        Some(front::run_front(
-            root,
-            &out,
-            &FrontOptions {
-                quick: options.quick,
-                coarse: options.front_coarse,
-                reuse: options.front_reuse,
-                jobs: options.front_jobs,
-                cost_runs: options.front_cost_runs,
-            },
-        )?)
-    };
+    let front = unless_skipped(
+        options.skip_front,
+        "weathering front",
+        "--skip-front",
+        || {
+            front::run_front(
+                root,
+                &out,
+                &FrontOptions {
+                    quick: options.quick,
+                    coarse: options.front_coarse,
+                    reuse: options.front_reuse,
+                    jobs: options.front_jobs,
+                    cost_runs: options.front_cost_runs,
+                },
+            )
+        },
+    )?;
 
     // 6. The long tests kept out of the default suite (`#[ignore]`), in release.
-    let ignored = if options.skip_ignored {
-        eprintln!("the ignored (long) tests: skipped (--skip-ignored)");
-        None
-    } else {
-        eprintln!("the ignored (long) tests");
-        Some(run_ignored_tests(root)?)
-    };
+    let ignored = unless_skipped(
+        options.skip_ignored,
+        "the ignored (long) tests",
+        "--skip-ignored",
+        || {
+            eprintln!("the ignored (long) tests");
+            run_ignored_tests(root)
+        },
+    )?;
     let ignored_failed = ignored.as_ref().is_some_and(|(_, ok)| !ok);
 
     write_results(&out, &results, cliff.as_ref(), front.as_ref())?;
@@ -318,7 +356,7 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
             "\n## Long tests (`#[ignore]`, release)\n\nNot run (`--skip-ignored`).\n",
         )?,
     }
-    write_plots(&out, &results, &six, spacings)?;
+    write_plots(&out, &results, &SIX, spacings)?;
     if let Some(cliff) = &cliff {
         cliff::write_plots(root, &out, cliff)?;
     }

@@ -425,24 +425,7 @@ fn measure(
         .recession
         .as_ref()
         .with_context(|| format!("case {id}: the run has no recession summary"))?;
-    let failures: Vec<CliffFailure> = s
-        .failures
-        .as_deref()
-        .unwrap_or(&[])
-        .iter()
-        .map(|f| CliffFailure {
-            index: f.index,
-            cohesion_ratio: f.cohesion_ratio,
-            crest_retreat_ratio: f.crest_retreat_ratio,
-            reference_cohesion_ratio: f.reference.as_ref().map(|r| r.cohesion_ratio),
-            reference_crest_retreat_ratio: f.reference.as_ref().map(|r| r.crest_retreat_ratio),
-            cohesion_ratio_error: f.reference.as_ref().map(|r| r.cohesion_ratio_error),
-            crest_retreat_error: f.reference.as_ref().and_then(|r| r.crest_retreat_error),
-            criterion: f.criterion.clone(),
-            states: f.states,
-            wall_time: f.wall_time,
-        })
-        .collect();
+    let failures = case_failures(s);
     let case = CliffCase {
         end: Some(rec.end.clone()),
         states: rec.states,
@@ -461,13 +444,40 @@ fn measure(
         failures,
         ..base
     };
+    print_case(id, &case, &rec.end);
+    Ok(case)
+}
+
+/// The failures of a run's summary, with their errors against the reference.
+fn case_failures(s: &Summary) -> Vec<CliffFailure> {
+    s.failures
+        .as_deref()
+        .unwrap_or(&[])
+        .iter()
+        .map(|f| CliffFailure {
+            index: f.index,
+            cohesion_ratio: f.cohesion_ratio,
+            crest_retreat_ratio: f.crest_retreat_ratio,
+            reference_cohesion_ratio: f.reference.as_ref().map(|r| r.cohesion_ratio),
+            reference_crest_retreat_ratio: f.reference.as_ref().map(|r| r.crest_retreat_ratio),
+            cohesion_ratio_error: f.reference.as_ref().map(|r| r.cohesion_ratio_error),
+            crest_retreat_error: f.reference.as_ref().and_then(|r| r.crest_retreat_error),
+            criterion: f.criterion.clone(),
+            states: f.states,
+            wall_time: f.wall_time,
+        })
+        .collect()
+}
+
+/// One line on the terminal for a measured case that ended with `end`.
+fn print_case(id: &str, case: &CliffCase, end: &str) {
     let opt = |x: Option<f64>, scale: f64, digits: usize| {
         x.map_or("-".into(), |v| format!("{:.*}", digits, scale * v))
     };
     eprintln!(
         "  {id}: {} failures ({}), {} states, max |c error| {}% (first two {}%), max |CR/H error| {} (first two {}), {:.1} s ({:.1} s solver){}",
         case.failures.len(),
-        rec.end,
+        end,
         case.states,
         opt(case.max_cohesion_error, 100.0, 2),
         opt(case.max_cohesion_error_first_two, 100.0, 2),
@@ -481,7 +491,6 @@ fn measure(
             String::new()
         }
     );
-    Ok(case)
 }
 
 /// Runs the cliff cases.
@@ -494,109 +503,25 @@ pub fn run_cliff(root: &Path, out: &Path, options: &CliffOptions) -> Result<Clif
     let mut skipped: Vec<SkippedCase> = Vec::new();
     let meshes: &[(&str, &str)] = if options.quick { &MESHES[..1] } else { &MESHES };
     for &(mesh, fixture) in meshes {
-        let path = root.join("fixtures/scenes").join(format!("{fixture}.toml"));
-        let base =
-            Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
-        let t = Instant::now();
-        let sim = base
-            .build()
-            .with_context(|| format!("building {}", path.display()))?;
-        let initial = (sim.particles().len(), sim.triangles().len());
-        drop(sim);
-        eprintln!(
-            "  {mesh} mesh: h = {} m, {} particles, {} triangles (built in {:.1} s)",
-            base.bodies[0].spacing,
-            initial.0,
-            initial.1,
-            t.elapsed().as_secs_f64()
-        );
-        for &(search, dc) in &SEARCHES {
-            let id = case_id(mesh, search, dc);
-            if options.quick && search == SearchMethod::Stepping && dc != 2000.0 {
-                continue;
-            }
-            if mesh == "very-fine"
-                && search == SearchMethod::Stepping
-                && !options.very_fine_stepping
-            {
-                skipped.push(SkippedCase {
-                    id,
-                    mesh: mesh.into(),
-                    search: search_name(search).into(),
-                    decrement: dc,
-                    resurface: resurface_name(resurface_of(&base)).into(),
-                    reason: very_fine_stepping_cost(&cases, dc),
-                });
-                continue;
-            }
-            let repeat = if mesh == "coarse" && search == SearchMethod::Bisection {
-                options.repeat
-            } else {
-                1
-            };
-            let scene = case_scene(&base, search, dc)?;
-            eprintln!(
-                "  {id}: {} with Δc = {dc} Pa, resurface = {}, {repeat} run(s)…",
-                search_name(search),
-                resurface_name(resurface_of(&scene))
-            );
-            cases.push(measure(&id, mesh, fixture, &scene, initial, out, repeat)?);
-            if search == SearchMethod::Bisection && dc == BISECTION_DC {
-                // The same bisection with the paper's removal, next to the fixture's setting.
-                let id = keep_case_id(mesh);
-                if resurface_of(&scene) == Resurface::Keep {
-                    skipped.push(SkippedCase {
-                        id,
-                        mesh: mesh.into(),
-                        search: search_name(search).into(),
-                        decrement: dc,
-                        resurface: resurface_name(Resurface::Keep).into(),
-                        reason: format!(
-                            "the fixture already has resurface = \"keep\": the same run as {}",
-                            case_id(mesh, search, dc)
-                        ),
-                    });
-                } else {
-                    let mut scene = scene;
-                    scene.debris = Some(DebrisParams {
-                        resurface: Resurface::Keep,
-                        ..scene.debris.unwrap_or_default()
-                    });
-                    eprintln!(
-                        "  {id}: {} with Δc = {dc} Pa, resurface = keep (the paper's removal), 1 run…",
-                        search_name(search)
-                    );
-                    cases.push(measure(&id, mesh, fixture, &scene, initial, out, 1)?);
-                }
-            }
-        }
+        mesh_cases(
+            root,
+            out,
+            options,
+            (mesh, fixture),
+            &mut cases,
+            &mut skipped,
+        )?;
     }
     for s in &skipped {
         eprintln!("  {}: skipped ({})", s.id, s.reason);
     }
 
-    // The reference and the scale, from any completed case.
-    let (mut height, mut gamma_h, mut start, mut reference) = (None, None, None, None);
-    for case in cases.iter().filter(|c| c.status == "completed") {
-        let summary_path = out.join("cases").join(&case.id).join("summary.json");
-        let text = std::fs::read_to_string(&summary_path)
-            .with_context(|| format!("reading {}", summary_path.display()))?;
-        let v: serde_json::Value = serde_json::from_str(&text)?;
-        let rec = &v["recession"];
-        if let (Some(h), Some(g), Some(c0)) = (
-            rec["height"].as_f64(),
-            rec["unit_weight"].as_f64(),
-            rec["initial_cohesion"].as_f64(),
-        ) {
-            height = Some(h);
-            gamma_h = Some(g * h);
-            start = Some(c0 / (g * h));
-            reference = serde_json::from_value::<Option<Vec<[f64; 2]>>>(rec["reference"].clone())
-                .ok()
-                .flatten();
-            break;
-        }
-    }
+    let Scale {
+        height,
+        gamma_h,
+        start,
+        reference,
+    } = reference_and_scale(out, &cases)?;
 
     let agreement_fixture = agreement(&cases, false);
     let agreement_keep = agreement(&cases, true);
@@ -626,6 +551,134 @@ pub fn run_cliff(root: &Path, out: &Path, options: &CliffOptions) -> Result<Clif
         agreement: agreement_fixture,
         agreement_keep,
         agreement_bars: [COHESION_BAR, CREST_BAR],
+    })
+}
+
+/// The cases of one mesh (`mesh`, its `fixture`): each search, and the paper's removal next
+/// to the fixture's bisection; onto `cases` and `skipped`.
+fn mesh_cases(
+    root: &Path,
+    out: &Path,
+    options: &CliffOptions,
+    (mesh, fixture): (&str, &str),
+    cases: &mut Vec<CliffCase>,
+    skipped: &mut Vec<SkippedCase>,
+) -> Result<()> {
+    let path = root.join("fixtures/scenes").join(format!("{fixture}.toml"));
+    let base = Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
+    let t = Instant::now();
+    let sim = base
+        .build()
+        .with_context(|| format!("building {}", path.display()))?;
+    let initial = (sim.particles().len(), sim.triangles().len());
+    drop(sim);
+    eprintln!(
+        "  {mesh} mesh: h = {} m, {} particles, {} triangles (built in {:.1} s)",
+        base.bodies[0].spacing,
+        initial.0,
+        initial.1,
+        t.elapsed().as_secs_f64()
+    );
+    for &(search, dc) in &SEARCHES {
+        let id = case_id(mesh, search, dc);
+        if options.quick && search == SearchMethod::Stepping && dc != 2000.0 {
+            continue;
+        }
+        if mesh == "very-fine" && search == SearchMethod::Stepping && !options.very_fine_stepping {
+            skipped.push(SkippedCase {
+                id,
+                mesh: mesh.into(),
+                search: search_name(search).into(),
+                decrement: dc,
+                resurface: resurface_name(resurface_of(&base)).into(),
+                reason: very_fine_stepping_cost(cases, dc),
+            });
+            continue;
+        }
+        let repeat = if mesh == "coarse" && search == SearchMethod::Bisection {
+            options.repeat
+        } else {
+            1
+        };
+        let scene = case_scene(&base, search, dc)?;
+        eprintln!(
+            "  {id}: {} with Δc = {dc} Pa, resurface = {}, {repeat} run(s)…",
+            search_name(search),
+            resurface_name(resurface_of(&scene))
+        );
+        cases.push(measure(&id, mesh, fixture, &scene, initial, out, repeat)?);
+        if search == SearchMethod::Bisection && dc == BISECTION_DC {
+            // The same bisection with the paper's removal, next to the fixture's setting.
+            let id = keep_case_id(mesh);
+            if resurface_of(&scene) == Resurface::Keep {
+                skipped.push(SkippedCase {
+                    id,
+                    mesh: mesh.into(),
+                    search: search_name(search).into(),
+                    decrement: dc,
+                    resurface: resurface_name(Resurface::Keep).into(),
+                    reason: format!(
+                        "the fixture already has resurface = \"keep\": the same run as {}",
+                        case_id(mesh, search, dc)
+                    ),
+                });
+            } else {
+                let mut scene = scene;
+                scene.debris = Some(DebrisParams {
+                    resurface: Resurface::Keep,
+                    ..scene.debris.unwrap_or_default()
+                });
+                eprintln!(
+                    "  {id}: {} with Δc = {dc} Pa, resurface = keep (the paper's removal), 1 run…",
+                    search_name(search)
+                );
+                cases.push(measure(&id, mesh, fixture, &scene, initial, out, 1)?);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The cliff's scale and reference, from any completed case's summary.
+struct Scale {
+    /// H (m).
+    height: Option<f64>,
+    /// γH (Pa).
+    gamma_h: Option<f64>,
+    /// c0/(γH).
+    start: Option<f64>,
+    /// The limit-analysis sequence, [c/(γH), CR/H] per failure.
+    reference: Option<Vec<[f64; 2]>>,
+}
+
+/// The [`Scale`] of the cliff, read from the first completed case's summary that has one.
+fn reference_and_scale(out: &Path, cases: &[CliffCase]) -> Result<Scale> {
+    let (mut height, mut gamma_h, mut start, mut reference) = (None, None, None, None);
+    for case in cases.iter().filter(|c| c.status == "completed") {
+        let summary_path = out.join("cases").join(&case.id).join("summary.json");
+        let text = std::fs::read_to_string(&summary_path)
+            .with_context(|| format!("reading {}", summary_path.display()))?;
+        let v: serde_json::Value = serde_json::from_str(&text)?;
+        let rec = &v["recession"];
+        if let (Some(h), Some(g), Some(c0)) = (
+            rec["height"].as_f64(),
+            rec["unit_weight"].as_f64(),
+            rec["initial_cohesion"].as_f64(),
+        ) {
+            height = Some(h);
+            gamma_h = Some(g * h);
+            start = Some(c0 / (g * h));
+            reference = serde_json::from_value::<Option<Vec<[f64; 2]>>>(rec["reference"].clone())
+                .ok()
+                .flatten();
+            break;
+        }
+    }
+    Ok(Scale {
+        height,
+        gamma_h,
+        start,
+        reference,
     })
 }
 
@@ -673,6 +726,23 @@ fn unsigned(x: Option<f64>, scale: f64, digits: usize, unit: &str) -> String {
 /// The report's section on the cliff.
 pub fn report_section(r: &CliffResults, repeat: usize) -> String {
     let mut md = String::new();
+    report_intro(&mut md, r, repeat);
+    let heads: String = (1..=FAILURES).map(|i| format!(" failure {i} |")).collect();
+    error_table(&mut md, r, &heads);
+    failure_table(&mut md, r, &heads);
+    report_notes(&mut md, r);
+    agreement_sections(&mut md, r);
+    md.push_str(
+        "\nPlots: `cliff-error-vs-time.svg` and `cliff-crest-error-vs-time.svg` (max error over the \
+         four failures against wall time; the `keep` bisections a series of their own), \
+         `cliff-retreat.svg` (fig. 8) and `cliff-profiles.svg` (fig. 9), both of the fixtures' \
+         own bisections.\n",
+    );
+    md
+}
+
+/// The section's opening: the cases, the resurface settings and the reference.
+fn report_intro(md: &mut String, r: &CliffResults, repeat: usize) {
     md.push_str("\n## Uniformly weathering cliff (paper section 5)\n\n");
     md.push_str(&format!(
         "The 40 m cliff (γH = 800 kPa, c0 = 500 kPa, φ = 34°) loses cohesion uniformly; {FAILURES} failures \
@@ -702,7 +772,10 @@ pub fn report_section(r: &CliffResults, repeat: usize) -> String {
         }
         md.push('\n');
     }
-    let heads: String = (1..=FAILURES).map(|i| format!(" failure {i} |")).collect();
+}
+
+/// Per case, each failure's errors against the reference (`heads`: the failures' columns).
+fn error_table(md: &mut String, r: &CliffResults, heads: &str) {
     md.push_str(&format!(
         "Per failure: c/(γH) error, CR/H error.\n\n| case | mesh | triangles | particles | search | Δc (Pa) | resurface | states |{heads} max over 1-2 | max over 1-{FAILURES} | wall (s) | solver (s) |\n"
     ));
@@ -747,6 +820,10 @@ pub fn report_section(r: &CliffResults, repeat: usize) -> String {
             c.solve_time,
         ));
     }
+}
+
+/// Per case, each failure's c/(γH), CR/H and wall time (`heads`: the failures' columns).
+fn failure_table(md: &mut String, r: &CliffResults, heads: &str) {
     md.push_str(&format!(
         "\nPer failure: c/(γH), CR/H and the wall time at the failure's removal (s).\n\n| case |{heads} end |\n|{}\n",
         " --- |".repeat(2 + FAILURES)
@@ -771,6 +848,10 @@ pub fn report_section(r: &CliffResults, repeat: usize) -> String {
             .unwrap_or_default();
         md.push_str(&format!("| {} |{cells} {end} |\n", c.id));
     }
+}
+
+/// Undercounted solver work, stopped cases and skipped ones.
+fn report_notes(md: &mut String, r: &CliffResults) {
     let undercounted: Vec<&str> = r
         .cases
         .iter()
@@ -798,6 +879,10 @@ pub fn report_section(r: &CliffResults, repeat: usize) -> String {
             md.push_str(&format!("- {}: {}\n", s.id, s.reason));
         }
     }
+}
+
+/// Fine against very fine, for the fixtures' setting and for `keep`.
+fn agreement_sections(md: &mut String, r: &CliffResults) {
     md.push_str(&format!(
         "\n### Fine against very fine (bisection)\n\nBar: |Δc|/c ≤ {}% (relative to the very fine c) and |ΔCR/H| ≤ {} per failure.\n",
         100.0 * COHESION_BAR,
@@ -847,15 +932,8 @@ pub fn report_section(r: &CliffResults, repeat: usize) -> String {
             continue;
         }
         md.push_str(&format!("{} against {}.\n\n", f.id, vf.id));
-        agreement_table(&mut md, table.as_deref().unwrap_or(&[]));
+        agreement_table(md, table.as_deref().unwrap_or(&[]));
     }
-    md.push_str(
-        "\nPlots: `cliff-error-vs-time.svg` and `cliff-crest-error-vs-time.svg` (max error over the \
-         four failures against wall time; the `keep` bisections a series of their own), \
-         `cliff-retreat.svg` (fig. 8) and `cliff-profiles.svg` (fig. 9), both of the fixtures' \
-         own bisections.\n",
-    );
-    md
 }
 
 /// One fine against very fine table, PASS or MISS per failure.
@@ -940,14 +1018,39 @@ fn reference_profile(scene: &Scene, failures: usize) -> Result<Option<Vec<[f64; 
 
 /// Writes the cliff's plots.
 pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
-    let order = |mesh: &str| {
-        MESHES
-            .iter()
-            .position(|m| m.0 == mesh)
-            .unwrap_or(usize::MAX)
-    };
-    let colour = |mesh: &str| PALETTE[order(mesh) % PALETTE.len()];
+    error_plots(out, r)?;
+    // The fixtures' own bisections (not the `keep` cases), for figs. 8 and 9.
+    let mut bisections: Vec<&CliffCase> = r
+        .cases
+        .iter()
+        .filter(|c| {
+            c.search == "bisection"
+                && c.decrement == BISECTION_DC
+                && !is_keep_variant(c)
+                && !c.failures.is_empty()
+        })
+        .collect();
+    bisections.sort_by_key(|c| order(&c.mesh));
+    let setting = settings(bisections.iter().copied());
+    retreat_plot(out, r, &bisections, &setting)?;
+    profile_plot(root, out, &bisections, &setting)
+}
 
+/// A mesh's rank in [`MESHES`], coarse first.
+fn order(mesh: &str) -> usize {
+    MESHES
+        .iter()
+        .position(|m| m.0 == mesh)
+        .unwrap_or(usize::MAX)
+}
+
+/// A mesh's colour in the plots.
+fn colour(mesh: &str) -> &'static str {
+    PALETTE[order(mesh) % PALETTE.len()]
+}
+
+/// The error plots against wall time.
+fn error_plots(out: &Path, r: &CliffResults) -> Result<()> {
     // Error against wall time: one series per search with the fixture's setting and one for the
     // bisection with `keep`, points = meshes.
     for (file, title, y_label, cohesion) in [
@@ -1031,21 +1134,17 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
             write_svg(out.join(file), &plot)?;
         }
     }
+    Ok(())
+}
 
-    // Fig. 8: the fixtures' own bisection staircases (not the `keep` cases) and the
-    // limit-analysis sequence.
-    let mut bisections: Vec<&CliffCase> = r
-        .cases
-        .iter()
-        .filter(|c| {
-            c.search == "bisection"
-                && c.decrement == BISECTION_DC
-                && !is_keep_variant(c)
-                && !c.failures.is_empty()
-        })
-        .collect();
-    bisections.sort_by_key(|c| order(&c.mesh));
-    let setting = settings(bisections.iter().copied());
+/// Fig. 8, the crest retreat of the fixtures' own `bisections` as staircases, with the
+/// limit-analysis sequence.
+fn retreat_plot(
+    out: &Path,
+    r: &CliffResults,
+    bisections: &[&CliffCase],
+    setting: &str,
+) -> Result<()> {
     let first = r
         .reference
         .as_ref()
@@ -1061,7 +1160,7 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
             "CR/H",
             "c/(γH)",
         );
-        for c in &bisections {
+        for c in bisections {
             let steps: Vec<[f64; 2]> = c
                 .failures
                 .iter()
@@ -1091,7 +1190,11 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
             write_svg(out.join("cliff-retreat.svg"), &plot)?;
         }
     }
+    Ok(())
+}
 
+/// Fig. 9, the outlines of the fixtures' own `bisections`.
+fn profile_plot(root: &Path, out: &Path, bisections: &[&CliffCase], setting: &str) -> Result<()> {
     // Fig. 9: the outlines after the fourth failure.
     let mut plot = LinePlot::new(
         format!("Cliff after {FAILURES} failures (bisection, Δc = {BISECTION_DC} Pa, {setting})"),
@@ -1101,7 +1204,7 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
     .with_equal_aspect();
     let mut fixture = None;
     let mut min_x = f64::INFINITY;
-    for c in &bisections {
+    for c in bisections {
         let path = out
             .join("cases")
             .join(&c.id)

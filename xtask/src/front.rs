@@ -802,9 +802,6 @@ fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
             .column("crest_retreat_ratio")
             .context("series has crest_retreat_ratio")?,
     );
-    let b = &f.balance;
-    let mass = b.mass.map(|m| m.unwrap_or(f64::NAN));
-    let h = b.mean_spacing;
     let case = FrontCase {
         id: id.clone(),
         mesh: spec.mesh.clone(),
@@ -840,32 +837,19 @@ fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
                 deposit: x.deposit.map(FrontDeposit::from),
             })
             .collect(),
-        balance: FrontBalance {
-            particles: b.particles,
-            mass,
-            mass_change: (mass[1] - mass[0]) / mass[0],
-            area_drift: b.area_drift,
-            max_area_drift: b.max_area_drift,
-            mean_spacing: h,
-            final_penetration_ratio: b.final_penetration / h,
-            max_penetration_ratio: b.max_penetration / h,
-        },
-        cost: FrontCost {
-            wall_time: f.cost.wall_time,
-            assembly_time: f.cost.assembly_time,
-            solve_time: f.cost.solve_time,
-            remesh_time: f.cost.remesh_time,
-            output_time: f.cost.output_time,
-            other_time: f.cost.other_time,
-            steps: f.cost.steps,
-            solves: f.cost.solves,
-            solver_iterations: f.cost.solver_iterations,
-            remeshes: f.cost.remeshes,
-        },
+        balance: FrontBalance::from(f.balance),
+        cost: FrontCost::from(f.cost),
         curve,
     };
+    print_case(&case);
+    Ok(case)
+}
+
+/// One line on the terminal for a measured case.
+fn print_case(case: &FrontCase) {
     eprintln!(
-        "  {id}: {} at t = {:.2} s, WF/H = {:.3}, CR/H = {}, {} landslide(s), scree {}°{}, {:.1} s",
+        "  {}: {} at t = {:.2} s, WF/H = {:.3}, CR/H = {}, {} landslide(s), scree {}°{}, {:.1} s",
+        case.id,
         case.status,
         case.simulated_time,
         case.final_wf_over_h,
@@ -878,7 +862,40 @@ fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
         },
         case.cost.wall_time
     );
-    Ok(case)
+}
+
+impl From<BalanceRecord> for FrontBalance {
+    fn from(b: BalanceRecord) -> Self {
+        let mass = b.mass.map(|m| m.unwrap_or(f64::NAN));
+        let h = b.mean_spacing;
+        Self {
+            particles: b.particles,
+            mass,
+            mass_change: (mass[1] - mass[0]) / mass[0],
+            area_drift: b.area_drift,
+            max_area_drift: b.max_area_drift,
+            mean_spacing: h,
+            final_penetration_ratio: b.final_penetration / h,
+            max_penetration_ratio: b.max_penetration / h,
+        }
+    }
+}
+
+impl From<CostRecord> for FrontCost {
+    fn from(c: CostRecord) -> Self {
+        Self {
+            wall_time: c.wall_time,
+            assembly_time: c.assembly_time,
+            solve_time: c.solve_time,
+            remesh_time: c.remesh_time,
+            output_time: c.output_time,
+            other_time: c.other_time,
+            steps: c.steps,
+            solves: c.solves,
+            solver_iterations: c.solver_iterations,
+            remeshes: c.remeshes,
+        }
+    }
 }
 
 /// The [WF/H, CR/H] pairs of the rows where both are finite, in order.
@@ -970,6 +987,20 @@ fn percent(x: f64) -> String {
 /// The report's section on the weathering front.
 pub fn report_section(r: &FrontResults) -> String {
     let mut md = String::new();
+    runs_table(&mut md, r);
+    deposit_tables(&mut md, r);
+    balance_and_cost(&mut md, r);
+    paper_checks(&mut md, r);
+    md.push_str(
+        "\nPlot: `front-crest-retreat.svg` (fig. 11: CR/H against WF/H for each κ); per case \
+         `front/<case>/crest_retreat.svg`, `deposit.svg` (fig. 14) and the profile and damage \
+         snapshots (figs. 12-13).\n",
+    );
+    md
+}
+
+/// The section's opening and the table of the runs.
+fn runs_table(md: &mut String, r: &FrontResults) {
     md.push_str("\n## Weathering front, transport-limited (paper section 6)\n\n");
     md.push_str(
         "The 40 m cliff of section 5 (ψ = 0) weathers from its face and top: a front moves in \
@@ -1015,7 +1046,10 @@ pub fn report_section(r: &FrontResults) -> String {
             c.stop_reason.as_deref().unwrap_or("?")
         ));
     }
+}
 
+/// The final deposit and, where there are snapshots, the deposit at each frame time.
+fn deposit_tables(md: &mut String, r: &FrontResults) {
     md.push_str("\n### Final deposit (figs. 12-14)\n\n");
     md.push_str("At rest: every particle of the body slower than the stop speed of the motion thresholds at the end; a scree that still flows is a snapshot of the flow, not its angle of repose.\n\n");
     md.push_str("Rock face: the face of the undisturbed zone in the upper half of the cliff, exposed or under debris sliding over it (the free face is only the exposed part).\n\n");
@@ -1074,7 +1108,10 @@ pub fn report_section(r: &FrontResults) -> String {
             }
         }
     }
+}
 
+/// The mass and area balance and the cost of each case.
+fn balance_and_cost(md: &mut String, r: &FrontResults) {
     md.push_str("\n### Balance\n\n");
     md.push_str("Penetration: the deepest any particle lies behind a rigid boundary, over the mean particle spacing h.\n\n");
     md.push_str("| case | particles start → end | mass start → end (kg/m) | Δm/m | area drift | max area drift | final penetration / h | max penetration / h |\n");
@@ -1120,7 +1157,10 @@ pub fn report_section(r: &FrontResults) -> String {
             k.remeshes,
         ));
     }
+}
 
+/// The checks against the paper: the crest curves, the deposit and balance, the cost.
+fn paper_checks(md: &mut String, r: &FrontResults) {
     md.push_str("\n### Against the paper (computed, not asserted)\n\n");
     md.push_str(&format!(
         "1. κ = {} against {} (fig. 11): max |ΔCR/H| over WF/H < {WF_LIMIT}, both curves taken \
@@ -1230,12 +1270,6 @@ pub fn report_section(r: &FrontResults) -> String {
         )),
         None => md.push_str("not measured (the fine κ = 1.00e10 case did not run).\n"),
     }
-    md.push_str(
-        "\nPlot: `front-crest-retreat.svg` (fig. 11: CR/H against WF/H for each κ); per case \
-         `front/<case>/crest_retreat.svg`, `deposit.svg` (fig. 14) and the profile and damage \
-         snapshots (figs. 12-13).\n",
-    );
-    md
 }
 
 /// Writes `front-crest-retreat.svg`: CR/H against WF/H for each case (fig. 11).

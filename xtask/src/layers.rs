@@ -1,61 +1,116 @@
 //! The layering rule of DESIGN.md §1: geometry, conic and material depend on no talus crate;
 //! smoothing only on geometry; pfem on the four base layers; scenarios on pfem (and what pfem
-//! brings).
+//! brings). The dependency graph is read from `cargo metadata`, as cargo resolves it.
 
 use std::path::Path;
+use std::process::Command;
 
 use anyhow::{Context, Result, bail};
+use serde::Deserialize;
 
-/// Each crate folder and the talus packages it may depend on.
+/// Each talus package and the talus packages it may depend on.
 pub const ALLOWED: &[(&str, &[&str])] = &[
-    ("geometry", &[]),
-    ("conic", &[]),
-    ("material", &[]),
-    ("smoothing", &["geometry"]),
-    ("pfem", &["geometry", "smoothing", "conic", "material"]),
+    ("talus-geometry", &[]),
+    ("talus-conic", &[]),
+    ("talus-material", &[]),
+    ("talus-smoothing", &["talus-geometry"]),
     (
-        "scenarios",
-        &["geometry", "smoothing", "conic", "material", "pfem"],
+        "talus-pfem",
+        &[
+            "talus-geometry",
+            "talus-smoothing",
+            "talus-conic",
+            "talus-material",
+        ],
+    ),
+    (
+        "talus-scenarios",
+        &[
+            "talus-geometry",
+            "talus-smoothing",
+            "talus-conic",
+            "talus-material",
+            "talus-pfem",
+        ],
     ),
 ];
 
-/// The talus packages named in the `[dependencies]` of a manifest's text (dev-dependencies
-/// included: a test of a lower layer must not pull in a higher one either).
-pub fn talus_dependencies(manifest: &str) -> Vec<String> {
-    let mut deps = Vec::new();
-    let mut in_deps = false;
-    for line in manifest.lines() {
-        let line = line.trim();
-        if line.starts_with('[') {
-            in_deps = line.ends_with("dependencies]");
-            continue;
-        }
-        if in_deps && let Some(rest) = line.strip_prefix("talus-") {
-            let name: String = rest
-                .chars()
-                .take_while(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
-                .collect();
-            deps.push(name);
-        }
-    }
-    deps.sort();
-    deps.dedup();
-    deps
+/// The part of `cargo metadata --format-version 1` the check reads.
+#[derive(Debug, Deserialize)]
+pub struct Metadata {
+    /// The workspace's packages.
+    pub packages: Vec<Package>,
 }
 
-/// Checks every crate under `root/crates` against [`ALLOWED`].
-pub fn check(root: &Path) -> Result<()> {
+/// One package of the workspace.
+#[derive(Debug, Deserialize)]
+pub struct Package {
+    /// The package's name.
+    pub name: String,
+    /// Its declared dependencies, of every kind (normal, dev, build).
+    pub dependencies: Vec<Dependency>,
+}
+
+/// One declared dependency.
+#[derive(Debug, Deserialize)]
+pub struct Dependency {
+    /// The dependency's package name.
+    pub name: String,
+    /// `None` for a normal dependency, else `"dev"` or `"build"`.
+    pub kind: Option<String>,
+}
+
+/// The workspace's packages from `cargo metadata` (its own packages only, `--no-deps`).
+pub fn metadata(root: &Path) -> Result<Metadata> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let output = Command::new(cargo)
+        .args(["metadata", "--format-version", "1", "--no-deps"])
+        .arg("--manifest-path")
+        .arg(root.join("Cargo.toml"))
+        .output()
+        .context("running cargo metadata")?;
+    if !output.status.success() {
+        bail!(
+            "cargo metadata failed: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    serde_json::from_slice(&output.stdout).context("parsing cargo metadata's output")
+}
+
+/// The dependencies that break [`ALLOWED`], one line each: a talus package on one above it
+/// (dev-dependencies included: a test of a lower layer must not pull in a higher one either),
+/// or a talus package the rule does not know.
+pub fn problems(metadata: &Metadata) -> Vec<String> {
     let mut problems = Vec::new();
-    for (folder, allowed) in ALLOWED {
-        let path = root.join("crates").join(folder).join("Cargo.toml");
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("reading {}", path.display()))?;
-        for dep in talus_dependencies(&text) {
-            if !allowed.contains(&dep.as_str()) {
-                problems.push(format!("talus-{folder} depends on talus-{dep}"));
+    for package in metadata
+        .packages
+        .iter()
+        .filter(|p| p.name.starts_with("talus-"))
+    {
+        let Some((_, allowed)) = ALLOWED.iter().find(|(name, _)| *name == package.name) else {
+            problems.push(format!(
+                "{} has no place in the layering (xtask/src/layers.rs)",
+                package.name
+            ));
+            continue;
+        };
+        for dep in &package.dependencies {
+            if dep.name.starts_with("talus-") && !allowed.contains(&dep.name.as_str()) {
+                let kind = dep
+                    .kind
+                    .as_deref()
+                    .map_or(String::new(), |k| format!(" ({k})"));
+                problems.push(format!("{} depends on {}{kind}", package.name, dep.name));
             }
         }
     }
+    problems
+}
+
+/// Checks the workspace under `root` against [`ALLOWED`].
+pub fn check(root: &Path) -> Result<()> {
+    let problems = problems(&metadata(root)?);
     if !problems.is_empty() {
         bail!("layering broken (DESIGN.md §1): {}", problems.join("; "));
     }
@@ -68,12 +123,33 @@ mod tests {
 
     #[test]
     fn the_workspace_keeps_its_layering() {
-        check(&crate::workspace_root()).unwrap();
+        let metadata = metadata(&crate::workspace_root()).unwrap();
+        for (name, _) in ALLOWED {
+            assert!(
+                metadata.packages.iter().any(|p| p.name == *name),
+                "{name} is not in the workspace"
+            );
+        }
+        assert_eq!(problems(&metadata), Vec::<String>::new());
     }
 
     #[test]
-    fn a_forbidden_dependency_is_found() {
-        let manifest = "[package]\nname = \"talus-conic\"\n\n[dependencies]\ntalus-pfem.workspace = true\nserde = \"1\"\n\n[dev-dependencies]\ntalus-geometry = { path = \"../geometry\" }\n";
-        assert_eq!(talus_dependencies(manifest), vec!["geometry", "pfem"]);
+    fn a_forbidden_or_unknown_dependency_is_found() {
+        let json = r#"{"packages": [
+            {"name": "talus-conic", "dependencies": [
+                {"name": "talus-pfem", "kind": null},
+                {"name": "serde", "kind": null},
+                {"name": "talus-scenarios", "kind": "dev"}]},
+            {"name": "talus-smoothing", "dependencies": [{"name": "talus-geometry", "kind": null}]},
+            {"name": "talus-extra", "dependencies": []}]}"#;
+        let metadata: Metadata = serde_json::from_str(json).unwrap();
+        assert_eq!(
+            problems(&metadata),
+            [
+                "talus-conic depends on talus-pfem",
+                "talus-conic depends on talus-scenarios (dev)",
+                "talus-extra has no place in the layering (xtask/src/layers.rs)",
+            ]
+        );
     }
 }

@@ -20,7 +20,12 @@
 //!   topology of a mesh (free boundary as closed loops with the body on the left, particles
 //!   in no triangle, vertex-connected components, invariants).
 //! - [`Polyline`] and [`GraphPolyline`]: closest point, distance, and the depth below a
-//!   surface (material on the polyline's right, see [`polyline`]).
+//!   surface (material on the polyline's right, see [`polyline`]);
+//!   [`closest_point_on_polyline`] and [`distance_to_polyline`] for bare vertex lists.
+//! - [`PointCorners`]: the triangles at each point (a counting sort), for per-node sums.
+//! - [`nearest_points`] and [`coincident_sites`]: proximity through grids of buckets (the
+//!   nearest old particle of each new one; bodies' shared edges as one site).
+//! - [`crest`]: the crest of a cliff's profile, the leftmost point on its top level.
 //! - [`primitives`] and [`quality`]: triangle and polygon measures, radius ratio, angles.
 //!
 //! ## Conventions
@@ -48,9 +53,11 @@ pub mod delaunay;
 pub mod error;
 pub mod fill;
 pub mod mesh;
+pub mod neighbours;
 pub mod polygon;
 pub mod polyline;
 pub mod primitives;
+pub mod profile;
 pub mod quality;
 pub mod topology;
 
@@ -67,11 +74,15 @@ pub use fill::{
     INTERIOR_CLEARANCE, MAX_FILL_PARTICLES, ParticleCloud, fill_polygon, fill_polygons,
 };
 pub use mesh::TriMesh;
+pub use neighbours::{coincident_sites, nearest_points};
 pub use polygon::Polygon;
-pub use polyline::{GraphPolyline, Polyline, PolylineProjection};
+pub use polyline::{
+    GraphPolyline, Polyline, PolylineProjection, closest_point_on_polyline, distance_to_polyline,
+};
 pub use primitives::Point;
+pub use profile::crest;
 pub use quality::{MeshQuality, mesh_quality, radius_ratios};
 pub use topology::{
-    BoundaryLoop, Components, boundary_edges, boundary_loops, connected_components, free_points,
-    sanity_check,
+    BoundaryLoop, Components, PointCorners, boundary_edges, boundary_loops, connected_components,
+    free_points, sanity_check,
 };

@@ -64,6 +64,42 @@ fn validate_vertices(what: &'static str, vertices: &[Point]) -> Result<(), Geome
     Ok(())
 }
 
+/// The point of the polyline through `vertices` closest to `p` (ties to the lowest segment),
+/// for vertex lists that need not be a validated [`Polyline`]: one vertex is a point, none
+/// gives `None`. O(segments).
+pub fn closest_point_on_polyline(p: Point, vertices: &[Point]) -> Option<PolylineProjection> {
+    let &first = vertices.first()?;
+    let mut best = PolylineProjection {
+        point: first,
+        segment: 0,
+        t: 0.0,
+        distance: if vertices.len() == 1 {
+            distance(p, first)
+        } else {
+            f64::INFINITY
+        },
+    };
+    for (segment, w) in vertices.windows(2).enumerate() {
+        let (q, t) = closest_point_on_segment(p, w[0], w[1]);
+        let d = distance(p, q);
+        if d < best.distance {
+            best = PolylineProjection {
+                point: q,
+                segment,
+                t,
+                distance: d,
+            };
+        }
+    }
+    Some(best)
+}
+
+/// The distance from `p` to the polyline through `vertices` (one vertex: a point; none:
+/// infinite), see [`closest_point_on_polyline`].
+pub fn distance_to_polyline(p: Point, vertices: &[Point]) -> f64 {
+    closest_point_on_polyline(p, vertices).map_or(f64::INFINITY, |c| c.distance)
+}
+
 impl Polyline {
     /// Validates a polyline: at least 2 vertices, all finite, consecutive vertices distinct.
     pub fn new(vertices: Vec<Point>) -> Result<Self, GeometryError> {
@@ -95,25 +131,7 @@ impl Polyline {
 
     /// The closest point of the polyline to `p`. O(segments).
     pub fn closest_point(&self, p: Point) -> PolylineProjection {
-        let mut best = PolylineProjection {
-            point: self.vertices[0],
-            segment: 0,
-            t: 0.0,
-            distance: f64::INFINITY,
-        };
-        for (segment, w) in self.vertices.windows(2).enumerate() {
-            let (q, t) = closest_point_on_segment(p, w[0], w[1]);
-            let d = distance(p, q);
-            if d < best.distance {
-                best = PolylineProjection {
-                    point: q,
-                    segment,
-                    t,
-                    distance: d,
-                };
-            }
-        }
-        best
+        closest_point_on_polyline(p, &self.vertices).expect("a polyline has two vertices")
     }
 
     /// Distance from `p` to the polyline.
@@ -290,6 +308,24 @@ impl GraphPolyline {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn vertex_lists_of_any_length_have_a_closest_point() {
+        assert_eq!(closest_point_on_polyline([1.0, 1.0], &[]), None);
+        assert_eq!(distance_to_polyline([1.0, 1.0], &[]), f64::INFINITY);
+        assert_eq!(distance_to_polyline([3.0, 4.0], &[[0.0, 0.0]]), 5.0);
+        // Two segments equally close: the first one.
+        let v = [[-1.0, 1.0], [0.0, 0.0], [1.0, 1.0]];
+        let c = closest_point_on_polyline([0.0, 2.0], &v).unwrap();
+        assert_eq!((c.segment, c.t, c.point), (0, 0.0, [-1.0, 1.0]));
+        assert_eq!(c.distance, 2f64.sqrt());
+        assert_eq!(distance_to_polyline([0.0, -1.0], &v), 1.0);
+        let line = Polyline::new(v.to_vec()).unwrap();
+        assert_eq!(
+            line.closest_point([0.3, 0.1]),
+            closest_point_on_polyline([0.3, 0.1], &v).unwrap()
+        );
+    }
 
     /// A cliff of height 10 with its crest at the origin: top from (−20, 0) to (0, 0), face
     /// down to (0, −10), toe out to (15, −10). Material on the right of the walk.

@@ -211,6 +211,17 @@ pub fn distance_to_polygon_boundary(p: Point, vertices: &[Point]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The distance between the segments `a b` and `c d` (0 where they meet).
+pub fn distance_between_segments(a: Point, b: Point, c: Point, d: Point) -> f64 {
+    if segments_intersect(a, b, c, d) {
+        return 0.0;
+    }
+    distance_to_segment(a, c, d)
+        .min(distance_to_segment(b, c, d))
+        .min(distance_to_segment(c, a, b))
+        .min(distance_to_segment(d, a, b))
+}
+
 /// Whether the closed segments `a b` and `c d` share at least one point (crossing, touching
 /// or overlapping).
 pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
@@ -317,5 +328,14 @@ mod tests {
         assert!(segments_intersect(a, b, [1.0, 0.0], [3.0, 0.0])); // overlapping
         assert!(!segments_intersect(a, b, [2.5, 0.0], [3.0, 0.0]));
         assert!(!segments_intersect(a, b, [0.0, 1.0], [2.0, 1.0]));
+        assert_eq!(
+            distance_between_segments(a, b, [1.0, -1.0], [1.0, 1.0]),
+            0.0
+        );
+        assert_eq!(distance_between_segments(a, b, [0.0, 1.0], [2.0, 1.0]), 1.0);
+        assert_eq!(
+            distance_between_segments(a, b, [3.0, 1.0], [5.0, 1.0]),
+            2f64.sqrt()
+        );
     }
 }

@@ -100,16 +100,19 @@ fn check_triangle_indices(n: usize, triangles: &[[usize; 3]]) -> Result<(), Geom
     Ok(())
 }
 
-/// The directed edges of a set of triangles grouped by their first point (compressed
-/// rows): `targets[offsets[a]..offsets[a + 1]]` are the `b` of the edges `a → b`, sorted.
-/// Built in O(T) plus tiny per-point sorts; indices must be in range.
-struct DirectedEdges {
+/// The corners of a set of triangles grouped by their point, in compressed rows: corner
+/// `c` is vertex `c % 3` of triangle `c / 3`, and [`PointCorners::of`]`(k)` lists the
+/// corners at point `k` in triangle order. Built by a counting sort in O(points + triangles);
+/// indices must be in range (below `num_points`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PointCorners {
     offsets: Vec<usize>,
-    targets: Vec<usize>,
+    corners: Vec<usize>,
 }
 
-impl DirectedEdges {
-    fn new(num_points: usize, triangles: &[[usize; 3]]) -> Self {
+impl PointCorners {
+    /// The index of `triangles` over `num_points` points.
+    pub fn new(num_points: usize, triangles: &[[usize; 3]]) -> Self {
         let mut offsets = vec![0usize; num_points + 1];
         for t in triangles {
             for &a in t {
@@ -120,13 +123,43 @@ impl DirectedEdges {
             offsets[i + 1] += offsets[i];
         }
         let mut next = offsets.clone();
-        let mut targets = vec![0usize; 3 * triangles.len()];
-        for &[a, b, c] in triangles {
-            for (from, to) in [(a, b), (b, c), (c, a)] {
-                targets[next[from]] = to;
-                next[from] += 1;
+        let mut corners = vec![0usize; 3 * triangles.len()];
+        for (t, tri) in triangles.iter().enumerate() {
+            for (i, &a) in tri.iter().enumerate() {
+                corners[next[a]] = 3 * t + i;
+                next[a] += 1;
             }
         }
+        Self { offsets, corners }
+    }
+
+    /// The number of points.
+    pub fn num_points(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// The corners at point `k` (`3 t + i` for vertex `i` of triangle `t`), in triangle order.
+    pub fn of(&self, k: usize) -> &[usize] {
+        &self.corners[self.offsets[k]..self.offsets[k + 1]]
+    }
+}
+
+/// The directed edges of a set of triangles grouped by their first point (compressed
+/// rows): `targets[offsets[a]..offsets[a + 1]]` are the `b` of the edges `a → b`, sorted.
+/// Built in O(T) plus tiny per-point sorts; indices must be in range.
+struct DirectedEdges {
+    offsets: Vec<usize>,
+    targets: Vec<usize>,
+}
+
+impl DirectedEdges {
+    fn new(num_points: usize, triangles: &[[usize; 3]]) -> Self {
+        let PointCorners { offsets, corners } = PointCorners::new(num_points, triangles);
+        // The edge leaving the corner's point is the one to the triangle's next vertex.
+        let mut targets: Vec<usize> = corners
+            .iter()
+            .map(|&c| triangles[c / 3][(c % 3 + 1) % 3])
+            .collect();
         for i in 0..num_points {
             targets[offsets[i]..offsets[i + 1]].sort_unstable();
         }
@@ -371,6 +404,21 @@ pub fn sanity_check(mesh: &TriMesh) -> Result<(), GeometryError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn point_corners_list_each_point_s_triangles_in_order() {
+        let triangles = [[0, 1, 2], [0, 2, 3], [3, 2, 1]];
+        let index = PointCorners::new(5, &triangles);
+        assert_eq!(index.num_points(), 5);
+        assert_eq!(index.of(0), [0, 3]);
+        assert_eq!(index.of(1), [1, 8]);
+        assert_eq!(index.of(2), [2, 4, 7]);
+        assert_eq!(index.of(3), [5, 6]);
+        assert!(index.of(4).is_empty());
+        for k in 0..5 {
+            assert!(index.of(k).iter().all(|&c| triangles[c / 3][c % 3] == k));
+        }
+    }
 
     fn square_mesh() -> TriMesh {
         TriMesh::from_parts(

@@ -1,7 +1,7 @@
 //! Rigid boundaries and contact detection (paper eqs. 18-20).
 
 use serde::{Deserialize, Serialize};
-use talus_geometry::primitives::closest_point_on_segment;
+use talus_geometry::closest_point_on_polyline;
 use talus_smoothing::SmoothingCells;
 
 use crate::error::{PfemError, invalid};
@@ -154,29 +154,24 @@ impl RigidBoundary {
     /// `p` lies past it) the point is in open air: the distance is positive and the normal
     /// points from the end vertex to `p`.
     pub fn signed_distance(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
-        let last = self.vertices.len() - 2;
-        let mut best = (f64::INFINITY, [0.0, 1.0], 0.0, false);
-        for (i, w) in self.vertices.windows(2).enumerate() {
-            let (a, b) = (w[0], w[1]);
-            let (c, _) = closest_point_on_segment(p, a, b);
-            let d = (p[0] - c[0]).hypot(p[1] - c[1]);
-            if d < best.0 {
-                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-                let len = dx.hypot(dy);
-                // The left normal of the segment: into the body.
-                let n = [-dy / len, dx / len];
-                let side = (p[0] - a[0]) * n[0] + (p[1] - a[1]) * n[1];
-                // The projection's parameter along the segment, unclamped.
-                let t = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (len * len);
-                let past_end = (i == 0 && t < 0.0) || (i == last && t > 1.0);
-                best = (d, n, side, past_end);
-                if past_end && d > 0.0 {
-                    best.1 = [(p[0] - c[0]) / d, (p[1] - c[1]) / d];
-                }
-            }
-        }
-        let (d, n, side, past_end) = best;
+        let c = closest_point_on_polyline(p, &self.vertices).expect("validated: 2 vertices");
+        let (i, d) = (c.segment, c.distance);
+        let (a, b) = (self.vertices[i], self.vertices[i + 1]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = dx.hypot(dy);
+        // The left normal of the segment: into the body.
+        let n = [-dy / len, dx / len];
+        let side = (p[0] - a[0]) * n[0] + (p[1] - a[1]) * n[1];
+        // The projection's parameter along the segment, unclamped.
+        let t = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (len * len);
+        let past_end = (i == 0 && t < 0.0) || (i == self.vertices.len() - 2 && t > 1.0);
         if past_end {
+            let q = c.point;
+            let n = if d > 0.0 {
+                [(p[0] - q[0]) / d, (p[1] - q[1]) / d]
+            } else {
+                n
+            };
             return (d, n);
         }
         (if side < 0.0 { -d } else { d }, n)

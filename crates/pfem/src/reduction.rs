@@ -177,11 +177,7 @@ fn crest_particle_among(
     keep: impl Fn(usize) -> bool,
 ) -> Option<usize> {
     let cells = sim.cells();
-    sim.particles()
-        .position
-        .iter()
-        .enumerate()
-        .filter(|&(k, p)| cells.is_boundary(k) && (p[1] - level).abs() <= tolerance && keep(k))
-        .min_by(|a, b| a.1[0].total_cmp(&b.1[0]))
-        .map(|(k, _)| k)
+    talus_geometry::crest(&sim.particles().position, level, tolerance, |k| {
+        cells.is_boundary(k) && keep(k)
+    })
 }

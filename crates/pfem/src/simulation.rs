@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use talus_conic::SolveStatus;
-use talus_geometry::{AlphaShapeParams, Spacing, TriMesh, alpha_shape, alpha_shape_with};
+use talus_geometry::{
+    AlphaShapeParams, Spacing, TriMesh, alpha_shape, alpha_shape_with, nearest_points,
+};
 use talus_material::MaterialParams;
 use talus_smoothing::SmoothingCells;
 
@@ -495,7 +497,7 @@ impl Simulation {
         known_boundary: &[[usize; 2]],
     ) -> Result<Simulation, PfemError> {
         let old = &self.particles;
-        let nearest = nearest_particles(&old.position, &points);
+        let nearest = nearest_points(&old.position, &points);
         let pick = |k: usize| nearest[k];
         let n = points.len();
         let mut particles = Particles::new(
@@ -1212,68 +1214,6 @@ fn halvings_needed(s: f64) -> u32 {
     k
 }
 
-/// For each of `queries`, the index of the nearest of `points` (ties to the lower index),
-/// through a uniform grid of buckets about one mean spacing wide.
-fn nearest_particles(points: &[[f64; 2]], queries: &[[f64; 2]]) -> Vec<usize> {
-    if points.is_empty() {
-        return Vec::new();
-    }
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in points.iter().chain(queries) {
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
-    let area = ((hi[0] - lo[0]) * (hi[1] - lo[1])).max(f64::MIN_POSITIVE);
-    let cell = (area / points.len() as f64)
-        .sqrt()
-        .max(1e-12 * (hi[0] - lo[0] + hi[1] - lo[1]));
-    let cols = (((hi[0] - lo[0]) / cell) as usize + 1).min(1 << 15);
-    let rows = (((hi[1] - lo[1]) / cell) as usize + 1).min(1 << 15);
-    let at = |p: [f64; 2]| {
-        let i = (((p[0] - lo[0]) / cell) as usize).min(cols - 1);
-        let j = (((p[1] - lo[1]) / cell) as usize).min(rows - 1);
-        (i, j)
-    };
-    let mut buckets: Vec<Vec<usize>> = vec![Vec::new(); cols * rows];
-    for (k, &p) in points.iter().enumerate() {
-        let (i, j) = at(p);
-        buckets[j * cols + i].push(k);
-    }
-    queries
-        .iter()
-        .map(|&q| {
-            let (qi, qj) = at(q);
-            let mut best = (f64::INFINITY, usize::MAX);
-            // Rings of buckets outwards until the ring lies beyond the best distance found.
-            for r in 0..cols.max(rows) {
-                if best.1 != usize::MAX && (r as f64 - 1.0) * cell > best.0.sqrt() {
-                    break;
-                }
-                let (i0, i1) = (qi.saturating_sub(r), (qi + r).min(cols - 1));
-                let (j0, j1) = (qj.saturating_sub(r), (qj + r).min(rows - 1));
-                for j in j0..=j1 {
-                    for i in i0..=i1 {
-                        let on_ring = i + r == qi || i == qi + r || j + r == qj || j == qj + r;
-                        if !on_ring {
-                            continue;
-                        }
-                        for &k in &buckets[j * cols + i] {
-                            let p = points[k];
-                            let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
-                            if d < best.0 || (d == best.0 && k < best.1) {
-                                best = (d, k);
-                            }
-                        }
-                    }
-                }
-            }
-            best.1
-        })
-        .collect()
-}
-
 /// The step factor of a secant update on a fixed point x = f(x): with the previous
 /// (estimate, value) pair and the current ones, the slope σ = Δvalue/Δestimate, the fixed
 /// point of the linear model lies at estimate + (value − estimate)/(1 − σ). The factor
@@ -1295,7 +1235,7 @@ fn secant_factor(previous: Option<(f64, f64)>, estimate: f64, value: f64) -> f64
 
 #[cfg(test)]
 mod tests {
-    use super::{halvings_needed, inversion_fraction, nearest_particles, only_slivers_inverted};
+    use super::{halvings_needed, inversion_fraction, only_slivers_inverted};
 
     /// A vertex moving straight across the opposite edge: the area is linear in s and
     /// vanishes where the vertex meets the edge's line.
@@ -1352,38 +1292,5 @@ mod tests {
         let mut du = still;
         du[4] = [-1e-4, 0.0];
         assert!(!only_slivers_inverted(&start, &du, &tri, &[0.1; 6]));
-    }
-
-    #[test]
-    fn nearest_particles_match_a_brute_force_search() {
-        // A scrambled lattice with duplicates and queries inside and outside its box.
-        let points: Vec<[f64; 2]> = (0..400)
-            .map(|k| {
-                let t = k as f64;
-                [
-                    (t * 0.618_034).fract() * 10.0,
-                    (t * 0.414_214).fract() * 4.0,
-                ]
-            })
-            .chain([[1.0, 1.0], [1.0, 1.0]])
-            .collect();
-        let queries: Vec<[f64; 2]> = (0..300)
-            .map(|k| {
-                let t = k as f64;
-                [
-                    (t * 0.2971).fract() * 14.0 - 2.0,
-                    (t * 0.8413).fract() * 8.0 - 2.0,
-                ]
-            })
-            .chain([[1.0, 1.0]])
-            .collect();
-        let found = nearest_particles(&points, &queries);
-        for (q, &k) in queries.iter().zip(&found) {
-            let d = |p: [f64; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
-            let brute = (0..points.len())
-                .min_by(|&a, &b| d(points[a]).total_cmp(&d(points[b])).then(a.cmp(&b)))
-                .unwrap();
-            assert_eq!(k, brute, "query {q:?}");
-        }
     }
 }

@@ -69,7 +69,7 @@
 
 use crate::fisher_lehmann::{FisherLehmann, FisherLehmannError};
 use std::collections::BTreeMap;
-use talus_pfem::geometry::Point;
+use talus_pfem::geometry::{Point, crest};
 
 /// The fraction of a fitted surface's height dropped at each end before the fit (the
 /// scree's toe and top, the face's foot and crest).
@@ -395,175 +395,27 @@ pub fn analyse(
     displaced_threshold: f64,
 ) -> Result<Deposit, DepositError> {
     validate(input, displaced_threshold)?;
+    let classes = Classes::new(input, displaced_threshold)?;
     let original_face_angle_deg = input.original_face_angle_deg;
-    let n = input.position.len();
-    let h = input.spacing;
-    let pos = input.position;
-    let debris: Vec<bool> = input
-        .displacement
-        .iter()
-        .map(|d| d[0].hypot(d[1]) > displaced_threshold)
-        .collect();
-    let num_debris = debris.iter().filter(|&&d| d).count();
-    if num_debris == 0 {
-        return Err(DepositError::NoDebris {
-            threshold: displaced_threshold,
-        });
-    }
-    if num_debris == n {
-        return Err(DepositError::NoUndisturbed {
-            threshold: displaced_threshold,
-        });
-    }
-    let mut meshed = vec![false; n];
-    for t in input.triangles {
-        for &i in t {
-            meshed[i] = true;
-        }
-    }
     let cot_original = cot_deg(original_face_angle_deg);
     let top = input.base_level + input.height;
+    let (pos, h) = (input.position, input.spacing);
 
     // The crest: the leftmost meshed free-boundary rock particle at the top level.
-    let crest = (0..n)
-        .filter(|&i| {
-            !debris[i] && meshed[i] && input.boundary[i] && (pos[i][1] - top).abs() <= 0.5 * h
-        })
-        .min_by(|&a, &b| pos[a][0].total_cmp(&pos[b][0]))
-        .map(|i| pos[i]);
+    let crest = crest(pos, top, 0.5 * h, |i| {
+        !classes.debris[i] && classes.meshed[i] && input.boundary[i]
+    })
+    .map(|i| pos[i]);
     let crest_retreat = crest.map(|c| c[0] - (input.toe_x + input.height * cot_original));
 
-    // The scree: the upper envelope of the meshed debris in x-bins.
-    let x_bin = |p: Point| ((p[0] - input.toe_x) / h).floor() as i64;
-    let y_bin = |p: Point| ((p[1] - input.base_level) / h).floor() as i64;
-    let mut highest_boundary_debris: BTreeMap<i64, usize> = BTreeMap::new();
-    let mut highest_meshed: BTreeMap<i64, f64> = BTreeMap::new();
-    for i in (0..n).filter(|&i| meshed[i]) {
-        let b = x_bin(pos[i]);
-        let y = highest_meshed.entry(b).or_insert(f64::NEG_INFINITY);
-        *y = y.max(pos[i][1]);
-        let left_of_crest = crest.is_none_or(|c| pos[i][0] < c[0]);
-        if debris[i] && input.boundary[i] && left_of_crest {
-            let e = highest_boundary_debris.entry(b).or_insert(i);
-            if pos[i][1] > pos[*e][1] {
-                *e = i;
-            }
-        }
-    }
-    let envelope: Vec<Point> = highest_boundary_debris
-        .iter()
-        .filter(|&(b, &i)| highest_meshed[b] <= pos[i][1] + h)
-        .map(|(_, &i)| pos[i])
-        .collect();
-    let Some((y_low, y_high)) = y_range(&envelope) else {
-        return Err(DepositError::TooFewPoints {
-            what: "scree",
-            found: 0,
-            needed: MIN_FIT_POINTS,
-        });
-    };
-    let trim = TRIM_FRACTION * (y_high - y_low);
-    let scree_points: Vec<Point> = envelope
-        .iter()
-        .copied()
-        .filter(|p| p[1] >= y_low + trim && p[1] <= y_high - trim)
-        .collect();
-    let scree = fit_line(&scree_points, h).ok_or(DepositError::TooFewPoints {
-        what: "scree",
-        found: scree_points.len(),
-        needed: MIN_FIT_POINTS,
-    })?;
+    let (scree, y_high) = classes.scree(crest)?;
     let scree_top = y_high - input.base_level;
-
-    // The free face: the leftmost exposed rock boundary in y-bins, scree top to crest.
-    let face = crest.and_then(|c| {
-        let mut leftmost_face: BTreeMap<i64, usize> = BTreeMap::new();
-        let mut leftmost_meshed: BTreeMap<i64, f64> = BTreeMap::new();
-        for i in (0..n).filter(|&i| meshed[i] && pos[i][1] > y_high && pos[i][1] < c[1]) {
-            let b = y_bin(pos[i]);
-            let x = leftmost_meshed.entry(b).or_insert(f64::INFINITY);
-            *x = x.min(pos[i][0]);
-            if !debris[i] && input.boundary[i] {
-                let e = leftmost_face.entry(b).or_insert(i);
-                if pos[i][0] < pos[*e][0] {
-                    *e = i;
-                }
-            }
-        }
-        let trim = TRIM_FRACTION * (c[1] - y_high);
-        let points: Vec<Point> = leftmost_face
-            .iter()
-            .filter(|&(b, &i)| leftmost_meshed[b] >= pos[i][0] - h)
-            .map(|(_, &i)| pos[i])
-            .filter(|p| p[1] >= y_high + trim && p[1] <= c[1] - trim)
-            .collect();
-        fit_line(&points, h)
-    });
-
-    // The rock face: the leftmost meshed rock in y-bins over the upper half of the cliff.
-    let rock_face = {
-        let (low, high) = (
-            input.base_level + 0.5 * input.height,
-            crest.map_or(top, |c| c[1]),
-        );
-        let mut leftmost: BTreeMap<i64, usize> = BTreeMap::new();
-        for i in
-            (0..n).filter(|&i| !debris[i] && meshed[i] && pos[i][1] >= low && pos[i][1] <= high)
-        {
-            let e = leftmost.entry(y_bin(pos[i])).or_insert(i);
-            if pos[i][0] < pos[*e][0] {
-                *e = i;
-            }
-        }
-        let trim = TRIM_FRACTION * (high - low);
-        let points: Vec<Point> = leftmost
-            .values()
-            .map(|&i| pos[i])
-            .filter(|p| p[1] >= low + trim && p[1] <= high - trim)
-            .collect();
-        fit_line(&points, h)
-    };
-
-    // The core: in each y-bin below the scree top, the leftmost rock particle that shares a
-    // triangle with debris.
-    let mut against_debris = vec![false; n];
-    for t in input.triangles {
-        if t.iter().any(|&i| debris[i]) {
-            for &i in t {
-                against_debris[i] |= !debris[i];
-            }
-        }
-    }
-    let mut leftmost_rock: BTreeMap<i64, usize> = BTreeMap::new();
-    for i in (0..n).filter(|&i| against_debris[i] && pos[i][1] <= y_high) {
-        let e = leftmost_rock.entry(y_bin(pos[i])).or_insert(i);
-        if pos[i][0] < pos[*e][0] {
-            *e = i;
-        }
-    }
-    let mut core: Vec<Point> = leftmost_rock.values().map(|&i| pos[i]).collect();
-    core.sort_by(|a, b| a[1].total_cmp(&b[1]));
-
-    // Areas and bulking.
-    let (mut debris_area, mut eroded_area) = (0.0, 0.0);
-    let (mut meshed_area, mut meshed_initial) = (0.0, 0.0);
-    let mut free_debris = 0;
-    let mut eroded_depth = f64::NEG_INFINITY;
-    for i in (0..n).filter(|&i| debris[i]) {
-        debris_area += input.area[i];
-        eroded_area += input.initial_area[i];
-        if meshed[i] {
-            meshed_area += input.area[i];
-            meshed_initial += input.initial_area[i];
-        } else {
-            free_debris += 1;
-        }
-        let p0 = input.initial_position[i];
-        let face_x = input.toe_x + (p0[1] - input.base_level) * cot_original;
-        eroded_depth = eroded_depth.max(p0[0] - face_x);
-    }
+    let face = crest.and_then(|crest| classes.free_face(crest, y_high));
+    let rock_face = classes.rock_face(crest.map_or(top, |c| c[1]));
+    let core = classes.core(y_high);
+    let areas = classes.areas(cot_original);
     // The scree fit needs meshed debris, so the denominator is positive.
-    let bulking = meshed_area / meshed_initial;
+    let bulking = areas.meshed / areas.meshed_initial;
 
     // The Fisher-Lehmann reference.
     let toe = [input.toe_x, input.base_level];
@@ -583,8 +435,8 @@ pub fn analyse(
         .map(|m| m.retreat(scree_top.clamp(0.0, m.height())));
 
     Ok(Deposit {
-        debris,
-        free_debris,
+        debris: classes.debris,
+        free_debris: areas.free_debris,
         scree,
         scree_top,
         face,
@@ -592,9 +444,9 @@ pub fn analyse(
         crest,
         crest_retreat,
         bulking,
-        debris_area,
-        eroded_area,
-        eroded_depth,
+        debris_area: areas.debris,
+        eroded_area: areas.eroded,
+        eroded_depth: areas.eroded_depth,
         core,
         fisher_lehmann,
         core_distance_mean,
@@ -604,6 +456,230 @@ pub fn analyse(
         height: input.height,
         original_face_angle_deg,
     })
+}
+
+/// The particles of a [`DepositInput`] sorted into debris and rock, meshed or free: what
+/// the measures of [`analyse`] read.
+struct Classes<'a> {
+    input: &'a DepositInput<'a>,
+    /// Displaced by more than the threshold.
+    debris: Vec<bool>,
+    /// In some triangle of the mesh.
+    meshed: Vec<bool>,
+}
+
+/// The debris's areas and how deep the erosion reached.
+struct DebrisAreas {
+    /// Current area of the debris (m² per metre).
+    debris: f64,
+    /// Initial area of the debris (m² per metre).
+    eroded: f64,
+    /// Current and initial areas of the meshed debris.
+    meshed: f64,
+    meshed_initial: f64,
+    /// Debris particles in no triangle.
+    free_debris: usize,
+    /// The greatest depth behind the original face of a debris particle's initial position.
+    eroded_depth: f64,
+}
+
+impl<'a> Classes<'a> {
+    /// Errors when no particle is debris, or every one is.
+    fn new(input: &'a DepositInput<'a>, displaced_threshold: f64) -> Result<Self, DepositError> {
+        let n = input.position.len();
+        let debris: Vec<bool> = input
+            .displacement
+            .iter()
+            .map(|d| d[0].hypot(d[1]) > displaced_threshold)
+            .collect();
+        let num_debris = debris.iter().filter(|&&d| d).count();
+        if num_debris == 0 {
+            return Err(DepositError::NoDebris {
+                threshold: displaced_threshold,
+            });
+        }
+        if num_debris == n {
+            return Err(DepositError::NoUndisturbed {
+                threshold: displaced_threshold,
+            });
+        }
+        let mut meshed = vec![false; n];
+        for t in input.triangles {
+            for &i in t {
+                meshed[i] = true;
+            }
+        }
+        Ok(Self {
+            input,
+            debris,
+            meshed,
+        })
+    }
+
+    fn pos(&self) -> &'a [Point] {
+        self.input.position
+    }
+
+    /// The bin of width h of `p`'s height above the base.
+    fn y_bin(&self, p: Point) -> i64 {
+        ((p[1] - self.input.base_level) / self.input.spacing).floor() as i64
+    }
+
+    /// The scree: the upper envelope of the meshed debris in x-bins (left of the crest, its
+    /// bin's highest meshed particle within h), trimmed at both ends and fitted; with the
+    /// envelope's highest y.
+    fn scree(&self, crest: Option<Point>) -> Result<(LineFit, f64), DepositError> {
+        let (input, pos, h) = (self.input, self.pos(), self.input.spacing);
+        let x_bin = |i: usize| ((pos[i][0] - input.toe_x) / h).floor() as i64;
+        let higher = |i: usize, e: usize| pos[i][1] > pos[e][1];
+        let meshed = || (0..pos.len()).filter(|&i| self.meshed[i]);
+        let highest_meshed = extreme_per_bin(meshed(), x_bin, higher);
+        let highest_boundary_debris = extreme_per_bin(
+            meshed().filter(|&i| {
+                self.debris[i] && input.boundary[i] && crest.is_none_or(|c| pos[i][0] < c[0])
+            }),
+            x_bin,
+            higher,
+        );
+        let envelope: Vec<Point> = highest_boundary_debris
+            .iter()
+            .filter(|&(b, &i)| pos[highest_meshed[b]][1] <= pos[i][1] + h)
+            .map(|(_, &i)| pos[i])
+            .collect();
+        let Some((y_low, y_high)) = y_range(&envelope) else {
+            return Err(DepositError::TooFewPoints {
+                what: "scree",
+                found: 0,
+                needed: MIN_FIT_POINTS,
+            });
+        };
+        let trim = TRIM_FRACTION * (y_high - y_low);
+        let scree_points: Vec<Point> = envelope
+            .iter()
+            .copied()
+            .filter(|p| p[1] >= y_low + trim && p[1] <= y_high - trim)
+            .collect();
+        let scree = fit_line(&scree_points, h).ok_or(DepositError::TooFewPoints {
+            what: "scree",
+            found: scree_points.len(),
+            needed: MIN_FIT_POINTS,
+        })?;
+        Ok((scree, y_high))
+    }
+
+    /// The free face: the leftmost exposed rock boundary in y-bins (its bin's leftmost
+    /// meshed particle within h), from the scree top `y_high` to the crest, trimmed and
+    /// fitted.
+    fn free_face(&self, crest: Point, y_high: f64) -> Option<LineFit> {
+        let (pos, h) = (self.pos(), self.input.spacing);
+        let between = || {
+            (0..pos.len()).filter(|&i| self.meshed[i] && pos[i][1] > y_high && pos[i][1] < crest[1])
+        };
+        let bin = |i: usize| self.y_bin(pos[i]);
+        let further_left = |i: usize, e: usize| pos[i][0] < pos[e][0];
+        let leftmost_meshed = extreme_per_bin(between(), bin, further_left);
+        let leftmost_face = extreme_per_bin(
+            between().filter(|&i| !self.debris[i] && self.input.boundary[i]),
+            bin,
+            further_left,
+        );
+        let trim = TRIM_FRACTION * (crest[1] - y_high);
+        let points: Vec<Point> = leftmost_face
+            .iter()
+            .filter(|&(b, &i)| pos[leftmost_meshed[b]][0] >= pos[i][0] - h)
+            .map(|(_, &i)| pos[i])
+            .filter(|p| p[1] >= y_high + trim && p[1] <= crest[1] - trim)
+            .collect();
+        fit_line(&points, h)
+    }
+
+    /// The rock face: the leftmost meshed rock in y-bins over the upper half of the cliff,
+    /// up to `high` (the crest, or the top level without one), trimmed and fitted.
+    fn rock_face(&self, high: f64) -> Option<LineFit> {
+        let pos = self.pos();
+        let low = self.input.base_level + 0.5 * self.input.height;
+        let leftmost = extreme_per_bin(
+            (0..pos.len()).filter(|&i| {
+                !self.debris[i] && self.meshed[i] && pos[i][1] >= low && pos[i][1] <= high
+            }),
+            |i| self.y_bin(pos[i]),
+            |i, e| pos[i][0] < pos[e][0],
+        );
+        let trim = TRIM_FRACTION * (high - low);
+        let points: Vec<Point> = leftmost
+            .values()
+            .map(|&i| pos[i])
+            .filter(|p| p[1] >= low + trim && p[1] <= high - trim)
+            .collect();
+        fit_line(&points, self.input.spacing)
+    }
+
+    /// The core: in each y-bin below the scree top `y_high`, the leftmost rock particle that
+    /// shares a triangle with debris; sorted by height.
+    fn core(&self, y_high: f64) -> Vec<Point> {
+        let pos = self.pos();
+        let mut against_debris = vec![false; pos.len()];
+        for t in self.input.triangles {
+            if t.iter().any(|&i| self.debris[i]) {
+                for &i in t {
+                    against_debris[i] |= !self.debris[i];
+                }
+            }
+        }
+        let leftmost_rock = extreme_per_bin(
+            (0..pos.len()).filter(|&i| against_debris[i] && pos[i][1] <= y_high),
+            |i| self.y_bin(pos[i]),
+            |i, e| pos[i][0] < pos[e][0],
+        );
+        let mut core: Vec<Point> = leftmost_rock.values().map(|&i| pos[i]).collect();
+        core.sort_by(|a, b| a[1].total_cmp(&b[1]));
+        core
+    }
+
+    /// The debris's areas, and the erosion depth behind the original face (whose cotangent
+    /// is `cot_original`).
+    fn areas(&self, cot_original: f64) -> DebrisAreas {
+        let input = self.input;
+        let mut a = DebrisAreas {
+            debris: 0.0,
+            eroded: 0.0,
+            meshed: 0.0,
+            meshed_initial: 0.0,
+            free_debris: 0,
+            eroded_depth: f64::NEG_INFINITY,
+        };
+        for i in (0..self.debris.len()).filter(|&i| self.debris[i]) {
+            a.debris += input.area[i];
+            a.eroded += input.initial_area[i];
+            if self.meshed[i] {
+                a.meshed += input.area[i];
+                a.meshed_initial += input.initial_area[i];
+            } else {
+                a.free_debris += 1;
+            }
+            let p0 = input.initial_position[i];
+            let face_x = input.toe_x + (p0[1] - input.base_level) * cot_original;
+            a.eroded_depth = a.eroded_depth.max(p0[0] - face_x);
+        }
+        a
+    }
+}
+
+/// In each bin of `indices`, the index that beats the others (`better(i, e)`: `i` replaces
+/// the bin's current `e`); the first of equals stays.
+fn extreme_per_bin(
+    indices: impl Iterator<Item = usize>,
+    bin: impl Fn(usize) -> i64,
+    better: impl Fn(usize, usize) -> bool,
+) -> BTreeMap<i64, usize> {
+    let mut out: BTreeMap<i64, usize> = BTreeMap::new();
+    for i in indices {
+        let e = out.entry(bin(i)).or_insert(i);
+        if better(i, *e) {
+            *e = i;
+        }
+    }
+    out
 }
 
 /// The mean distance (m) of `core` (absolute coordinates) to the core of `model` up to the

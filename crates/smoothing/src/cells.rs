@@ -1,6 +1,6 @@
 //! Construction and use of node-based smoothing cells (paper eqs. 9-13).
 
-use talus_geometry::TriMesh;
+use talus_geometry::{PointCorners, TriMesh};
 
 /// Errors from building smoothing cells.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -86,6 +86,73 @@ struct Contribution {
     direction: i8,
 }
 
+/// A triangle's shape-function gradients ∇N_i and its area.
+type TriangleMeasure = ([[f64; 2]; 3], f64);
+
+/// Each triangle's shape-function gradients and area, after checking its indices and that
+/// its area is positive.
+fn triangle_measures(
+    points: &[[f64; 2]],
+    triangles: &[[usize; 3]],
+) -> Result<Vec<TriangleMeasure>, SmoothingError> {
+    let n = points.len();
+    let mut tri_grads = Vec::with_capacity(triangles.len());
+    for (t, tri) in triangles.iter().enumerate() {
+        for &index in tri {
+            if index >= n {
+                return Err(SmoothingError::IndexOutOfRange {
+                    triangle: t,
+                    index,
+                    n_points: n,
+                });
+            }
+        }
+        let (grads, area) = triangle_gradients([points[tri[0]], points[tri[1]], points[tri[2]]]);
+        if !(area > 0.0 && area.is_finite()) {
+            return Err(SmoothingError::NonPositiveArea { triangle: t, area });
+        }
+        tri_grads.push((grads, area));
+    }
+    Ok(tri_grads)
+}
+
+/// Node `k`'s contributions (A_e/3) ∇N_j^e from the triangles at its `corners`, into
+/// `scratch`; returns its cell area A_k = Σ_{e∋k} A_e/3 (eq. 11).
+fn contributions(
+    k: usize,
+    corners: &[usize],
+    triangles: &[[usize; 3]],
+    tri_grads: &[TriangleMeasure],
+    scratch: &mut Vec<Contribution>,
+) -> f64 {
+    scratch.clear();
+    let mut area_k = 0.0;
+    for &c in corners {
+        let (t, local_k) = (c / 3, c % 3);
+        let tri = triangles[t];
+        let (grads, area) = tri_grads[t];
+        area_k += area / 3.0;
+        for (local_j, &j) in tri.iter().enumerate() {
+            let direction = if j == k {
+                0
+            } else if (local_k + 1) % 3 == local_j {
+                1
+            } else {
+                -1
+            };
+            scratch.push(Contribution {
+                j,
+                w: [
+                    grads[local_j][0] * area / 3.0,
+                    grads[local_j][1] * area / 3.0,
+                ],
+                direction,
+            });
+        }
+    }
+    area_k
+}
+
 impl SmoothingCells {
     /// Builds the smoothing cells of `mesh`.
     ///
@@ -97,133 +164,72 @@ impl SmoothingCells {
         let n = points.len();
 
         // Phase 1: validate, and compute each triangle's area and shape-function gradients.
-        let mut tri_grads = Vec::with_capacity(triangles.len());
-        for (t, tri) in triangles.iter().enumerate() {
-            for &index in tri {
-                if index >= n {
-                    return Err(SmoothingError::IndexOutOfRange {
-                        triangle: t,
-                        index,
-                        n_points: n,
-                    });
-                }
-            }
-            let (grads, area) =
-                triangle_gradients([points[tri[0]], points[tri[1]], points[tri[2]]]);
-            if !(area > 0.0 && area.is_finite()) {
-                return Err(SmoothingError::NonPositiveArea { triangle: t, area });
-            }
-            tri_grads.push((grads, area));
-        }
+        let tri_grads = triangle_measures(points, triangles)?;
 
-        // Phase 2: node → triangles, by counting sort (keeps triangle order per node).
-        let mut tri_start = vec![0usize; n + 1];
-        for tri in triangles {
-            for &v in tri {
-                tri_start[v + 1] += 1;
-            }
-        }
-        for k in 0..n {
-            tri_start[k + 1] += tri_start[k];
-        }
-        let mut fill = tri_start.clone();
-        let mut node_tris = vec![0usize; tri_start[n]];
-        for (t, tri) in triangles.iter().enumerate() {
-            for &v in tri {
-                node_tris[fill[v]] = t;
-                fill[v] += 1;
-            }
-        }
+        // Phase 2: node → triangles (keeps triangle order per node).
+        let corners = PointCorners::new(n, triangles);
 
         // Phase 3: gather each node's row, eq. 11-12 weighted by A_k, and its boundary.
-        let mut areas = vec![0.0; n];
-        let mut row_start = Vec::with_capacity(n + 1);
-        row_start.push(0);
-        let mut cols = Vec::with_capacity(7 * n);
-        let mut weighted_grads = Vec::with_capacity(7 * n);
-        let mut boundary_length = vec![0.0; n];
-        let mut boundary_normal = vec![[0.0; 2]; n];
-        let mut adj_start = Vec::with_capacity(n + 1);
-        adj_start.push(0);
-        let mut adj = Vec::with_capacity(6 * n);
-        let mut bnd_start = Vec::with_capacity(n + 1);
-        bnd_start.push(0);
-        let mut bnd = Vec::new();
+        let mut cells = Self {
+            areas: vec![0.0; n],
+            row_start: Vec::with_capacity(n + 1),
+            cols: Vec::with_capacity(7 * n),
+            weighted_grads: Vec::with_capacity(7 * n),
+            boundary_length: vec![0.0; n],
+            boundary_normal: vec![[0.0; 2]; n],
+            adj_start: Vec::with_capacity(n + 1),
+            adj: Vec::with_capacity(6 * n),
+            bnd_start: Vec::with_capacity(n + 1),
+            bnd: Vec::new(),
+        };
+        cells.row_start.push(0);
+        cells.adj_start.push(0);
+        cells.bnd_start.push(0);
         let mut scratch: Vec<Contribution> = Vec::with_capacity(32);
-
         for k in 0..n {
-            scratch.clear();
-            for &t in &node_tris[tri_start[k]..tri_start[k + 1]] {
-                let tri = triangles[t];
-                let (grads, area) = tri_grads[t];
-                areas[k] += area / 3.0;
-                let local_k = tri.iter().position(|&v| v == k).unwrap_or(0);
-                for (local_j, &j) in tri.iter().enumerate() {
-                    let direction = if j == k {
-                        0
-                    } else if (local_k + 1) % 3 == local_j {
-                        1
-                    } else {
-                        -1
-                    };
-                    scratch.push(Contribution {
-                        j,
-                        w: [
-                            grads[local_j][0] * area / 3.0,
-                            grads[local_j][1] * area / 3.0,
-                        ],
-                        direction,
-                    });
-                }
-            }
-            scratch.sort_by_key(|c| c.j);
-            let mut i = 0;
-            while i < scratch.len() {
-                let j = scratch[i].j;
-                let mut w = [0.0; 2];
-                let mut count = 0usize;
-                let mut direction = 0i8;
-                while i < scratch.len() && scratch[i].j == j {
-                    w[0] += scratch[i].w[0];
-                    w[1] += scratch[i].w[1];
-                    direction = scratch[i].direction;
-                    count += 1;
-                    i += 1;
-                }
-                cols.push(j);
-                weighted_grads.push(w);
-                if j != k {
-                    adj.push(j);
-                    if count == 1 {
-                        // Edge k–j belongs to one triangle: it is on the free boundary. The
-                        // node carries half of it; the outward normal lies to the right of
-                        // the edge's counter-clockwise direction.
-                        let d = [points[j][0] - points[k][0], points[j][1] - points[k][1]];
-                        boundary_length[k] += 0.5 * d[0].hypot(d[1]);
-                        let s = f64::from(direction) * 0.5;
-                        boundary_normal[k][0] += s * d[1];
-                        boundary_normal[k][1] -= s * d[0];
-                        bnd.push(j);
-                    }
-                }
-            }
-            row_start.push(cols.len());
-            adj_start.push(adj.len());
-            bnd_start.push(bnd.len());
+            cells.areas[k] = contributions(k, corners.of(k), triangles, &tri_grads, &mut scratch);
+            cells.push_row(k, points, &mut scratch);
         }
+        Ok(cells)
+    }
 
-        Ok(Self {
-            areas,
-            row_start,
-            cols,
-            weighted_grads,
-            boundary_length,
-            boundary_normal,
-            adj_start,
-            adj,
-            bnd_start,
-            bnd,
-        })
+    /// Appends node `k`'s row from its triangles' contributions: one entry per neighbour j
+    /// (the sum of its contributions), and the free-boundary edges k–j (one triangle only).
+    fn push_row(&mut self, k: usize, points: &[[f64; 2]], scratch: &mut [Contribution]) {
+        scratch.sort_by_key(|c| c.j);
+        let mut i = 0;
+        while i < scratch.len() {
+            let j = scratch[i].j;
+            let mut w = [0.0; 2];
+            let mut count = 0usize;
+            let mut direction = 0i8;
+            while i < scratch.len() && scratch[i].j == j {
+                w[0] += scratch[i].w[0];
+                w[1] += scratch[i].w[1];
+                direction = scratch[i].direction;
+                count += 1;
+                i += 1;
+            }
+            self.cols.push(j);
+            self.weighted_grads.push(w);
+            if j != k {
+                self.adj.push(j);
+                if count == 1 {
+                    // Edge k–j belongs to one triangle: it is on the free boundary. The
+                    // node carries half of it; the outward normal lies to the right of
+                    // the edge's counter-clockwise direction.
+                    let d = [points[j][0] - points[k][0], points[j][1] - points[k][1]];
+                    self.boundary_length[k] += 0.5 * d[0].hypot(d[1]);
+                    let s = f64::from(direction) * 0.5;
+                    self.boundary_normal[k][0] += s * d[1];
+                    self.boundary_normal[k][1] -= s * d[0];
+                    self.bnd.push(j);
+                }
+            }
+        }
+        self.row_start.push(self.cols.len());
+        self.adj_start.push(self.adj.len());
+        self.bnd_start.push(self.bnd.len());
     }
 
     /// The number of nodes (the mesh's points, free ones included).

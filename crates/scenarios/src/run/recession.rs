@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 use talus_pfem::Simulation;
-use talus_pfem::campaign::{CampaignError, End, Sink, StateEvent, UniformWeathering};
+use talus_pfem::campaign::{
+    CampaignError, CampaignState, End, Sink, StateEvent, UniformWeathering,
+};
 use talus_pfem::geometry::boundary_loops;
 use talus_pfem::recession::{RecessionFailure, RecessionParams};
 use talus_pfem::reduction::{FailureCriterion, crest};
@@ -288,10 +290,6 @@ pub(super) fn run_recession(
             )
         })
         .collect();
-    let (search, decrement) = match params.search {
-        talus_pfem::recession::Search::Stepping { decrement } => ("stepping", decrement),
-        talus_pfem::recession::Search::Bisection { tolerance } => ("bisection", tolerance),
-    };
     let mut summary = Summary::of_run(
         scene,
         &sim,
@@ -301,31 +299,14 @@ pub(super) fn run_recession(
         area0,
     );
     summary.failures = Some(if end.is_some() { failures } else { Vec::new() });
-    let s = &campaign.state;
-    summary.recession = Some(RecessionSummary {
-        search: search.into(),
-        decrement,
-        height: params.height,
+    summary.recession = Some(recession_summary(
+        &params,
         unit_weight,
-        initial_cohesion: params.start_cohesion,
-        end: match end {
-            Some(End::MaxFailures) => "max-failures",
-            Some(End::Stable) => "stable",
-            Some(End::Exhausted | End::Steps) => "exhausted",
-            None => "stopped",
-        }
-        .into(),
-        final_cohesion: end.map_or(f64::NAN, |_| s.level),
-        states: end.map_or(0, |_| s.total_states),
-        skipped_states: end.map_or(0, |_| s.total_skipped),
-        failed_at_once: sink.first_state_failed.unwrap_or(false),
-        reference: reference.as_ref().map(|(seq, _)| {
-            seq.iter()
-                .map(|s| [s.cohesion_ratio, s.crest_retreat_ratio])
-                .collect()
-        }),
-        reference_wall_time: reference.as_ref().map(|r| r.1),
-    });
+        end,
+        &campaign.state,
+        sink.first_state_failed.unwrap_or(false),
+        reference.as_ref(),
+    ));
     if options.plots {
         super::plots::recession_plots(
             out,
@@ -342,6 +323,46 @@ pub(super) fn run_recession(
             source,
         }),
         None => Ok(summary),
+    }
+}
+
+/// The recession part of the summary of a run of `params` that ended with `end` (`None`:
+/// stopped by an error) in the campaign state `s`.
+fn recession_summary(
+    params: &RecessionParams,
+    unit_weight: f64,
+    end: Option<End>,
+    s: &CampaignState,
+    failed_at_once: bool,
+    reference: Option<&(Vec<FailureStep>, f64)>,
+) -> RecessionSummary {
+    let (search, decrement) = match params.search {
+        talus_pfem::recession::Search::Stepping { decrement } => ("stepping", decrement),
+        talus_pfem::recession::Search::Bisection { tolerance } => ("bisection", tolerance),
+    };
+    RecessionSummary {
+        search: search.into(),
+        decrement,
+        height: params.height,
+        unit_weight,
+        initial_cohesion: params.start_cohesion,
+        end: match end {
+            Some(End::MaxFailures) => "max-failures",
+            Some(End::Stable) => "stable",
+            Some(End::Exhausted | End::Steps) => "exhausted",
+            None => "stopped",
+        }
+        .into(),
+        final_cohesion: end.map_or(f64::NAN, |_| s.level),
+        states: end.map_or(0, |_| s.total_states),
+        skipped_states: end.map_or(0, |_| s.total_skipped),
+        failed_at_once,
+        reference: reference.map(|(seq, _)| {
+            seq.iter()
+                .map(|s| [s.cohesion_ratio, s.crest_retreat_ratio])
+                .collect()
+        }),
+        reference_wall_time: reference.map(|r| r.1),
     }
 }
 

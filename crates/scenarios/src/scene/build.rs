@@ -1,9 +1,8 @@
 //! From a validated scene to a ready simulation.
 
-use std::collections::HashMap;
-
-use talus_pfem::geometry::primitives::{distance, distance_to_segment};
-use talus_pfem::geometry::{ParticleCloud, Polygon, fill_polygons};
+use talus_pfem::geometry::{
+    ParticleCloud, Polygon, coincident_sites, distance_to_polyline, fill_polygons,
+};
 use talus_pfem::{Particles, PfemError, RigidBoundary, Simulation};
 
 use super::{Scene, SceneError};
@@ -82,7 +81,8 @@ pub(super) fn build(scene: &Scene) -> Result<Simulation, SceneError> {
         })
 }
 
-/// The bodies filled with particles, and the site of each particle (see [`distinct_sites`]).
+/// The bodies filled with particles, and the site of each particle: itself, or for a
+/// particle of a later body that coincides with one of an earlier body, that one.
 fn filled(scene: &Scene) -> Result<(ParticleCloud, Vec<usize>), SceneError> {
     let polygons = scene
         .bodies
@@ -96,7 +96,12 @@ fn filled(scene: &Scene) -> Result<(ParticleCloud, Vec<usize>), SceneError> {
     let spacing: Vec<f64> = scene.bodies.iter().map(|b| b.spacing).collect();
     let cloud = fill_polygons(&polygons, &spacing)
         .map_err(|e| SceneError::invalid("bodies", e.to_string()))?;
-    let site = distinct_sites(&cloud);
+    let site = coincident_sites(
+        &cloud.points,
+        &cloud.body,
+        &cloud.spacing,
+        COINCIDENT_FRACTION,
+    );
     Ok((cloud, site))
 }
 
@@ -147,50 +152,4 @@ fn apply_supports(
         }
     }
     Ok(())
-}
-
-/// The site of each particle of the cloud: itself, or for a particle of a later body that
-/// coincides with one of an earlier body, that one.
-fn distinct_sites(cloud: &ParticleCloud) -> Vec<usize> {
-    let n = cloud.len();
-    let mut site: Vec<usize> = (0..n).collect();
-    if cloud.body.iter().all(|&b| b == 0) {
-        return site;
-    }
-    let cell = cloud.spacing.iter().copied().fold(f64::INFINITY, f64::min);
-    let key = |p: [f64; 2]| ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);
-    // The grid is only looked up, so its order does not matter.
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    for k in 0..n {
-        let p = cloud.points[k];
-        let (cx, cy) = key(p);
-        let coincident = (cx - 1..=cx + 1)
-            .flat_map(|x| (cy - 1..=cy + 1).map(move |y| (x, y)))
-            .filter_map(|cell| grid.get(&cell))
-            .flatten()
-            .copied()
-            .filter(|&j| {
-                cloud.body[j] != cloud.body[k]
-                    && distance(p, cloud.points[j])
-                        <= COINCIDENT_FRACTION * cloud.spacing[j].min(cloud.spacing[k])
-            })
-            .min();
-        match coincident {
-            Some(j) => site[k] = j,
-            None => grid.entry((cx, cy)).or_default().push(k),
-        }
-    }
-    site
-}
-
-/// The distance from `p` to the polyline `vertices` (one vertex: a point).
-fn distance_to_polyline(p: [f64; 2], vertices: &[[f64; 2]]) -> f64 {
-    match vertices {
-        [] => f64::INFINITY,
-        [v] => distance(p, *v),
-        _ => vertices
-            .windows(2)
-            .map(|w| distance_to_segment(p, w[0], w[1]))
-            .fold(f64::INFINITY, f64::min),
-    }
 }

@@ -2,9 +2,11 @@
 
 use talus_pfem::conic::{ConicError, Settings};
 use talus_pfem::geometry::primitives::{
-    closest_point_on_segment, distance, distance_to_segment, orient2d, segments_intersect,
+    closest_point_on_segment, distance, distance_between_segments, orient2d, segments_intersect,
 };
-use talus_pfem::geometry::{GeometryError, MAX_COORDINATE, MAX_FILL_PARTICLES, Polygon};
+use talus_pfem::geometry::{
+    GeometryError, MAX_COORDINATE, MAX_FILL_PARTICLES, Polygon, closest_point_on_polyline,
+};
 use talus_pfem::material::{ElasticParams, MaterialError, MaterialParams, MohrCoulombParams};
 use talus_pfem::recession::{MIN_RELATIVE_RESOLUTION, Resurface};
 use talus_pfem::{Inertia, PfemError, Remeshing};
@@ -125,7 +127,26 @@ fn check_name(name: &str) -> Result<(), String> {
 /// Every problem of `scene`, in the order of its sections.
 pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
     let mut p = Problems::default();
+    general_problems(scene, &mut p);
+    materials_problems(scene, &mut p);
+    let polygons = bodies_problems(scene, &mut p);
+    boundaries_problems(scene, &polygons, &mut p);
+    supports_problems(scene, &mut p);
+    settings_problems(scene, &mut p);
 
+    // A quasi-static state is an equilibrium: under gravity every body must rest on
+    // something.
+    resting_problems(scene, &polygons, &mut p);
+
+    // [weathering], [failure], [debris]
+    weathering_problems(scene, &mut p);
+
+    benchmark_problems(scene, &polygons, &mut p);
+    p.0
+}
+
+/// The problems of the `[scene]` and `[time]` tables, the gravity and `[effects]`.
+fn general_problems(scene: &Scene, p: &mut Problems) {
     // [scene]
     if let Err(reason) = check_name(&scene.info.name) {
         p.push("scene.name", reason);
@@ -179,7 +200,10 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
             "is on, but the scene has no [[boundaries]]",
         );
     }
+}
 
+/// The problems of the `[[materials]]`.
+fn materials_problems(scene: &Scene, p: &mut Problems) {
     // [[materials]]
     if scene.materials.is_empty() {
         p.push("materials", "the scene has no materials");
@@ -190,7 +214,10 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
         names.push(Some(m.name.as_str()));
         p.0.extend(material_problems(m, &format!("materials[{i}]")).1);
     }
+}
 
+/// The problems of the `[[bodies]]`, and each body's polygon where it is valid.
+fn bodies_problems(scene: &Scene, p: &mut Problems) -> Vec<Option<Polygon>> {
     // [[bodies]]
     if scene.bodies.is_empty() {
         p.push("bodies", "the scene has no bodies");
@@ -272,7 +299,11 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
             }
         }
     }
+    polygons
+}
 
+/// The problems of the `[[boundaries]]`, against the bodies' `polygons` too.
+fn boundaries_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems) {
     // [[boundaries]]
     let mut names = Vec::new();
     for (i, b) in scene.boundaries.iter().enumerate() {
@@ -346,7 +377,10 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
             }
         }
     }
+}
 
+/// The problems of the `[[supports]]`.
+fn supports_problems(scene: &Scene, p: &mut Problems) {
     // [[supports]]
     let mut names = Vec::new();
     for (i, s) in scene.supports.iter().enumerate() {
@@ -366,7 +400,10 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
             p.positive(format!("{field}.tolerance"), tolerance);
         }
     }
+}
 
+/// The problems of the `[mesh]`, `[solver]`, `[scaling]` and `[output]` settings.
+fn settings_problems(scene: &Scene, p: &mut Problems) {
     // [mesh]
     if let Some(alpha) = scene.mesh.alpha {
         p.in_range("mesh.alpha", alpha, 1.0, 3.0, "1 ≤ α ≤ 3");
@@ -413,14 +450,10 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
     // [output]
     p.non_negative("output.frame_interval", scene.output.frame_interval);
     p.non_negative("output.series_interval", scene.output.series_interval);
+}
 
-    // A quasi-static state is an equilibrium: under gravity every body must rest on
-    // something.
-    resting_problems(scene, &polygons, &mut p);
-
-    // [weathering], [failure], [debris]
-    weathering_problems(scene, &mut p);
-
+/// The problems of the `[benchmark]` table, against the bodies' `polygons` too.
+fn benchmark_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems) {
     // [benchmark]
     if let Some(Benchmark::UniformWeathering { .. }) = scene.benchmark
         && !matches!(scene.weathering, Some(WeatheringSpec::Uniform { .. }))
@@ -458,11 +491,9 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
             .iter()
             .all(|e| !e.field().is_some_and(|f| f.starts_with("benchmark.")))
         {
-            sliding_block_problems(scene, &polygons, &mut p);
+            sliding_block_problems(scene, polygons, p);
         }
     }
-
-    p.0
 }
 
 /// The problems of the weathering, failure and debris tables.
@@ -511,6 +542,13 @@ fn weathering_problems(scene: &Scene, p: &mut Problems) {
             "uniform weathering needs plasticity: the cliff fails by yielding",
         );
     }
+    uniform_strength_problems(scene, decrement, min_cohesion, p);
+    uniform_failure_problems(scene, p);
+}
+
+/// The problems of uniform weathering's strengths: one cohesion c0 for all materials, and
+/// the decrement and floor against it.
+fn uniform_strength_problems(scene: &Scene, decrement: f64, min_cohesion: f64, p: &mut Problems) {
     let strengths: Vec<(usize, f64)> = scene
         .materials
         .iter()
@@ -576,6 +614,10 @@ fn weathering_problems(scene: &Scene, p: &mut Problems) {
             }
         }
     }
+}
+
+/// The problems of uniform weathering's `[failure]` and `[debris]` tables.
+fn uniform_failure_problems(scene: &Scene, p: &mut Problems) {
     let Some(f) = scene.failure else {
         p.push(
             "failure",
@@ -935,15 +977,8 @@ fn polyline_self_intersection(vertices: &[[f64; 2]]) -> Option<String> {
 /// How far `p` lies behind the polyline `vertices` (on its right-hand side; negative in
 /// front of it), when its closest point is not an end of the polyline; `None` when it is.
 fn signed_depth_behind(vertices: &[[f64; 2]], p: [f64; 2]) -> Option<f64> {
-    let mut best = (f64::INFINITY, 0, 0.0);
-    for (s, w) in vertices.windows(2).enumerate() {
-        let (c, t) = closest_point_on_segment(p, w[0], w[1]);
-        let d = distance(p, c);
-        if d < best.0 {
-            best = (d, s, t);
-        }
-    }
-    let (d, s, t) = best;
+    let c = closest_point_on_polyline(p, vertices)?;
+    let (d, s, t) = (c.distance, c.segment, c.t);
     let last = vertices.len().checked_sub(2)?;
     if (s == 0 && t == 0.0) || (s == last && t == 1.0) {
         return None;
@@ -1051,17 +1086,6 @@ fn too_thin(polygon: &Polygon, h: f64) -> Option<String> {
     None
 }
 
-/// The distance between the segments `a b` and `c d` (0 where they meet).
-fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
-    if segments_intersect(a, b, c, d) {
-        return 0.0;
-    }
-    distance_to_segment(a, c, d)
-        .min(distance_to_segment(b, c, d))
-        .min(distance_to_segment(c, a, b))
-        .min(distance_to_segment(d, a, b))
-}
-
 /// The closed edges of a polygon's vertex list.
 fn polygon_edges(v: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
     (0..v.len()).map(move |i| (v[i], v[(i + 1) % v.len()]))
@@ -1078,7 +1102,7 @@ fn polyline_near_polygon(line: &[[f64; 2]], polygon: &Polygon, tolerance: f64) -
         [q] => polygon.distance_to_boundary(*q) <= tolerance,
         _ => line.windows(2).any(|w| {
             polygon_edges(polygon.vertices())
-                .any(|(a, b)| segment_distance(w[0], w[1], a, b) <= tolerance)
+                .any(|(a, b)| distance_between_segments(w[0], w[1], a, b) <= tolerance)
         }),
     }
 }
@@ -1112,7 +1136,7 @@ fn resting_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problem
                         let normal = [-(b[1] - a[1]), b[0] - a[0]];
                         normal[0] * g[0] + normal[1] * g[1] < 0.0
                             && polygon_edges(polygon.vertices())
-                                .any(|(c, d)| segment_distance(a, b, c, d) <= tolerance)
+                                .any(|(c, d)| distance_between_segments(a, b, c, d) <= tolerance)
                     })
                 });
             let on_support = scene.supports.iter().any(|support| {
@@ -1140,7 +1164,7 @@ fn resting_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problem
                 held[j]
                     && polygon_edges(polygons[i].vertices()).any(|(a, b)| {
                         polygon_edges(polygons[j].vertices())
-                            .any(|(c, d)| segment_distance(a, b, c, d) <= tolerance)
+                            .any(|(c, d)| distance_between_segments(a, b, c, d) <= tolerance)
                     })
             });
             if touches {
