@@ -516,12 +516,28 @@ pub fn run_cliff(root: &Path, out: &Path, options: &CliffOptions) -> Result<Clif
         eprintln!("  {}: skipped ({})", s.id, s.reason);
     }
 
-    let Scale {
-        height,
-        gamma_h,
-        start,
-        reference,
-    } = reference_and_scale(out, &cases)?;
+    // The reference and the scale, from any completed case.
+    let (mut height, mut gamma_h, mut start, mut reference) = (None, None, None, None);
+    for case in cases.iter().filter(|c| c.status == "completed") {
+        let summary_path = out.join("cases").join(&case.id).join("summary.json");
+        let text = std::fs::read_to_string(&summary_path)
+            .with_context(|| format!("reading {}", summary_path.display()))?;
+        let v: serde_json::Value = serde_json::from_str(&text)?;
+        let rec = &v["recession"];
+        if let (Some(h), Some(g), Some(c0)) = (
+            rec["height"].as_f64(),
+            rec["unit_weight"].as_f64(),
+            rec["initial_cohesion"].as_f64(),
+        ) {
+            height = Some(h);
+            gamma_h = Some(g * h);
+            start = Some(c0 / (g * h));
+            reference = serde_json::from_value::<Option<Vec<[f64; 2]>>>(rec["reference"].clone())
+                .ok()
+                .flatten();
+            break;
+        }
+    }
 
     let agreement_fixture = agreement(&cases, false);
     let agreement_keep = agreement(&cases, true);
@@ -637,49 +653,6 @@ fn mesh_cases(
         }
     }
     Ok(())
-}
-
-/// The cliff's scale and reference, from any completed case's summary.
-struct Scale {
-    /// H (m).
-    height: Option<f64>,
-    /// γH (Pa).
-    gamma_h: Option<f64>,
-    /// c0/(γH).
-    start: Option<f64>,
-    /// The limit-analysis sequence, [c/(γH), CR/H] per failure.
-    reference: Option<Vec<[f64; 2]>>,
-}
-
-/// The [`Scale`] of the cliff, read from the first completed case's summary that has one.
-fn reference_and_scale(out: &Path, cases: &[CliffCase]) -> Result<Scale> {
-    let (mut height, mut gamma_h, mut start, mut reference) = (None, None, None, None);
-    for case in cases.iter().filter(|c| c.status == "completed") {
-        let summary_path = out.join("cases").join(&case.id).join("summary.json");
-        let text = std::fs::read_to_string(&summary_path)
-            .with_context(|| format!("reading {}", summary_path.display()))?;
-        let v: serde_json::Value = serde_json::from_str(&text)?;
-        let rec = &v["recession"];
-        if let (Some(h), Some(g), Some(c0)) = (
-            rec["height"].as_f64(),
-            rec["unit_weight"].as_f64(),
-            rec["initial_cohesion"].as_f64(),
-        ) {
-            height = Some(h);
-            gamma_h = Some(g * h);
-            start = Some(c0 / (g * h));
-            reference = serde_json::from_value::<Option<Vec<[f64; 2]>>>(rec["reference"].clone())
-                .ok()
-                .flatten();
-            break;
-        }
-    }
-    Ok(Scale {
-        height,
-        gamma_h,
-        start,
-        reference,
-    })
 }
 
 fn pass(ok: bool) -> &'static str {

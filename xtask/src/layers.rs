@@ -6,62 +6,24 @@ use std::path::Path;
 use std::process::Command;
 
 use anyhow::{Context, Result, bail};
-use serde::Deserialize;
+use serde_json::Value;
 
-/// Each talus package and the talus packages it may depend on.
+/// Each talus package (`talus-` left out) and the talus packages it may depend on.
 pub const ALLOWED: &[(&str, &[&str])] = &[
-    ("talus-geometry", &[]),
-    ("talus-conic", &[]),
-    ("talus-material", &[]),
-    ("talus-smoothing", &["talus-geometry"]),
+    ("geometry", &[]),
+    ("conic", &[]),
+    ("material", &[]),
+    ("smoothing", &["geometry"]),
+    ("pfem", &["geometry", "smoothing", "conic", "material"]),
     (
-        "talus-pfem",
-        &[
-            "talus-geometry",
-            "talus-smoothing",
-            "talus-conic",
-            "talus-material",
-        ],
-    ),
-    (
-        "talus-scenarios",
-        &[
-            "talus-geometry",
-            "talus-smoothing",
-            "talus-conic",
-            "talus-material",
-            "talus-pfem",
-        ],
+        "scenarios",
+        &["geometry", "smoothing", "conic", "material", "pfem"],
     ),
 ];
 
-/// The part of `cargo metadata --format-version 1` the check reads.
-#[derive(Debug, Deserialize)]
-pub struct Metadata {
-    /// The workspace's packages.
-    pub packages: Vec<Package>,
-}
-
-/// One package of the workspace.
-#[derive(Debug, Deserialize)]
-pub struct Package {
-    /// The package's name.
-    pub name: String,
-    /// Its declared dependencies, of every kind (normal, dev, build).
-    pub dependencies: Vec<Dependency>,
-}
-
-/// One declared dependency.
-#[derive(Debug, Deserialize)]
-pub struct Dependency {
-    /// The dependency's package name.
-    pub name: String,
-    /// `None` for a normal dependency, else `"dev"` or `"build"`.
-    pub kind: Option<String>,
-}
-
-/// The workspace's packages from `cargo metadata` (its own packages only, `--no-deps`).
-pub fn metadata(root: &Path) -> Result<Metadata> {
+/// The output of `cargo metadata --format-version 1 --no-deps` for the workspace under
+/// `root`: its own packages, each with its declared dependencies.
+pub fn metadata(root: &Path) -> Result<Value> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let output = Command::new(cargo)
         .args(["metadata", "--format-version", "1", "--no-deps"])
@@ -78,30 +40,34 @@ pub fn metadata(root: &Path) -> Result<Metadata> {
     serde_json::from_slice(&output.stdout).context("parsing cargo metadata's output")
 }
 
-/// The dependencies that break [`ALLOWED`], one line each: a talus package on one above it
-/// (dev-dependencies included: a test of a lower layer must not pull in a higher one either),
-/// or a talus package the rule does not know.
-pub fn problems(metadata: &Metadata) -> Vec<String> {
+/// The dependencies in `metadata` that break [`ALLOWED`], one line each: a talus package on
+/// one above it (dev-dependencies included: a test of a lower layer must not pull in a higher
+/// one either), or a talus package the rule does not know.
+pub fn problems(metadata: &Value) -> Vec<String> {
     let mut problems = Vec::new();
-    for package in metadata
-        .packages
-        .iter()
-        .filter(|p| p.name.starts_with("talus-"))
-    {
-        let Some((_, allowed)) = ALLOWED.iter().find(|(name, _)| *name == package.name) else {
+    let empty = Vec::new();
+    let packages = metadata["packages"].as_array().unwrap_or(&empty);
+    for package in packages {
+        let name = package["name"].as_str().unwrap_or_default();
+        let Some(layer) = name.strip_prefix("talus-") else {
+            continue;
+        };
+        let Some((_, allowed)) = ALLOWED.iter().find(|(n, _)| *n == layer) else {
             problems.push(format!(
-                "{} has no place in the layering (xtask/src/layers.rs)",
-                package.name
+                "{name} has no place in the layering (xtask/src/layers.rs)"
             ));
             continue;
         };
-        for dep in &package.dependencies {
-            if dep.name.starts_with("talus-") && !allowed.contains(&dep.name.as_str()) {
-                let kind = dep
-                    .kind
-                    .as_deref()
+        for dep in package["dependencies"].as_array().unwrap_or(&empty) {
+            let dep_name = dep["name"].as_str().unwrap_or_default();
+            if dep_name
+                .strip_prefix("talus-")
+                .is_some_and(|d| !allowed.contains(&d))
+            {
+                let kind = dep["kind"]
+                    .as_str()
                     .map_or(String::new(), |k| format!(" ({k})"));
-                problems.push(format!("{} depends on {}{kind}", package.name, dep.name));
+                problems.push(format!("{name} depends on {dep_name}{kind}"));
             }
         }
     }
@@ -124,9 +90,16 @@ mod tests {
     #[test]
     fn the_workspace_keeps_its_layering() {
         let metadata = metadata(&crate::workspace_root()).unwrap();
+        let names: Vec<&str> = metadata["packages"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|p| p["name"].as_str())
+            .collect();
         for (name, _) in ALLOWED {
+            let name = format!("talus-{name}");
             assert!(
-                metadata.packages.iter().any(|p| p.name == *name),
+                names.contains(&name.as_str()),
                 "{name} is not in the workspace"
             );
         }
@@ -142,7 +115,7 @@ mod tests {
                 {"name": "talus-scenarios", "kind": "dev"}]},
             {"name": "talus-smoothing", "dependencies": [{"name": "talus-geometry", "kind": null}]},
             {"name": "talus-extra", "dependencies": []}]}"#;
-        let metadata: Metadata = serde_json::from_str(json).unwrap();
+        let metadata: Value = serde_json::from_str(json).unwrap();
         assert_eq!(
             problems(&metadata),
             [

@@ -137,7 +137,7 @@ pub(crate) fn collapse_mechanism(sim: &Simulation) -> Result<(Vec<[f64; 2]>, Run
 /// undisturbed top level `level` (within `tolerance`, m) that is furthest towards −x
 /// (DESIGN.md §6). `None` if no free-surface particle lies on that level.
 pub fn crest(sim: &Simulation, level: f64, tolerance: f64) -> Option<[f64; 2]> {
-    crest_among(sim, level, tolerance, |_| true)
+    crest_particle(sim, level, tolerance).map(|k| sim.particles().position[k])
 }
 
 /// As [`crest`], among the particles displaced by at most `max_displacement` (m) only: the
@@ -151,18 +151,10 @@ pub fn undisturbed_crest(
     max_displacement: f64,
 ) -> Option<[f64; 2]> {
     let u = &sim.particles().displacement;
-    crest_among(sim, level, tolerance, |k| {
+    crest_particle_among(sim, level, tolerance, |k| {
         u[k][0].hypot(u[k][1]) <= max_displacement
     })
-}
-
-fn crest_among(
-    sim: &Simulation,
-    level: f64,
-    tolerance: f64,
-    keep: impl Fn(usize) -> bool,
-) -> Option<[f64; 2]> {
-    crest_particle_among(sim, level, tolerance, keep).map(|k| sim.particles().position[k])
+    .map(|k| sim.particles().position[k])
 }
 
 /// The index of the particle [`crest`] finds (the lowest index among equals).
