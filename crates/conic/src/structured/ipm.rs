@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use super::blocks::Analysis;
 use super::cones::{MAX_DIM, Scaling, dot, norm};
-use super::kkt::{Kkt, Mats, Refinement};
+use super::kkt::{Column, Kkt, Mats, Refinement};
 use crate::{Problem, Settings, SolveStatus};
 
 // Clarabel's defaults for what talus's settings do not expose.
@@ -549,6 +549,8 @@ struct Work {
     /// The constant solve K⁻¹ (−q, b) of the current factorisation.
     x2: Vec<f64>,
     z2: Vec<f64>,
+    /// −q, the constant solve's right-hand side.
+    neg_q: Vec<f64>,
     workx: Vec<f64>,
     workz: Vec<f64>,
     ds_const: Vec<f64>,
@@ -557,10 +559,11 @@ struct Work {
 }
 
 impl Work {
-    fn new(n: usize, m: usize) -> Self {
+    fn new(n: usize, m: usize, q: &[f64]) -> Self {
         Work {
             x2: vec![0.0; n],
             z2: vec![0.0; m],
+            neg_q: q.iter().map(|q| -q).collect(),
             workx: vec![0.0; n],
             workz: vec![0.0; m],
             ds_const: vec![0.0; m],
@@ -598,7 +601,7 @@ fn timed_solve(
     t: &mut Times,
 ) -> bool {
     let t0 = Instant::now();
-    let ok = kkt.solve(an, data.mats(), rx, rz, x, z);
+    let ok = kkt.solve(an, data.mats(), &mut [Column { rx, rz, x, z }]);
     t.kkt_solve += t0.elapsed().as_secs_f64();
     ok
 }
@@ -611,10 +614,7 @@ fn constant_solve(
     w: &mut Work,
     t: &mut Times,
 ) -> bool {
-    for (x, q) in w.workx.iter_mut().zip(&data.q) {
-        *x = -q;
-    }
-    timed_solve(an, kkt, data, &w.workx, &data.b, &mut w.x2, &mut w.z2, t)
+    timed_solve(an, kkt, data, &w.neg_q, &data.b, &mut w.x2, &mut w.z2, t)
 }
 
 /// Clarabel's default start for symmetric cones: the KKT solution at the identity scaling,
@@ -704,7 +704,8 @@ fn check_termination(
     }
 }
 
-/// The Mehrotra direction into `w.step`: the affine (predictor) direction, then the
+/// The Mehrotra direction into `w.step`: the affine (predictor) direction, solved together
+/// with the constant solve `(x2, z2) = K⁻¹ (−q, b)` of the new factorisation, then the
 /// combined one with the centring σ = (1 − α_aff)³ and the second-order correction
 /// (`mcorr` scales it, Clarabel's `m`: α_aff on the first iteration, 1 after).
 #[allow(clippy::too_many_arguments)]
@@ -723,13 +724,14 @@ fn mehrotra_direction(
     let Work {
         x2,
         z2,
+        neg_q,
         workx,
         workz,
         ds_const,
         step,
         rhs,
     } = w;
-    // The affine direction.
+    // The affine direction, and the constant solve with it.
     rhs.x.copy_from_slice(&r.rx);
     rhs.z.copy_from_slice(&r.rz);
     rhs.s.fill(0.0);
@@ -739,25 +741,28 @@ fn mehrotra_direction(
     }
     rhs.tau = r.rtau;
     rhs.kappa = v.tau * v.kappa;
-    let mut solve = |rhs: &Vars, step: &mut Vars, affine: bool| {
-        newton_step(
-            an,
-            kkt,
-            data,
-            cones,
-            v,
-            rhs,
-            x2,
-            z2,
-            affine,
-            step,
-            ds_const,
-            workx,
-            workz,
-            &mut t.kkt_solve,
-        )
-    };
-    if !solve(rhs, step, true) {
+    newton_rhs(an, cones, v, rhs, true, ds_const, workx, workz);
+    let t0 = Instant::now();
+    let ok = kkt.solve(
+        an,
+        data.mats(),
+        &mut [
+            Column {
+                rx: neg_q,
+                rz: &data.b,
+                x: x2,
+                z: z2,
+            },
+            Column {
+                rx: workx,
+                rz: workz,
+                x: &mut step.x,
+                z: &mut step.z,
+            },
+        ],
+    );
+    t.kkt_solve += t0.elapsed().as_secs_f64();
+    if !(ok && newton_finish(an, data, cones, v, rhs, x2, z2, ds_const, step)) {
         return false;
     }
     let alpha = step_length(an, v, step, false);
@@ -793,7 +798,20 @@ fn mehrotra_direction(
     for (d, rz) in rhs.z.iter_mut().zip(&r.rz) {
         *d = (1.0 - sigma) * rz;
     }
-    solve(rhs, step, false)
+    newton_rhs(an, cones, v, rhs, false, ds_const, workx, workz);
+    let t0 = Instant::now();
+    let ok = kkt.solve(
+        an,
+        data.mats(),
+        &mut [Column {
+            rx: workx,
+            rz: workz,
+            x: &mut step.x,
+            z: &mut step.z,
+        }],
+    );
+    t.kkt_solve += t0.elapsed().as_secs_f64();
+    ok && newton_finish(an, data, cones, v, rhs, x2, z2, ds_const, step)
 }
 
 /// The unscaled result: `(x, s, z)/τ`, or `/κ` for a certificate, the equilibration undone.
@@ -883,7 +901,7 @@ pub(crate) fn solve(
     let mut cones = ConeState::new(an);
     let mut v = Vars::new(n, m);
     let mut r = Residuals::new(n, m);
-    let mut w = Work::new(n, m);
+    let mut w = Work::new(n, m, &data.q);
     let mut t = Times::default();
 
     if !initial_point(an, kkt, &data, &mut cones, &mut v, &mut w, &mut t) {
@@ -930,7 +948,6 @@ pub(crate) fn solve(
         }
         iter += 1;
         let ok = factor(an, kkt, &data, &cones, &mut t)
-            && constant_solve(an, kkt, &data, &mut w, &mut t)
             && mehrotra_direction(
                 an,
                 kkt,
@@ -960,26 +977,20 @@ pub(crate) fn solve(
     result
 }
 
-/// One Newton direction of the embedding (Clarabel's `DefaultKKTSystem::solve`): the
-/// reduced system for the right-hand side, then Δτ from the scalar equation with the
-/// constant solve `(x2, z2)`, then Δs and Δκ.
+/// The right-hand side of one Newton direction of the embedding (Clarabel's
+/// `DefaultKKTSystem::solve`) for the reduced system: `(workx, workz)`, with the constant
+/// part of Δs in `ds_const`.
 #[allow(clippy::too_many_arguments)]
-fn newton_step(
+fn newton_rhs(
     an: &Analysis,
-    kkt: &mut Kkt,
-    data: &Data<'_>,
     cones: &ConeState<'_>,
     v: &Vars,
     rhs: &Vars,
-    x2: &[f64],
-    z2: &[f64],
     affine: bool,
-    step: &mut Vars,
     ds_const: &mut [f64],
     workx: &mut [f64],
     workz: &mut [f64],
-    kkt_solve_time: &mut f64,
-) -> bool {
+) {
     // The constant part of Δs in Hs Δz + Δs = −c.
     ds_const.fill(0.0);
     if affine {
@@ -998,12 +1009,23 @@ fn newton_step(
         workz[i] = ds_const[i] - rhs.z[i];
     }
     workx.copy_from_slice(&rhs.x);
-    let t0 = Instant::now();
-    let ok = kkt.solve(an, data.mats(), workx, workz, &mut step.x, &mut step.z);
-    *kkt_solve_time += t0.elapsed().as_secs_f64();
-    if !ok {
-        return false;
-    }
+}
+
+/// The rest of a Newton direction once the reduced system is solved into `(step.x,
+/// step.z)`: Δτ from the scalar equation with the constant solve `(x2, z2)`, then Δs and Δκ.
+/// `false` if they are not finite.
+#[allow(clippy::too_many_arguments)]
+fn newton_finish(
+    an: &Analysis,
+    data: &Data<'_>,
+    cones: &ConeState<'_>,
+    v: &Vars,
+    rhs: &Vars,
+    x2: &[f64],
+    z2: &[f64],
+    ds_const: &[f64],
+    step: &mut Vars,
+) -> bool {
     let (x1, z1) = (&step.x, &step.z);
     let xi: Vec<f64> = v.x.iter().map(|x| x / v.tau).collect();
     let tau_num = rhs.tau - rhs.kappa / v.tau

@@ -191,6 +191,23 @@ type BlockWork<'a> = (
     &'a Block,
 );
 
+/// One right-hand side `(r_x, r_z)` of the reduced system and where its solution `(x, z)`
+/// goes.
+pub(crate) struct Column<'a> {
+    /// The right-hand side's variable part.
+    pub rx: &'a [f64],
+    /// Its row part, over all rows.
+    pub rz: &'a [f64],
+    /// The solution's variable part.
+    pub x: &'a mut [f64],
+    /// Its row part.
+    pub z: &'a mut [f64],
+}
+
+/// The most right-hand sides one solve takes together: the constant and the affine
+/// directions of an iteration.
+pub(crate) const MAX_COLUMNS: usize = 2;
+
 /// A block's LU buffers and pivots.
 type LuBuffers<'a> = (&'a mut Vec<f64>, &'a mut Vec<usize>);
 
@@ -207,7 +224,9 @@ impl Kkt {
         let req = an
             .symbolic
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
-            .or(an.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+            .or(an
+                .symbolic
+                .solve_in_place_scratch::<f64>(MAX_COLUMNS, Par::Seq));
         let local = |b: &Block| -> usize {
             b.vars.len() + b.cones.iter().map(|&c| an.cones[c].cone.dim).sum::<usize>()
         };
@@ -229,7 +248,7 @@ impl Kkt {
             mem: MemBuffer::new(req),
             eps: STATIC_REG,
             work_x: vec![0.0; an.n],
-            work_y: vec![0.0; ne],
+            work_y: vec![0.0; ne * MAX_COLUMNS],
             res_x: vec![0.0; an.n],
             res_z: vec![0.0; an.m],
             dx: vec![0.0; an.n],
@@ -322,43 +341,52 @@ impl Kkt {
             .is_ok()
     }
 
-    /// Solves the regularised system for `(r_x, r_z)` (`r_z` over all rows, equalities
-    /// included) into `(x, z)`, with refinement. `false` if the result is not finite.
-    pub fn solve(
-        &mut self,
-        an: &Analysis,
-        mats: Mats<'_>,
-        rx: &[f64],
-        rz: &[f64],
-        x: &mut [f64],
-        z: &mut [f64],
-    ) -> bool {
-        if !self.solve_once(an, mats, rx, rz, x, z) {
+    /// Solves the regularised system for each column's `(r_x, r_z)` (`r_z` over all rows,
+    /// equalities included) into its `(x, z)`, with refinement. Two columns share one pass
+    /// over the factors. `false` if a result is not finite.
+    pub fn solve(&mut self, an: &Analysis, mats: Mats<'_>, cols: &mut [Column<'_>]) -> bool {
+        if !self.solve_once(an, mats, cols) {
             return false;
         }
+        cols.iter_mut().all(|c| self.refine(an, mats, c))
+    }
+
+    /// Refines one column's solution while its residual exceeds the tolerance of
+    /// [`Refinement`]. `false` if the result is not finite.
+    fn refine(&mut self, an: &Analysis, mats: Mats<'_>, col: &mut Column<'_>) -> bool {
+        let (rx, rz) = (col.rx, col.rz);
         let norm_rhs = rx.iter().chain(rz).fold(0.0f64, |m, v| m.max(v.abs()));
         let tol = self.refinement.abs + self.refinement.rel * norm_rhs;
-        let mut res = self.residual(an, mats, rx, rz, x, z);
+        let mut res = self.residual(an, mats, rx, rz, col.x, col.z);
         for _ in 0..self.refinement.max_steps {
             if !(res > tol) {
                 break;
             }
-            let (mut res_x, mut res_z) = (
+            let (res_x, res_z) = (
                 std::mem::take(&mut self.res_x),
                 std::mem::take(&mut self.res_z),
             );
             let (mut dx, mut dz) = (std::mem::take(&mut self.dx), std::mem::take(&mut self.dz));
-            let ok = self.solve_once(an, mats, &res_x, &res_z, &mut dx, &mut dz);
+            let ok = self.solve_once(
+                an,
+                mats,
+                &mut [Column {
+                    rx: &res_x,
+                    rz: &res_z,
+                    x: &mut dx,
+                    z: &mut dz,
+                }],
+            );
             if ok {
-                for (a, b) in dx.iter_mut().zip(x.iter()) {
+                for (a, b) in dx.iter_mut().zip(col.x.iter()) {
                     *a += b;
                 }
-                for (a, b) in dz.iter_mut().zip(z.iter()) {
+                for (a, b) in dz.iter_mut().zip(col.z.iter()) {
                     *a += b;
                 }
             }
-            self.res_x = std::mem::take(&mut res_x);
-            self.res_z = std::mem::take(&mut res_z);
+            self.res_x = res_x;
+            self.res_z = res_z;
             let new = if ok {
                 self.residual(an, mats, rx, rz, &dx, &dz)
             } else {
@@ -366,21 +394,17 @@ impl Kkt {
             };
             self.refinements += 1;
             if new < res {
-                x.copy_from_slice(&dx);
-                z.copy_from_slice(&dz);
+                col.x.copy_from_slice(&dx);
+                col.z.copy_from_slice(&dz);
             }
             self.dx = dx;
             self.dz = dz;
             if !(new * REFINE_STOP_RATIO < res) {
-                if new >= res {
-                    // Restore the residual of the kept point for the caller's next use.
-                    let _ = self.residual(an, mats, rx, rz, x, z);
-                }
                 break;
             }
             res = new;
         }
-        x.iter().all(|v| v.is_finite()) && z.iter().all(|v| v.is_finite())
+        col.x.iter().all(|v| v.is_finite()) && col.z.iter().all(|v| v.is_finite())
     }
 
     /// `(res_x, res_z) = (r_x, r_z) − K (x, z)` with the regularised `K` (or the
@@ -437,61 +461,68 @@ impl Kkt {
         })
     }
 
-    /// One solve with the factors, without refinement.
-    fn solve_once(
-        &mut self,
-        an: &Analysis,
-        mats: Mats<'_>,
-        rx: &[f64],
-        rz: &[f64],
-        x: &mut [f64],
-        z: &mut [f64],
-    ) -> bool {
+    /// One solve with the factors for each column (at most [`MAX_COLUMNS`]), without
+    /// refinement. Each column's arithmetic is that of a solve of its own but for the
+    /// Cholesky solve, which takes the columns together.
+    fn solve_once(&mut self, an: &Analysis, mats: Mats<'_>, cols: &mut [Column<'_>]) -> bool {
         let (a_colptr, a_rowval, a) = (mats.a_colptr, mats.a_rowval, mats.a);
+        let (n, ne, k) = (an.n, an.eq_rows.len(), cols.len());
+        assert!(k <= MAX_COLUMNS, "at most {MAX_COLUMNS} columns a solve");
         // t_b, the x-part of K_b⁻¹ (r_x,b, r_z,b) (x holds it for now).
-        self.local_solve(an, rx, rz, x, None);
-        // S Δy = E t − r_y.
-        let y = &mut self.work_y;
-        for (e, &row) in an.eq_rows.iter().enumerate() {
-            y[e] = -rz[row];
+        for c in cols.iter_mut() {
+            self.local_solve(an, c.rx, c.rz, c.x, None);
         }
-        for j in 0..an.n {
-            for k in a_colptr[j]..a_colptr[j + 1] {
-                let e = an.eq_of_row[a_rowval[k]];
-                if e != NONE {
-                    y[e] += a[k] * x[j];
+        // S Δy = E t − r_y, one column of y per right-hand side.
+        let y = &mut self.work_y[..ne * k];
+        for (c, y) in cols.iter().zip(y.chunks_exact_mut(ne.max(1))) {
+            for (e, &row) in an.eq_rows.iter().enumerate() {
+                y[e] = -c.rz[row];
+            }
+            for j in 0..n {
+                for p in a_colptr[j]..a_colptr[j + 1] {
+                    let e = an.eq_of_row[a_rowval[p]];
+                    if e != NONE {
+                        y[e] += a[p] * c.x[j];
+                    }
                 }
             }
         }
-        let ne = y.len();
         if ne > 0 {
             let llt = LltRef::new(&an.symbolic, &self.l_values);
             llt.solve_in_place_with_conj(
                 Conj::No,
-                MatMut::from_column_major_slice_mut(y, ne, 1),
+                MatMut::from_column_major_slice_mut(y, ne, k),
                 Par::Seq,
                 MemStack::new(&mut self.mem),
             );
         }
         // (Δx_b, Δz_b) = K_b⁻¹ (r_x,b − E_bᵀ Δy, r_z,b).
-        let rt = &mut self.work_x;
-        for j in 0..an.n {
-            let mut acc = rx[j];
-            for k in a_colptr[j]..a_colptr[j + 1] {
-                let e = an.eq_of_row[a_rowval[k]];
-                if e != NONE {
-                    acc -= a[k] * y[e];
+        let mut rt = std::mem::take(&mut self.work_x);
+        for (ci, c) in cols.iter_mut().enumerate() {
+            let y = &self.work_y[ci * ne..(ci + 1) * ne];
+            for j in 0..n {
+                let mut acc = c.rx[j];
+                for p in a_colptr[j]..a_colptr[j + 1] {
+                    let e = an.eq_of_row[a_rowval[p]];
+                    if e != NONE {
+                        acc -= a[p] * y[e];
+                    }
                 }
+                rt[j] = acc;
             }
-            rt[j] = acc;
+            self.local_solve(an, &rt, c.rz, c.x, Some(c.z));
+            for (e, &row) in an.eq_rows.iter().enumerate() {
+                c.z[row] = y[e];
+            }
         }
-        let rt = std::mem::take(&mut self.work_x);
-        self.local_solve(an, &rt, rz, x, Some(z));
         self.work_x = rt;
-        for (e, &row) in an.eq_rows.iter().enumerate() {
-            z[row] = self.work_y[e];
-        }
-        // A cone that touches no variable: W² Δz = −r_z.
+        cols.iter_mut()
+            .all(|c| self.free_cones(an, c.rz, c.z) && c.x.iter().all(|v| v.is_finite()))
+    }
+
+    /// The cones that touch no variable: `W² Δz = −r_z`. `false` if one is singular or a
+    /// result is not finite.
+    fn free_cones(&self, an: &Analysis, rz: &[f64], z: &mut [f64]) -> bool {
         for (c, h) in an.cones.iter().zip(&self.cone_hs) {
             if c.block != NONE {
                 continue;
@@ -511,7 +542,7 @@ impl Kkt {
             lu_solve(&m[..d * d], &piv[..d], d, &mut v[..d]);
             z[s..s + d].copy_from_slice(&v[..d]);
         }
-        x.iter().all(|v| v.is_finite()) && z.iter().all(|v| v.is_finite())
+        z.iter().all(|v| v.is_finite())
     }
 
     /// For every block, `(x_b, z_b) = K_b⁻¹ (r_x,b, r_z,b)`; the cone part is written only
