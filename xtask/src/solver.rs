@@ -21,13 +21,13 @@ use talus_scenarios::pfem::conic::{
 };
 use talus_scenarios::scene::Scene;
 
-/// The scenes measured by default: uniform cliffs from about 900 to 15,000 particles.
-const DEFAULT_SCENES: [&str; 4] = [
-    "fixtures/scenes/default.toml",
-    "fixtures/scenes/uniform-weathering-coarse.toml",
-    "fixtures/scenes/uniform-weathering-fine.toml",
-    "fixtures/scenes/uniform-weathering-very-fine.toml",
-];
+/// The scene measured by default, at each of [`DEFAULT_SPACINGS`].
+const DEFAULT_SCENE: &str = "fixtures/scenes/uniform-weathering-fine.toml";
+
+/// The default mesh series (m): the section-5 cliff from about 800 to about 31,000
+/// particles, through the paper's coarse (1.38 m), fine (0.92 m) and very fine (0.553 m)
+/// meshes.
+const DEFAULT_SPACINGS: [f64; 5] = [2.4, 1.38, 0.92, 0.553, 0.39];
 
 /// One backend on one program.
 #[derive(Debug, Clone, Serialize)]
@@ -112,9 +112,22 @@ pub struct Options {
     /// The structured backend's ordering of its reduced system.
     #[arg(long, value_enum, default_value_t = OrderingArg::Amd)]
     ordering: OrderingArg,
-    /// Scene files whose first step program is solved; the uniform cliffs from about 900 to
-    /// 15,000 particles when neither scenes nor programs are given.
+    /// Mesh spacings (m, comma-separated) at which each scene is measured, every body's
+    /// spacing set to each in turn; the scenes' own spacings when not given.
+    #[arg(long, value_delimiter = ',', value_parser = positive_spacing)]
+    spacings: Vec<f64>,
+    /// Scene files whose first step program is solved; when neither scenes nor programs are
+    /// given, the section-5 cliff (uniform-weathering-fine.toml) at spacings from 2.4 m to
+    /// 0.39 m (about 800 to 31,000 particles).
     scenes: Vec<String>,
+}
+
+/// A spacing given to `--spacings`: a finite number of metres above zero.
+fn positive_spacing(value: &str) -> Result<f64, String> {
+    match value.trim().parse::<f64>() {
+        Ok(h) if h.is_finite() && h > 0.0 => Ok(h),
+        _ => Err(format!("`{value}` is not a spacing in metres above zero")),
+    }
 }
 
 /// The orderings `--ordering` names.
@@ -158,24 +171,22 @@ type Source = (String, usize, Problem, Settings);
 /// its equality rows, its settings the defaults).
 fn sources(root: &Path, options: &Options) -> Result<Vec<Source>> {
     let mut scenes = options.scenes.clone();
+    let mut spacings: Vec<Option<f64>> = options.spacings.iter().copied().map(Some).collect();
     let program_dirs = &options.program_dirs;
     if scenes.is_empty() && program_dirs.is_empty() {
-        scenes = DEFAULT_SCENES.iter().map(|s| (*s).to_owned()).collect();
+        scenes = vec![DEFAULT_SCENE.to_owned()];
+        if spacings.is_empty() {
+            spacings = DEFAULT_SPACINGS.iter().copied().map(Some).collect();
+        }
+    }
+    if spacings.is_empty() {
+        spacings.push(None);
     }
     let mut sources: Vec<Source> = Vec::new();
     for scene_path in &scenes {
-        let path = root.join(scene_path);
-        let mut scene = Scene::from_file(&path).with_context(|| format!("reading {scene_path}"))?;
-        scene.solver.ordering = Some(match options.ordering {
-            OrderingArg::Amd => SolveOrdering::Amd,
-            OrderingArg::NestedDissection => SolveOrdering::NestedDissection,
-        });
-        let settings = scene.solver_settings()?;
-        let sim = scene
-            .build()
-            .with_context(|| format!("building {scene_path}"))?;
-        let (problem, _) = sim.next_program().context("assembling the first program")?;
-        sources.push((scene_path.clone(), sim.particles().len(), problem, settings));
+        for &spacing in &spacings {
+            sources.push(scene_source(root, scene_path, spacing, options.ordering)?);
+        }
     }
     for dir in program_dirs {
         let mut files: Vec<_> = std::fs::read_dir(dir)
@@ -199,6 +210,33 @@ fn sources(root: &Path, options: &Options) -> Result<Vec<Source>> {
         }
     }
     Ok(sources)
+}
+
+/// The first program of the scene at `scene_path`, every body's spacing set to `spacing`
+/// when one is given.
+fn scene_source(
+    root: &Path,
+    scene_path: &str,
+    spacing: Option<f64>,
+    ordering: OrderingArg,
+) -> Result<Source> {
+    let path = root.join(scene_path);
+    let mut scene = Scene::from_file(&path).with_context(|| format!("reading {scene_path}"))?;
+    let mut name = scene_path.to_owned();
+    if let Some(h) = spacing {
+        for body in &mut scene.bodies {
+            body.spacing = h;
+        }
+        name = format!("{scene_path} (h = {h} m)");
+    }
+    scene.solver.ordering = Some(match ordering {
+        OrderingArg::Amd => SolveOrdering::Amd,
+        OrderingArg::NestedDissection => SolveOrdering::NestedDissection,
+    });
+    let settings = scene.solver_settings()?;
+    let sim = scene.build().with_context(|| format!("building {name}"))?;
+    let (problem, _) = sim.next_program().context("assembling the first program")?;
+    Ok((name, sim.particles().len(), problem, settings))
 }
 
 /// Both backends on one program, alternating, `repeats` times each.
