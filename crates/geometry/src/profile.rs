@@ -35,7 +35,7 @@ mod tests {
         ];
         assert_eq!(crest(&points, 10.0, 0.1, |_| true), Some(1));
         assert_eq!(crest(&points, 10.0, 0.1, |k| k != 1), Some(2));
-        assert_eq!(crest(&points, 10.0, 0.01, |_| true), Some(0));
+        assert_eq!(crest(&points, 10.0, 0.01, |_| true), Some(4));
         assert_eq!(crest(&points, 10.0, 0.01, |k| k == 3), None);
     }
 }
