@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
-use talus_scenarios::output::{LinePlot, Series, Style, read_csv, write_svg};
+use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_figure};
 use talus_scenarios::run::{BenchmarkSummary, RunOptions, Summary, run};
 use talus_scenarios::scene::Scene;
 
@@ -104,6 +104,9 @@ pub struct Options {
     /// Runs of the fine κ = 1.0 front case held against the cost goal (their median).
     #[arg(long, default_value_t = 1, value_parser = positive)]
     front_cost_runs: usize,
+    /// Also writes the suite's plots as PNG.
+    #[arg(long)]
+    png: bool,
 }
 
 /// A positive count.
@@ -318,12 +321,13 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
             "\n## Long tests (`#[ignore]`, release)\n\nNot run (`--skip-ignored`).\n",
         )?,
     }
-    write_plots(&out, &results, &six, spacings)?;
+    let png = options.png;
+    write_plots(&out, &results, &six, spacings, png)?;
     if let Some(cliff) = &cliff {
-        cliff::write_plots(root, &out, cliff)?;
+        cliff::write_plots(root, &out, cliff, png)?;
     }
     if let Some(front) = &front {
-        front::write_plots(&out, front)?;
+        front::write_plots(&out, front, png)?;
     }
     println!("bench suite written to {}", out.display());
     if ignored_failed {
@@ -422,7 +426,13 @@ fn write_report(out: &Path, results: &[CaseResult], repeat: usize) -> Result<()>
     std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))
 }
 
-fn write_plots(out: &Path, results: &[CaseResult], six: &[&str], spacings: &[f64]) -> Result<()> {
+fn write_plots(
+    out: &Path,
+    results: &[CaseResult],
+    six: &[&str],
+    spacings: &[f64],
+    png: bool,
+) -> Result<()> {
     // Fig. 4(b): slide against time, numerical and analytical, for the six cases.
     let mut fig = LinePlot::new(
         "Sliding block: N-PFEM (lines) and analytical (dashed)",
@@ -438,7 +448,7 @@ fn write_plots(out: &Path, results: &[CaseResult], six: &[&str], spacings: &[f64
         let a = table
             .column("slide_reference")
             .context("series has slide_reference")?;
-        let colour = talus_scenarios::output::PALETTE[i % talus_scenarios::output::PALETTE.len()];
+        let colour = PALETTE[i % PALETTE.len()];
         // "sliding-block-45-c10" → "45°, c = 10 kPa".
         let rest = name.trim_start_matches("sliding-block-");
         let (beta, c) = rest.split_once("-c").unwrap_or((rest, "?"));
@@ -447,7 +457,7 @@ fn write_plots(out: &Path, results: &[CaseResult], six: &[&str], spacings: &[f64
             .with_series(Series::new(label, zip(t, s), Style::Line).with_colour(colour))
             .with_series(Series::new("", zip(t, a), Style::Dashed).with_colour(colour));
     }
-    write_svg(out.join("sliding_block.svg"), &fig)?;
+    write_figure(out.join("sliding_block.svg"), &fig, png)?;
 
     // Error against wall time, one series per spacing.
     let mut cost = LinePlot::new(
@@ -465,7 +475,7 @@ fn write_plots(out: &Path, results: &[CaseResult], six: &[&str], spacings: &[f64
             .collect();
         cost = cost.with_series(Series::new(format!("h = {h} m"), pts, Style::Markers));
     }
-    write_svg(out.join("error_vs_wall_time.svg"), &cost)?;
+    write_figure(out.join("error_vs_wall_time.svg"), &cost, png)?;
 
     // Error against Δt for θ2 = 1 and ½.
     let mut conv = LinePlot::new(
@@ -490,7 +500,7 @@ fn write_plots(out: &Path, results: &[CaseResult], six: &[&str], spacings: &[f64
         vec![[0.005, 0.0025], [0.02, 0.01]],
         Style::Dashed,
     ));
-    write_svg(out.join("dt_convergence.svg"), &conv)?;
+    write_figure(out.join("dt_convergence.svg"), &conv, png)?;
     Ok(())
 }
 

@@ -20,7 +20,9 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use talus_scenarios::limit_analysis::{Profile, SearchOptions, failure_sequence};
-use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, staircase, write_svg};
+use talus_scenarios::output::{
+    BLACK, LinePlot, PALETTE, Series, Style, read_csv, staircase, write_figure,
+};
 use talus_scenarios::pfem::recession::Resurface;
 use talus_scenarios::run::{RunError, RunOptions, Summary, run};
 use talus_scenarios::scene::{Benchmark, DebrisParams, Scene, SearchMethod, WeatheringSpec};
@@ -938,8 +940,8 @@ fn reference_profile(scene: &Scene, failures: usize) -> Result<Option<Vec<[f64; 
     }))
 }
 
-/// Writes the cliff's plots.
-pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
+/// Writes the cliff's plots, also as PNG if `png`.
+pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Result<()> {
     let order = |mesh: &str| {
         MESHES
             .iter()
@@ -1028,7 +1030,7 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
             }
         }
         if !plot.series.is_empty() {
-            write_svg(out.join(file), &plot)?;
+            write_figure(out.join(file), &plot, png)?;
         }
     }
 
@@ -1084,11 +1086,11 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
                     staircase(top, &steps),
                     Style::DashedMarkers,
                 )
-                .with_colour("black"),
+                .with_colour(BLACK),
             );
         }
         if !plot.series.is_empty() {
-            write_svg(out.join("cliff-retreat.svg"), &plot)?;
+            write_figure(out.join("cliff-retreat.svg"), &plot, png)?;
         }
     }
 
@@ -1137,10 +1139,10 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
         plot.x_range = Some([min_x - 10.0, max_x]);
         if let Some(profile) = reference_profile(&scene, FAILURES)? {
             plot = plot.with_series(
-                Series::new("limit analysis", profile, Style::Dashed).with_colour("black"),
+                Series::new("limit analysis", profile, Style::Dashed).with_colour(BLACK),
             );
         }
-        write_svg(out.join("cliff-profiles.svg"), &plot)?;
+        write_figure(out.join("cliff-profiles.svg"), &plot, png)?;
     }
     Ok(())
 }

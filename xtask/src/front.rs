@@ -22,7 +22,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Deserializer, Serialize};
-use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_svg};
+use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_figure};
 use talus_scenarios::run::{RunError, RunOptions, run};
 use talus_scenarios::scene::{Scene, WeatheringSpec};
 
@@ -1238,8 +1238,9 @@ pub fn report_section(r: &FrontResults) -> String {
     md
 }
 
-/// Writes `front-crest-retreat.svg`: CR/H against WF/H for each case (fig. 11).
-pub fn write_plots(out: &Path, r: &FrontResults) -> Result<()> {
+/// Writes `front-crest-retreat.svg` (and `.png` if `png`): CR/H against WF/H for each case
+/// (fig. 11).
+pub fn write_plots(out: &Path, r: &FrontResults, png: bool) -> Result<()> {
     let reached = r
         .cases
         .iter()
@@ -1281,7 +1282,7 @@ pub fn write_plots(out: &Path, r: &FrontResults) -> Result<()> {
     if top > 0.0 {
         plot.x_range = Some([0.0, top]);
     }
-    write_svg(out.join("front-crest-retreat.svg"), &plot)?;
+    write_figure(out.join("front-crest-retreat.svg"), &plot, png)?;
     Ok(())
 }
 

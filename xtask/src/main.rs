@@ -1,16 +1,16 @@
 //! Project chores for talus, run as `cargo xtask <command>`.
 //!
 //! - `ci`: the same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
-//! - `solver-bench [--repeats N] [--programs DIR] [SCENE …]`: both cone-solver backends on
-//!   each scene's first step program and on captured programs, side by side; writes
-//!   `target/bench-suite/solver.md`, `solver.json` and `solver.svg`.
+//! - `solver-bench [--repeats N] [--programs DIR] [--png] [SCENE …]`: both cone-solver
+//!   backends on each scene's first step program and on captured programs, side by side;
+//!   writes `target/bench-suite/solver.md`, `solver.json` and `solver.svg` (and `solver.png`
+//!   with `--png`).
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
 //! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
-//!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]`:
-//!   every benchmark at
-//!   several accuracy levels, the uniformly weathering cliff and the weathering front
-//!   included; writes
-//!   `target/bench-suite/report.md`, `results.json` and plots of error against wall time.
+//!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]
+//!   [--png]`: every benchmark at several accuracy levels, the uniformly weathering cliff and
+//!   the weathering front included; writes `target/bench-suite/report.md`, `results.json` and
+//!   plots of error against wall time (SVG, and PNG too with `--png`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -8,13 +8,14 @@
 //! iteration against the number of particles is the slope of a least-squares line in
 //! log-log. Captured programs (`talus run --capture-programs N`) are replayed the same way
 //! with `--programs DIR`. Writes `target/bench-suite/solver.md`, `solver.json` and
-//! `solver.svg` (solve time against particles).
+//! `solver.svg` (solve time against particles; also `solver.png` with `--png`).
 
 use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
+use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, write_figure};
 use talus_scenarios::pfem::conic::capture::ProgramFile;
 use talus_scenarios::pfem::conic::{
     Backend, Problem, Settings, Solution, SolveOrdering, SolveStatus, solve,
@@ -112,6 +113,9 @@ pub struct Options {
     /// The structured backend's ordering of its reduced system.
     #[arg(long, value_enum, default_value_t = OrderingArg::Amd)]
     ordering: OrderingArg,
+    /// Also writes the plot as PNG.
+    #[arg(long)]
+    png: bool,
     /// Scene files whose first step program is solved; the uniform cliffs from about 900 to
     /// 15,000 particles when neither scenes nor programs are given.
     scenes: Vec<String>,
@@ -146,7 +150,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
         out.join("solver.json"),
         serde_json::to_string_pretty(&rows)?,
     )?;
-    std::fs::write(out.join("solver.svg"), plot(&rows))?;
+    write_figure(out.join("solver.svg"), &plot(&rows), options.png)?;
     println!("wrote {}", out.join("solver.md").display());
     Ok(())
 }
@@ -335,82 +339,26 @@ fn report(rows: &[ProgramTiming]) -> String {
     md
 }
 
-/// Solve time against particles for both backends, log-log, as an SVG.
-fn plot(rows: &[ProgramTiming]) -> String {
-    let (w, h, m) = (640.0, 420.0, 60.0);
-    let pts = |f: &dyn Fn(&ProgramTiming) -> f64| -> Vec<(f64, f64)> {
-        rows.iter().map(|r| (r.particles as f64, f(r))).collect()
-    };
-    let series = [
-        ("Clarabel", "#d62728", pts(&|r| r.clarabel.solve)),
-        ("structured", "#1f77b4", pts(&|r| r.structured.solve)),
-    ];
-    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.2.iter().copied()).collect();
-    let (x0, x1) = all.iter().fold((f64::MAX, f64::MIN), |(a, b), p| {
-        (a.min(p.0.log10()), b.max(p.0.log10()))
-    });
-    let (y0, y1) = all.iter().fold((f64::MAX, f64::MIN), |(a, b), p| {
-        (a.min(p.1.log10()), b.max(p.1.log10()))
-    });
-    let (x0, x1, y0, y1) = (x0.floor(), x1.ceil(), y0.floor(), y1.ceil());
-    let sx = |x: f64| m + (x.log10() - x0) / (x1 - x0).max(1e-9) * (w - 2.0 * m);
-    let sy = |y: f64| h - m - (y.log10() - y0) / (y1 - y0).max(1e-9) * (h - 2.0 * m);
-    let mut svg = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" \
-         font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" \
-         fill=\"white\"/>\n<text x=\"{}\" y=\"24\" text-anchor=\"middle\">One step \
-         program's solve time against particles</text>\n",
-        w / 2.0
+/// Solve time against particles for both backends, log-log.
+fn plot(rows: &[ProgramTiming]) -> LinePlot {
+    let mut plot = LinePlot::new(
+        "One step program's solve time against particles",
+        "particles",
+        "solve time (s)",
     );
-    svg.push_str(&format!(
-        "<rect x=\"{m}\" y=\"{m}\" width=\"{}\" height=\"{}\" fill=\"none\" \
-         stroke=\"black\"/>\n",
-        w - 2.0 * m,
-        h - 2.0 * m
-    ));
-    for e in (x0 as i32)..=(x1 as i32) {
-        let x = sx(10f64.powi(e));
-        svg.push_str(&format!(
-            "<text x=\"{x}\" y=\"{}\" text-anchor=\"middle\">1e{e}</text>\n",
-            h - m + 18.0
-        ));
+    (plot.log_x, plot.log_y) = (true, true);
+    for (name, colour, time) in [
+        (
+            "Clarabel",
+            PALETTE[3],
+            (|r| r.clarabel.solve) as fn(&ProgramTiming) -> f64,
+        ),
+        ("structured", PALETTE[0], |r| r.structured.solve),
+    ] {
+        let points = rows.iter().map(|r| [r.particles as f64, time(r)]).collect();
+        plot = plot.with_series(Series::new(name, points, Style::LineMarkers).with_colour(colour));
     }
-    for e in (y0 as i32)..=(y1 as i32) {
-        let y = sy(10f64.powi(e));
-        svg.push_str(&format!(
-            "<text x=\"{}\" y=\"{y}\" text-anchor=\"end\">1e{e} s</text>\n",
-            m - 6.0
-        ));
-    }
-    svg.push_str(&format!(
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">particles</text>\n",
-        w / 2.0,
-        h - 18.0
-    ));
-    for (k, (name, colour, p)) in series.iter().enumerate() {
-        let path: Vec<String> = p
-            .iter()
-            .map(|&(x, y)| format!("{:.1},{:.1}", sx(x), sy(y)))
-            .collect();
-        svg.push_str(&format!(
-            "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\"/>\n",
-            path.join(" ")
-        ));
-        for &(x, y) in p {
-            svg.push_str(&format!(
-                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"{colour}\"/>\n",
-                sx(x),
-                sy(y)
-            ));
-        }
-        svg.push_str(&format!(
-            "<text x=\"{}\" y=\"{}\" fill=\"{colour}\">{name}</text>\n",
-            m + 10.0,
-            m + 18.0 + 16.0 * k as f64
-        ));
-    }
-    svg.push_str("</svg>\n");
-    svg
+    plot
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use serde::Serialize;
 use talus_pfem::campaign::{Campaign, CampaignError, Keep, NoWeathering, Search, Sink, StateEvent};
 use talus_pfem::{PfemError, Simulation};
 
-use crate::output::{FieldData, Frame, LinePlot, OutputError, Series, Style, write_svg};
+use crate::output::{FieldData, Frame, LinePlot, OutputError, Series, Style, write_figure};
 use crate::reference::SlidingBlockReference;
 
 mod front;
@@ -499,7 +499,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
     );
     summary.benchmark = sink.probe.summary(&sim, area0);
     if options.plots {
-        write_plots(&sink.output, &summary)?;
+        write_plots(&sink.output, &summary, scene.output.png)?;
     }
     sink.output.summary(&summary)?;
     match failure {
@@ -512,8 +512,8 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
 }
 
 /// The run's plots from its series: kinetic energy against time, and the benchmark's curve
-/// against its reference.
-fn write_plots(output: &RunOutput, summary: &Summary) -> Result<(), RunError> {
+/// against its reference; also as PNG if `png`.
+fn write_plots(output: &RunOutput, summary: &Summary, png: bool) -> Result<(), RunError> {
     let out = output.dir();
     let table = output.series();
     let col = |name: &str| table.column(name).unwrap_or(&[]);
@@ -529,7 +529,7 @@ fn write_plots(output: &RunOutput, summary: &Summary) -> Result<(), RunError> {
         pairs(col("kinetic_energy")),
         Style::Line,
     ));
-    write_svg(out.join("kinetic_energy.svg"), &energy)?;
+    write_figure(out.join("kinetic_energy.svg"), &energy, png)?;
     if table.column("slide_distance").is_some() {
         let plot = LinePlot::new(
             format!("{}: slide distance", summary.scene),
@@ -546,7 +546,7 @@ fn write_plots(output: &RunOutput, summary: &Summary) -> Result<(), RunError> {
             pairs(col("slide_reference")),
             Style::Dashed,
         ));
-        write_svg(out.join("slide_distance.svg"), &plot)?;
+        write_figure(out.join("slide_distance.svg"), &plot, png)?;
     }
     Ok(())
 }

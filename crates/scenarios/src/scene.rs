@@ -633,6 +633,9 @@ pub struct OutputParams {
     /// Simulated time (s) between rows of the series table, at least 0; 0 writes every step.
     /// Default 0.
     pub series_interval: f64,
+    /// Also write each plot as PNG, beside its SVG. Default false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub png: bool,
 }
 
 /// The `[benchmark]` table: the reference a scene is checked against, tagged by `kind`.

@@ -1,38 +1,34 @@
-//! Scalar fields on triangulated particles as SVG (the paper's fig. 7).
+//! Scalar fields on triangulated particles (the paper's fig. 7).
 //!
 //! A [`FieldPlot`] borrows the particles' positions, the mesh's triangles and one value per
-//! particle. [`render_field_svg`] fills each triangle with the colour of the mean of its three
-//! vertex values on the perceptual, sequential [`viridis`] map, draws both axes to the same
-//! scale (metres across as long as metres up), adds a colour bar with the colour range's ends,
-//! a few ticks between them and the field's name, and can mark a subset of the particles
+//! particle. Drawn (see [`super::figure`]), it fills each triangle with the colour of the mean
+//! of its three vertex values on the perceptual, sequential [`viridis`] map, quantised to 256
+//! levels; draws both axes to the same scale (metres across as long as metres up); adds a
+//! colour bar with its ticks and the field's name; and can mark a subset of the particles
 //! (e.g. the failed mass) with small black dots.
 //!
-//! The file stays compact: colours are quantised to 256 levels and the triangles of a level
-//! form one `<path>`, filled and stroked with that colour (a thin stroke of the same colour
-//! hides the hairline seams that anti-aliasing leaves between triangles); coordinates are
-//! rounded to 0.01 px. A 30 000-triangle mesh gives about 1.3 MB. The same plot gives the
-//! same bytes.
+//! In SVG each triangle is one `<polygon>`: a 30 000-triangle mesh gives about 2 MB, and
+//! viewers that anti-alias may show hairline seams between triangles, which the PNG (drawn
+//! without anti-aliasing) does not have.
 
-use std::fmt::Write as _;
-use std::path::Path;
+use plotters::coord::Shift;
+use plotters::prelude::{
+    BLACK, ChartBuilder, Circle, Color, DrawingArea, DrawingBackend, Polygon, Rectangle,
+};
 
-use super::svg::{Layout, equal_axes, line, linear_ticks, num, text};
-use super::{OutputError, Result, write_atomic, xml_escape};
+use super::figure::{self, BELOW, FONT, Figure, LEFT, TEXT, TOP, WIDTH, fail, plot_error, rgb};
+use super::{OutputError, Result};
 
-/// Canvas width (px).
-const WIDTH: f64 = 720.0;
-/// Plot area: left, top, right (px); the bottom follows from the data's aspect.
-const AREA: [f64; 3] = [84.0, 44.0, 580.0];
-/// Room below the plot area, for the tick labels and the x label (px).
-const BELOW: f64 = 64.0;
+/// The plot area's right edge (px).
+const RIGHT_EDGE: u32 = 580;
 /// Bounds of the plot-area height (px).
-const HEIGHTS: [f64; 2] = [160.0, 640.0];
+const HEIGHTS: [u32; 2] = [160, 640];
 /// The colour bar's left edge and width (px).
-const BAR: [f64; 2] = [600.0, 16.0];
+const BAR: [u32; 2] = [600, 16];
 /// Colour levels the values are quantised to.
 const LEVELS: usize = 256;
 /// Radius of the dots that mark points (px).
-const DOT: f64 = 1.3;
+const DOT: i32 = 1;
 
 /// The viridis colour map (matplotlib's), sampled at 17 evenly spaced points from 0 to 1.
 const VIRIDIS: [[u8; 3]; 17] = [
@@ -75,8 +71,8 @@ pub fn viridis(t: f64) -> [u8; 3] {
 
 /// A scalar field on the particles: triangles filled by value, with a colour bar.
 ///
-/// Build it with [`FieldPlot::new`] and the `with_*` methods, then draw it with
-/// [`render_field_svg`] or [`write_field_svg`].
+/// Build it with [`FieldPlot::new`] and the `with_*` methods, then write it with
+/// [`write_figure`](super::write_figure).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FieldPlot<'a> {
     /// Title above the plot.
@@ -100,7 +96,7 @@ pub struct FieldPlot<'a> {
     /// Points drawn as small black dots over the triangles (e.g. the failed mass).
     pub marked: &'a [usize],
     /// Fixed horizontal extent `[min, max]` (m); `None` fits the points. Widened if needed
-    /// to keep the scales equal.
+    /// to keep the scales equal; triangles and marks not wholly inside are left out.
     pub x_range: Option<[f64; 2]>,
     /// Fixed vertical extent `[min, max]` (m); `None` fits the points. Widened if needed
     /// to keep the scales equal.
@@ -157,233 +153,167 @@ impl<'a> FieldPlot<'a> {
     }
 }
 
-/// Renders `plot` and writes it to `path` (through a temporary file and a rename).
-pub fn write_field_svg(path: impl AsRef<Path>, plot: &FieldPlot<'_>) -> Result<()> {
-    let text = render_field_svg(plot)?;
-    write_atomic(path.as_ref(), text.as_bytes())
-}
-
-/// Renders `plot` as an SVG document.
-///
-/// Errors, naming the plot, if the values are not one per point, a point or a value is not
-/// finite, a triangle or a mark refers to a missing point, or a fixed range (colour or
-/// extent) is not finite and increasing. A constant field (automatic range) is drawn in the
-/// map's lowest colour, with the value at both ends of the colour bar.
-pub fn render_field_svg(plot: &FieldPlot<'_>) -> Result<String> {
-    let plot_error = |reason: String| OutputError::Plot {
-        title: plot.title.clone(),
-        reason,
-    };
-    let n = plot.points.len();
-    if plot.values.len() != n {
-        let field = if plot.value_label.is_empty() {
-            "values"
-        } else {
-            &plot.value_label
-        };
-        return Err(OutputError::FieldLength {
-            field: field.to_owned(),
-            len: plot.values.len(),
-            points: n,
-        });
-    }
-    if let Some((i, p)) = plot
-        .points
-        .iter()
-        .enumerate()
-        .find(|(_, p)| !p.iter().all(|c| c.is_finite()))
-    {
-        return Err(plot_error(format!(
-            "point {i} at ({}, {}) is not finite",
-            p[0], p[1]
-        )));
-    }
-    if let Some((i, v)) = plot.values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(plot_error(format!("value {v} at point {i} is not finite")));
-    }
-    for (triangle, t) in plot.triangles.iter().enumerate() {
-        if let Some(&vertex) = t.iter().find(|&&v| v >= n) {
-            return Err(OutputError::TriangleVertex {
-                triangle,
-                vertex,
+impl FieldPlot<'_> {
+    /// Checks the plot; returns the axes' ranges (x then y), the plot area's height (px) and
+    /// the colour range.
+    ///
+    /// Errors, naming the plot, if the values are not one per point, a point or a value is
+    /// not finite, a triangle or a mark refers to a missing point, or a fixed range (colour
+    /// or extent) is not finite and increasing. The automatic colour range of a constant
+    /// field is widened about its value, which is then drawn in the map's middle colour.
+    fn frame(&self) -> Result<([[f64; 2]; 2], u32, [f64; 2])> {
+        let plot_error = plot_error(&self.title);
+        let n = self.points.len();
+        if self.values.len() != n {
+            let field = if self.value_label.is_empty() {
+                "values"
+            } else {
+                &self.value_label
+            };
+            return Err(OutputError::FieldLength {
+                field: field.to_owned(),
+                len: self.values.len(),
                 points: n,
             });
         }
-    }
-    if let Some(&i) = plot.marked.iter().find(|&&i| i >= n) {
-        return Err(plot_error(format!(
-            "marked point {i} out of range ({n} points)"
-        )));
-    }
-    let [lo, hi] = match plot.colour_range {
-        Some([lo, hi]) => {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        if let Some((i, p)) =
+            (self.points.iter().enumerate()).find(|(_, p)| !p.iter().all(|c| c.is_finite()))
+        {
+            return Err(plot_error(format!(
+                "point {i} at ({}, {}) is not finite",
+                p[0], p[1]
+            )));
+        }
+        if let Some((i, v)) = self.values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(plot_error(format!("value {v} at point {i} is not finite")));
+        }
+        for (triangle, t) in self.triangles.iter().enumerate() {
+            if let Some(&vertex) = t.iter().find(|&&v| v >= n) {
+                return Err(OutputError::TriangleVertex {
+                    triangle,
+                    vertex,
+                    points: n,
+                });
+            }
+        }
+        if let Some(&i) = self.marked.iter().find(|&&i| i >= n) {
+            return Err(plot_error(format!(
+                "marked point {i} out of range ({n} points)"
+            )));
+        }
+        let colours = match self.colour_range {
+            Some([lo, hi]) if !(lo.is_finite() && hi.is_finite() && lo < hi) => {
                 return Err(plot_error(format!(
                     "colour range [{lo}, {hi}] must be finite and increasing"
                 )));
             }
-            [lo, hi]
-        }
-        None if plot.values.is_empty() => [0.0, 1.0],
-        None => plot
-            .values
-            .iter()
-            .fold([f64::INFINITY, f64::NEG_INFINITY], |[a, b], &v| {
-                [a.min(v), b.max(v)]
-            }),
-    };
-    // The colour level of a value; a constant field (hi == lo) takes level 0.
-    let level = |v: f64| {
-        let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.0 };
-        (t.clamp(0.0, 1.0) * (LEVELS - 1) as f64).round() as usize
-    };
-
-    let [left, top, right] = AREA;
-    let (x, y, h) = equal_axes(
-        plot.points.iter().map(|p| p[0]),
-        plot.points.iter().map(|p| p[1]),
-        [plot.x_range, plot.y_range],
-        [left, right],
-        top,
-        HEIGHTS,
-    )
-    .map_err(plot_error)?;
-    let bottom = top + h;
-    let layout = Layout {
-        width: WIDTH,
-        height: bottom + BELOW,
-        area: [left, top, right, bottom],
-    };
-    let mut gradient =
-        String::from("<linearGradient id=\"colour-map\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">");
-    for (k, c) in VIRIDIS.iter().enumerate() {
-        let offset = k as f64 / (VIRIDIS.len() - 1) as f64;
-        let _ = write!(
-            gradient,
-            "<stop offset=\"{}\" stop-color=\"{}\"/>",
-            num(offset * 100.0) + "%",
-            hex(*c)
-        );
-    }
-    gradient.push_str("</linearGradient>");
-    let mut out = layout.open("field-area", &gradient);
-
-    // The triangles, one path per colour level.
-    let px = |i: usize| {
-        let [a, b] = plot.points[i];
-        [num(x.px(a)), num(y.px(b))]
-    };
-    let mut paths = vec![String::new(); LEVELS];
-    for t in plot.triangles {
-        let mean = (plot.values[t[0]] + plot.values[t[1]] + plot.values[t[2]]) / 3.0;
-        let d = &mut paths[level(mean)];
-        let ([x0, y0], [x1, y1], [x2, y2]) = (px(t[0]), px(t[1]), px(t[2]));
-        let _ = write!(d, "M{x0} {y0}L{x1} {y1}L{x2} {y2}Z");
-    }
-    out.push_str(
-        "<g clip-path=\"url(#field-area)\" stroke-width=\"0.4\" stroke-linejoin=\"round\">\n",
-    );
-    for (k, d) in paths.iter().enumerate().filter(|(_, d)| !d.is_empty()) {
-        let c = hex(viridis(k as f64 / (LEVELS - 1) as f64));
-        let _ = writeln!(out, "<path fill=\"{c}\" stroke=\"{c}\" d=\"{d}\"/>");
-    }
-    out.push_str("</g>\n");
-    layout.axes(&mut out, &x, &y, false);
-    if !plot.marked.is_empty() {
-        out.push_str("<g clip-path=\"url(#field-area)\" fill=\"black\">\n");
-        for &i in plot.marked {
-            let [a, b] = px(i);
-            let _ = writeln!(out, "<circle cx=\"{a}\" cy=\"{b}\" r=\"{DOT}\"/>");
-        }
-        out.push_str("</g>\n");
-    }
-    colour_bar(&mut out, [lo, hi], [top, bottom], &plot.value_label);
-    layout.labels(&mut out, &plot.title, &plot.x_label, &plot.y_label);
-    out.push_str("</svg>\n");
-    Ok(out)
-}
-
-/// Draws the colour bar for the colour range `[lo, hi]` from `top` to `bottom` (px): the
-/// gradient, the range's ends and the nice ticks between them, and `label` beside it.
-fn colour_bar(out: &mut String, [lo, hi]: [f64; 2], [top, bottom]: [f64; 2], label: &str) {
-    let [bx, bw] = BAR;
-    let _ = writeln!(
-        out,
-        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"url(#colour-map)\" \
-         stroke=\"black\" stroke-width=\"0.8\"/>",
-        num(bx),
-        num(top),
-        num(bw),
-        num(bottom - top)
-    );
-    let at = |v: f64| {
-        if hi > lo {
-            bottom - (v - lo) / (hi - lo) * (bottom - top)
-        } else {
-            bottom
-        }
-    };
-    let mut ticks = vec![(bottom, lo), (top, hi)];
-    if hi > lo {
-        // Inner ticks, kept clear of the end labels.
-        let inner = linear_ticks(lo, hi, 4).into_iter().map(|v| (at(v), v));
-        ticks.extend(inner.filter(|&(p, _)| p > top + 14.0 && p < bottom - 14.0));
-    }
-    out.push_str("<g stroke=\"black\">\n");
-    for &(p, _) in &ticks {
-        line(out, [bx + bw, p], [bx + bw + 4.0, p], "");
-    }
-    out.push_str("</g>\n<g>\n");
-    for &(p, v) in &ticks {
-        text(out, [bx + bw + 7.0, p + 4.0], "", &short(v));
-    }
-    out.push_str("</g>\n");
-    if !label.is_empty() {
-        let (cx, cy) = (WIDTH - 16.0, (top + bottom) / 2.0);
-        let rotate = format!(
-            " transform=\"rotate(-90 {} {})\" text-anchor=\"middle\" font-size=\"14\"",
-            num(cx),
-            num(cy)
-        );
-        text(out, [cx, cy], &rotate, &xml_escape(label));
+            Some(range) => range,
+            None => {
+                let (lo, hi) = (self.values.iter())
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                        (a.min(v), b.max(v))
+                    });
+                match (lo < hi, lo <= hi) {
+                    (true, _) => [lo, hi],
+                    (false, true) => [lo - lo.abs().max(1.0) * 0.5, hi + hi.abs().max(1.0) * 0.5],
+                    (false, false) => [0.0, 1.0],
+                }
+            }
+        };
+        let width = RIGHT_EDGE - LEFT;
+        let xs = self.points.iter().map(|p| p[0]);
+        let ys = self.points.iter().map(|p| p[1]);
+        let fixed = [self.x_range, self.y_range];
+        let (ranges, rows) =
+            figure::equal_ranges(xs, ys, fixed, width, HEIGHTS).map_err(plot_error)?;
+        Ok((ranges, rows, colours))
     }
 }
 
-/// `#rrggbb` for RGB bytes.
-fn hex([r, g, b]: [u8; 3]) -> String {
-    format!("#{r:02x}{g:02x}{b:02x}")
+impl Figure for FieldPlot<'_> {
+    fn title(&self) -> &str {
+        &self.title
+    }
+
+    fn size(&self) -> Result<(u32, u32)> {
+        let (_, rows, _) = self.frame()?;
+        Ok((WIDTH, TOP + rows + BELOW))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let frame = self.frame()?;
+        self.draw_on(root, frame).map_err(plot_error(&self.title))
+    }
 }
 
-/// `v` to three significant digits, without trailing zeros: plain decimal for
-/// 10⁻³ ≤ |v| < 10⁵ (and zero), scientific (`1.5e-4`) otherwise.
-fn short(v: f64) -> String {
-    if v == 0.0 {
-        return "0".to_owned();
-    }
-    // Round to three significant digits first, then print the rounded value.
-    let sci = format!("{v:.2e}");
-    let (mantissa, exponent) = sci.split_once('e').unwrap_or((&sci, "0"));
-    let exponent: i32 = exponent.parse().unwrap_or(0);
-    let trim = |s: &str| {
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_owned()
-        } else {
-            s.to_owned()
-        }
-    };
-    if (-3..5).contains(&exponent) {
-        let rounded: f64 = sci.parse().unwrap_or(v);
-        let decimals = (2 - exponent).max(0) as usize;
-        trim(&format!("{rounded:.decimals$}"))
-    } else {
-        format!("{}e{exponent}", trim(mantissa))
+impl FieldPlot<'_> {
+    /// Draws the triangles, the axes, the marks and the colour bar for `frame`.
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        ([[x0, x1], [y0, y1]], rows, [lo, hi]): ([[f64; 2]; 2], u32, [f64; 2]),
+    ) -> std::result::Result<(), String> {
+        let area = figure::below_title(root, &self.title)?;
+        let (left, right) = area.split_horizontally(BAR[0]);
+        let mut chart = ChartBuilder::on(&left)
+            .margin_right(BAR[0] - RIGHT_EDGE)
+            .x_label_area_size(BELOW)
+            .y_label_area_size(LEFT)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(fail)?;
+        let at = |i: usize| (self.points[i][0], self.points[i][1]);
+        let shown = |i: &usize| {
+            let (a, b) = at(*i);
+            a >= x0 && a <= x1 && b >= y0 && b <= y1
+        };
+        let level = |v: f64| ((v - lo) / (hi - lo)).clamp(0.0, 1.0) * (LEVELS - 1) as f64;
+        let colour = |level: f64| rgb(viridis(level.round() / (LEVELS - 1) as f64));
+        let triangles = (self.triangles.iter())
+            .filter(|t| t.iter().all(shown))
+            .map(|t| {
+                let mean = (self.values[t[0]] + self.values[t[1]] + self.values[t[2]]) / 3.0;
+                Polygon::new(t.map(at).to_vec(), colour(level(mean)).filled())
+            });
+        chart.draw_series(triangles).map_err(fail)?;
+        let labels = [self.x_label.as_str(), &self.y_label];
+        figure::mesh(&mut chart, labels, [false, false], false, rows)?;
+        let dots = (self.marked.iter().filter(|i| shown(i)))
+            .map(|&i| Circle::new(at(i), DOT, BLACK.filled()));
+        chart.draw_series(dots).map_err(fail)?;
+
+        // The colour bar: one band per level, framed, with its ticks and label on the right.
+        let mut bar = ChartBuilder::on(&right)
+            .margin_bottom(BELOW)
+            .right_y_label_area_size(WIDTH - BAR[0] - BAR[1])
+            .build_cartesian_2d(0.0..1.0, lo..hi)
+            .map_err(fail)?;
+        let step = (hi - lo) / LEVELS as f64;
+        let bands = (0..LEVELS).map(|k| {
+            let (a, b) = (lo + k as f64 * step, lo + (k + 1) as f64 * step);
+            Rectangle::new([(0.0, a), (1.0, b)], colour(k as f64).filled())
+        });
+        bar.draw_series(bands).map_err(fail)?;
+        let short = |v: &f64| figure::short(*v);
+        bar.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_labels((rows / 40).max(5) as usize)
+            .y_label_formatter(&short)
+            .y_desc(self.value_label.as_str())
+            .label_style((FONT, TEXT[2]))
+            .axis_desc_style((FONT, TEXT[1]))
+            .draw()
+            .map_err(fail)?;
+        let frame = Rectangle::new([(0.0, lo), (1.0, hi)], BLACK.stroke_width(1));
+        bar.draw_series([frame]).map_err(fail)?;
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::{check_xml, test_dir};
+    use crate::output::{check_xml, decode_png, has_text, render_png, render_svg};
 
     /// A cliff-like block, `nx` × `ny` squares of 1 m split into two triangles each, and a
     /// value per point that grows towards the top right.
@@ -406,11 +336,23 @@ mod tests {
         (points, triangles, values)
     }
 
-    /// The number in `name="…"` of the first `<tag …>` element.
-    fn attr(svg: &str, tag: &str, name: &str) -> f64 {
-        let el = svg.split(&format!("<{tag} ")).nth(1).unwrap();
-        let el = &el[..el.find('>').unwrap()];
-        let v = el.split(&format!(" {name}=\"")).nth(1).unwrap();
+    /// `fill="#RRGGBB"` as plotters writes it.
+    fn fill(c: [u8; 3]) -> String {
+        format!("fill=\"#{:02X}{:02X}{:02X}\"", c[0], c[1], c[2])
+    }
+
+    /// The `<polygon>` elements (the triangles) and how many of them have fill `c`.
+    fn polygons(svg: &str, c: [u8; 3]) -> (usize, usize) {
+        let all: Vec<&str> = svg.split("<polygon ").skip(1).collect();
+        let with = all
+            .iter()
+            .filter(|el| el[..el.find('>').unwrap()].contains(&fill(c)));
+        (all.len(), with.count())
+    }
+
+    /// The canvas height that the `<svg>` element declares.
+    fn svg_height(svg: &str) -> u32 {
+        let v = svg.split(" height=\"").nth(1).unwrap();
         v[..v.find('"').unwrap()].parse().unwrap()
     }
 
@@ -432,195 +374,150 @@ mod tests {
     }
 
     #[test]
-    fn field_plot_is_well_formed_with_colour_bar_and_marks() {
+    fn svg_has_a_polygon_per_triangle_the_colour_bar_and_marks() {
         let (points, triangles, values) = block(20, 10);
         let marked = [0, 5, 21];
         let plot = FieldPlot::new("Uniform weathering, step 12", &points, &triangles, &values)
             .with_value_label("plastic shear strain increment")
             .with_marked(&marked);
-        let svg = render_field_svg(&plot).unwrap();
-        let names = check_xml(&svg);
-        assert_eq!(names[0], "svg");
-        assert!(svg.contains(">Uniform weathering, step 12</text>"));
-        assert!(svg.contains(">plastic shear strain increment</text>"));
-        assert!(svg.contains(">x (m)</text>") && svg.contains(">y (m)</text>"));
-        // The bar reads the range 0 … 0.04 at its ends.
-        assert!(
-            svg.contains(">0</text>") && svg.contains(">0.04</text>"),
-            "{svg}"
-        );
-        assert!(svg.contains("fill=\"url(#colour-map)\""));
-        assert_eq!(svg.matches("<stop ").count(), VIRIDIS.len());
-        assert_eq!(svg.matches("<circle ").count(), marked.len());
-        // Every triangle is one subpath; the lowest and the highest colours are used.
-        assert_eq!(svg.matches('Z').count(), triangles.len());
-        assert!(svg.matches("<path ").count() > 30, "many colour levels");
-        assert!(!svg.contains("NaN") && !svg.contains("inf"));
+        let svg = render_svg(&plot).unwrap();
+        assert_eq!(check_xml(&svg)[0], "svg");
+        assert!(has_text(&svg, "Uniform weathering, step 12"));
+        assert!(has_text(&svg, "plastic shear strain increment"));
+        assert!(has_text(&svg, "x (m)") && has_text(&svg, "y (m)"));
+        // The value grows from 0 at the bottom left to 0.04 at the top right: both ends of
+        // the map fill triangles, and the bar reads the range.
+        assert_eq!(polygons(&svg, [0; 3]).0, triangles.len());
+        // The first triangle: (0, 0), (1, 0), (1, 1) m, mean 4/3 × 10⁻³ of 0.04, level 8.5
+        // rounded to 9 of 255.
+        let first = svg.split("<polygon ").nth(1).unwrap();
+        assert!(first.starts_with(&format!("opacity=\"1\" {}", fill(viridis(9.0 / 255.0)))));
+        let mut fills: Vec<&str> = (svg.split("<polygon ").skip(1))
+            .map(|el| &el[el.find("fill=").unwrap()..][..15])
+            .collect();
+        fills.sort();
+        fills.dedup();
+        assert!(fills.len() > 30, "{} colour levels", fills.len());
+        assert!(has_text(&svg, "0.04") && has_text(&svg, "0"), "{svg}");
+        // The bar: one band per level.
+        assert!(svg.matches("<rect ").count() >= LEVELS);
+        let dots = svg.split("<circle ").skip(1);
         assert_eq!(
-            svg,
-            render_field_svg(&plot.clone()).unwrap(),
-            "deterministic"
+            dots.filter(|el| el.contains(&fill([0, 0, 0]))).count(),
+            marked.len()
         );
+        assert!(!svg.contains("NaN") && !svg.contains("inf"));
+        assert_eq!(svg, render_svg(&plot.clone()).unwrap(), "deterministic");
 
         // A fixed range shows on the bar; values above it take the top colour.
         let fixed = plot.clone().with_colour_range([0.0, 0.01]);
-        let svg = render_field_svg(&fixed).unwrap();
+        let svg = render_svg(&fixed).unwrap();
         check_xml(&svg);
-        assert!(svg.contains(">0.01</text>") && !svg.contains(">0.04</text>"));
-        assert!(svg.contains(&format!("fill=\"{}\"", hex(viridis(1.0)))));
-
-        let dir = test_dir("field");
-        write_field_svg(dir.join("fig7.svg"), &plot).unwrap();
-        let bytes = std::fs::read(dir.join("fig7.svg")).unwrap();
-        assert_eq!(bytes, render_field_svg(&plot).unwrap().into_bytes());
+        assert!(has_text(&svg, "0.01") && !has_text(&svg, "0.04"));
+        let (n, top) = polygons(&svg, viridis(1.0));
+        assert!(
+            top > n / 2,
+            "{top} of {n} triangles at or above the range's top"
+        );
     }
 
     #[test]
-    fn field_plot_scales_are_equal() {
-        // 20 m × 10 m: the plot area is 496 px wide and 248 px high, 24.8 px a metre.
+    fn scales_are_equal_and_set_the_height() {
+        // 20 m × 10 m on a plot area 496 px wide: 248 px high.
         let (points, triangles, values) = block(20, 10);
         let plot = FieldPlot::new("aspect", &points, &triangles, &values);
-        let svg = render_field_svg(&plot).unwrap();
-        let frame = svg
-            .split("<rect ")
-            .find(|r| r.contains("fill=\"none\" stroke=\"black\""))
-            .unwrap();
-        let num_of = |name: &str| -> f64 {
-            let v = frame.split(&format!("{name}=\"")).nth(1).unwrap();
-            v[..v.find('"').unwrap()].parse().unwrap()
-        };
-        let (w, h) = (num_of("width"), num_of("height"));
-        assert_eq!((w, h), (496.0, 248.0));
-        assert_eq!(attr(&svg, "svg", "height"), 44.0 + 248.0 + BELOW);
-
-        // A tall, thin block hits the height bound: x is widened, scales stay equal.
+        assert_eq!(svg_height(&render_svg(&plot).unwrap()), 44 + 248 + 64);
+        // A tall, thin block hits the height bound: x is widened.
         let (points, triangles, values) = block(1, 40);
         let plot = FieldPlot::new("tall", &points, &triangles, &values);
-        let [left, top, right] = AREA;
-        let (x, y, h) = equal_axes(
-            points.iter().map(|p| p[0]),
-            points.iter().map(|p| p[1]),
-            [None, None],
-            [left, right],
-            top,
-            HEIGHTS,
-        )
-        .unwrap();
-        assert_eq!(h, HEIGHTS[1]);
-        let sx = (x.px(1.0) - x.px(0.0)).abs();
-        let sy = (y.px(1.0) - y.px(0.0)).abs();
+        let ([x, y], rows, _) = plot.frame().unwrap();
+        assert_eq!(rows, HEIGHTS[1]);
+        let (sx, sy) = (496.0 / (x[1] - x[0]), f64::from(rows) / (y[1] - y[0]));
         assert!((sx - sy).abs() < 1e-9 * sx, "{sx} vs {sy}");
-        check_xml(&render_field_svg(&plot).unwrap());
+        check_xml(&render_svg(&plot).unwrap());
     }
 
     #[test]
     fn constant_field_and_empty_mesh() {
         let (points, triangles, _) = block(4, 2);
-        let zeros = vec![0.0; points.len()];
-        let svg = render_field_svg(&FieldPlot::new("c", &points, &triangles, &zeros)).unwrap();
-        check_xml(&svg);
-        assert!(!svg.contains("NaN") && !svg.contains("inf"));
-        let low = hex(viridis(0.0));
-        assert_eq!(svg.matches(&format!("<path fill=\"{low}\"")).count(), 1);
-        assert_eq!(svg.matches("<path ").count(), 1, "one level only");
-        assert_eq!(
-            svg.matches(">0</text>").count(),
-            2 + 2,
-            "x and y ticks, both bar ends"
-        );
-
         let twos = vec![2.5; points.len()];
-        let svg = render_field_svg(&FieldPlot::new("c", &points, &triangles, &twos)).unwrap();
-        assert_eq!(svg.matches(">2.5</text>").count(), 2);
-
-        let svg = render_field_svg(&FieldPlot::new("empty", &[], &[], &[])).unwrap();
+        let svg = render_svg(&FieldPlot::new("c", &points, &triangles, &twos)).unwrap();
         check_xml(&svg);
-        assert!(!svg.contains("<path "));
+        // The range is widened about the value, which takes the map's middle colour.
+        let middle = viridis(128.0 / 255.0);
+        assert_eq!(polygons(&svg, middle), (triangles.len(), triangles.len()));
+        assert!(has_text(&svg, "2.5"), "{svg}");
+        let svg = render_svg(&FieldPlot::new("empty", &[], &[], &[])).unwrap();
+        check_xml(&svg);
+        assert_eq!(polygons(&svg, middle).0, 0);
+    }
+
+    #[test]
+    fn png_has_the_map_colours_and_the_marks() {
+        let (points, triangles, values) = block(20, 10);
+        let marked: Vec<usize> = (0..points.len()).step_by(7).collect();
+        let plot = FieldPlot::new("png", &points, &triangles, &values)
+            .with_value_label("damage D")
+            .with_marked(&marked);
+        let (w, h, rgb) = decode_png(&render_png(&plot).unwrap());
+        assert_eq!((w, h), (720, 44 + 248 + 64));
+        // Pixels in the colours of the map's lowest and highest eighths of levels: the
+        // bottom left and the top right of the block, and the bar's ends.
+        let levels = |k: std::ops::Range<usize>| -> Vec<[u8; 3]> {
+            k.map(|k| viridis(k as f64 / (LEVELS - 1) as f64)).collect()
+        };
+        let (low, high) = (levels(0..32), levels(224..256));
+        let count = |set: &[[u8; 3]]| rgb.chunks(3).filter(|p| set.iter().any(|c| c == p)).count();
+        assert!(count(&low) > 2000, "{}", count(&low));
+        assert!(count(&high) > 2000, "{}", count(&high));
+        assert!(count(&[[0, 0, 0]]) > marked.len(), "dots, frame and text");
     }
 
     #[test]
     fn bad_input_is_an_error() {
         let (points, triangles, mut values) = block(3, 2);
+        let err = |plot: &FieldPlot<'_>| render_svg(plot).unwrap_err().to_string();
         values[4] = f64::NAN;
-        let err = render_field_svg(&FieldPlot::new("nan", &points, &triangles, &values))
-            .unwrap_err()
-            .to_string();
-        assert_eq!(err, "plot `nan`: value NaN at point 4 is not finite");
+        let e = err(&FieldPlot::new("nan", &points, &triangles, &values));
+        assert_eq!(e, "plot `nan`: value NaN at point 4 is not finite");
         values[4] = f64::INFINITY;
-        assert!(render_field_svg(&FieldPlot::new("inf", &points, &triangles, &values)).is_err());
+        assert!(render_png(&FieldPlot::new("inf", &points, &triangles, &values)).is_err());
         values[4] = 0.0;
 
         let mut bad_points = points.clone();
         bad_points[2][1] = f64::NAN;
-        let err = render_field_svg(&FieldPlot::new("p", &bad_points, &triangles, &values))
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("point 2 at (2, NaN) is not finite"), "{err}");
+        let e = err(&FieldPlot::new("p", &bad_points, &triangles, &values));
+        assert!(e.contains("point 2 at (2, NaN) is not finite"), "{e}");
 
         let short_values = &values[1..];
-        let plot = FieldPlot::new("len", &points, &triangles, short_values).with_value_label("εp");
-        let err = render_field_svg(&plot).unwrap_err().to_string();
-        assert_eq!(
-            err,
-            format!(
-                "field `εp`: {} values for {} points",
-                values.len() - 1,
-                points.len()
-            )
-        );
-
-        let bad_triangles = [[0, 1, 99]];
-        let err = render_field_svg(&FieldPlot::new("t", &points, &bad_triangles, &values))
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("vertex 99 out of range"), "{err}");
-
-        let marked = [99];
-        let plot = FieldPlot::new("m", &points, &triangles, &values).with_marked(&marked);
+        let e =
+            err(&FieldPlot::new("len", &points, &triangles, short_values).with_value_label("εp"));
+        let (n, m) = (values.len() - 1, points.len());
         assert!(
-            render_field_svg(&plot)
-                .unwrap_err()
-                .to_string()
-                .contains("marked point 99")
+            e.contains(&format!("field `εp`: {n} values for {m} points")),
+            "{e}"
         );
 
+        let e = err(&FieldPlot::new("t", &points, &[[0, 1, 99]], &values));
+        assert!(e.contains("vertex 99 out of range"), "{e}");
+        let e = err(&FieldPlot::new("m", &points, &triangles, &values).with_marked(&[99]));
+        assert!(e.contains("marked point 99"), "{e}");
         for range in [[1.0, 1.0], [0.0, f64::NAN], [2.0, 1.0]] {
             let plot = FieldPlot::new("r", &points, &triangles, &values).with_colour_range(range);
-            let err = render_field_svg(&plot).unwrap_err().to_string();
-            assert!(err.contains("colour range"), "{err}");
+            assert!(err(&plot).contains("colour range"), "{}", err(&plot));
         }
         let mut plot = FieldPlot::new("x", &points, &triangles, &values);
         plot.x_range = Some([3.0, 0.0]);
-        assert!(
-            render_field_svg(&plot)
-                .unwrap_err()
-                .to_string()
-                .contains("x axis")
-        );
+        assert!(err(&plot).contains("x axis"), "{}", err(&plot));
     }
 
     #[test]
-    fn large_mesh_stays_compact() {
-        // 150 × 100 squares: 30 000 triangles.
+    fn large_mesh_size() {
+        // 150 × 100 squares: 30 000 triangles, one <polygon> each.
         let (points, triangles, values) = block(150, 100);
         assert_eq!(triangles.len(), 30_000);
-        let svg = render_field_svg(&FieldPlot::new("big", &points, &triangles, &values)).unwrap();
-        assert!(svg.len() < 2_000_000, "{} bytes", svg.len());
-        assert!(svg.matches("<path ").count() <= LEVELS);
-    }
-
-    #[test]
-    fn short_numbers() {
-        assert_eq!(short(0.0), "0");
-        assert_eq!(short(0.04), "0.04");
-        assert_eq!(short(0.012345), "0.0123");
-        assert_eq!(short(1.0), "1");
-        assert_eq!(short(12.5), "12.5");
-        assert_eq!(short(-2.5), "-2.5");
-        assert_eq!(short(1234.5), "1230");
-        assert_eq!(short(0.000_153), "1.53e-4");
-        assert_eq!(short(2e6), "2e6");
-        assert_eq!(short(9.999e-4), "0.001");
-        assert_eq!(short(0.0009994), "9.99e-4");
+        let svg = render_svg(&FieldPlot::new("big", &points, &triangles, &values)).unwrap();
+        assert_eq!(polygons(&svg, [0; 3]).0, 30_000);
+        assert!(svg.len() < 3_000_000, "{} bytes", svg.len());
     }
 }

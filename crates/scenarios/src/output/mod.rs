@@ -1,4 +1,4 @@
-//! Output writers: ParaView frames, the series table and SVG plots.
+//! Output writers: ParaView frames, the series table and plots.
 //!
 //! - [`vtu`]: one particle frame as a VTK `UnstructuredGrid` (`.vtu`): triangles, free
 //!   particles as vertex cells, and per-particle fields.
@@ -6,19 +6,23 @@
 //!   is rewritten, atomically, after every frame.
 //! - [`csv`]: the series table (`series.csv`): a fixed header, one row of numbers per step or
 //!   event, flushed row by row; and a reader for it.
-//! - [`svg`]: dependency-free line plots (linear or log10 axes) as SVG.
+//! - [`plot`]: line plots (linear or log10 axes); [`field_plot`]: scalar fields on the
+//!   particles' triangles; [`figure`]: both drawn with plotters and written as SVG and, when
+//!   asked, PNG.
 //!
 //! Every writer is deterministic: the same input gives the same bytes. Floating-point numbers
 //! in text are written in their shortest round-trip form (see [`format_f64`]), so a value read
-//! back is the value written; SVG coordinates are rounded to 0.01 px.
+//! back is the value written.
 //!
-//! Files that are written whole (`.vtu`, `.pvd`, `.svg`) go to a temporary file beside the
-//! target first and are renamed into place, so a crashed run never leaves a half-written one.
+//! Files that are written whole (`.vtu`, `.pvd`, `.svg`, `.png`) go to a temporary file beside
+//! the target first and are renamed into place, so a crashed run never leaves a half-written
+//! one.
 
 pub mod csv;
 pub mod field_plot;
+pub mod figure;
+pub mod plot;
 pub mod pvd;
-pub mod svg;
 pub mod vtu;
 
 use std::fs;
@@ -26,11 +30,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub use csv::{CsvWriter, SeriesTable, parse_csv, read_csv};
-pub use field_plot::{FieldPlot, render_field_svg, viridis, write_field_svg};
+pub use field_plot::{FieldPlot, viridis};
+pub use figure::{Figure, render_png, render_svg, write_figure};
+pub use plot::{BLACK, LinePlot, PALETTE, Series, Style, staircase};
 pub use pvd::PvdWriter;
-pub use svg::{
-    LinePlot, PALETTE, Series, Style, linear_ticks, log_ticks, render_svg, staircase, write_svg,
-};
 pub use vtu::{Field, FieldData, Frame, VtuFormat, vtu_string, write_vtu, write_vtu_with};
 
 /// Everything that can go wrong while writing or reading an output file.
@@ -239,6 +242,30 @@ pub(crate) fn check_xml(text: &str) -> Vec<String> {
     assert!(stack.is_empty(), "unclosed elements {stack:?}");
     assert!(rest.trim().is_empty(), "text after the root element");
     names
+}
+
+/// Whether an SVG `<text>` element of `svg` reads `content` (plotters writes it on a line
+/// of its own).
+#[cfg(test)]
+pub(crate) fn has_text(svg: &str, content: &str) -> bool {
+    let escaped = xml_escape(content);
+    (svg.split("<text ").skip(1)).any(|el| {
+        let inner = &el[el.find('>').unwrap() + 1..el.find("</text>").unwrap()];
+        inner.trim() == escaped
+    })
+}
+
+/// Decodes an 8-bit RGB PNG: its width, height and pixels, row by row.
+#[cfg(test)]
+pub(crate) fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .expect("a PNG header");
+    let mut rgb = vec![0; reader.output_buffer_size().expect("a sane size")];
+    let info = reader.next_frame(&mut rgb).expect("the image data");
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    rgb.truncate(info.buffer_size());
+    (info.width, info.height, rgb)
 }
 
 #[cfg(test)]

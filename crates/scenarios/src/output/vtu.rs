@@ -25,6 +25,9 @@ use std::collections::HashSet;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use base64::Engine as _;
+use base64::prelude::BASE64_STANDARD;
+
 use super::{OutputError, Result, format_f64, write_atomic, xml_escape};
 
 /// VTK cell type of a 3-node triangle.
@@ -333,31 +336,11 @@ fn data_array<T: VtkValue>(
                 v.push_le(&mut bytes);
             }
             out.push_str(INDENT);
-            base64_into(out, &bytes);
+            BASE64_STANDARD.encode_string(&bytes, out);
             out.push('\n');
         }
     }
     out.push_str("        </DataArray>\n");
-}
-
-/// Appends the standard base64 encoding (RFC 4648, with padding) of `bytes`.
-fn base64_into(out: &mut String, bytes: &[u8]) {
-    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for i in 0..4 {
-            if i <= chunk.len() {
-                out.push(ALPHABET[(n >> (18 - 6 * i) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -430,7 +413,7 @@ mod tests {
         let frame = two_triangles();
         let xml = vtu_string(&frame, VtuFormat::Base64).unwrap();
         check_xml(&xml);
-        let decode = |name: &str| base64_decode(array_words(&xml, name)[0]);
+        let decode = |name: &str| BASE64_STANDARD.decode(array_words(&xml, name)[0]).unwrap();
         let types = decode("types");
         assert_eq!(types, [3, 0, 0, 0, 0, 0, 0, 0, 5, 5, 1]);
         let offsets = decode("offsets");
@@ -447,20 +430,6 @@ mod tests {
             f64::from_le_bytes(damage[8 + 16..8 + 24].try_into().unwrap()),
             0.5
         );
-    }
-
-    #[test]
-    fn base64_matches_rfc_4648_vectors() {
-        let enc = |s: &str| {
-            let mut out = String::new();
-            base64_into(&mut out, s.as_bytes());
-            out
-        };
-        let cases = [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v")];
-        for (input, expected) in cases.into_iter().chain([("foobar", "Zm9vYmFy")]) {
-            assert_eq!(enc(input), expected);
-            assert_eq!(base64_decode(expected), input.as_bytes());
-        }
     }
 
     #[test]
@@ -517,27 +486,5 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), std::fs::read(&q).unwrap());
         let err = write_vtu(dir.join("no/such/dir.vtu"), &frame).unwrap_err();
         assert!(matches!(err, OutputError::Io { .. }), "{err}");
-    }
-
-    /// Decodes padded base64 (test helper).
-    fn base64_decode(s: &str) -> Vec<u8> {
-        let val = |c: u8| match c {
-            b'A'..=b'Z' => c - b'A',
-            b'a'..=b'z' => c - b'a' + 26,
-            b'0'..=b'9' => c - b'0' + 52,
-            b'+' => 62,
-            b'/' => 63,
-            _ => panic!("bad base64 character {c}"),
-        };
-        let mut out = Vec::new();
-        for quad in s.as_bytes().chunks(4) {
-            let pad = quad.iter().filter(|&&c| c == b'=').count();
-            let n = quad
-                .iter()
-                .map(|&c| if c == b'=' { 0 } else { u32::from(val(c)) })
-                .fold(0, |n, v| (n << 6) | v);
-            out.extend_from_slice(&n.to_be_bytes()[1..4 - pad]);
-        }
-        out
     }
 }

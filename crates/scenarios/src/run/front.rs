@@ -21,7 +21,7 @@ use talus_pfem::reduction::{crest, undisturbed_crest};
 use talus_pfem::{PfemError, Simulation, StepReport};
 
 use super::{RunError, RunOptions, RunOutput, Summary};
-use crate::output::{FieldPlot, LinePlot, Series, Style, write_field_svg, write_svg};
+use crate::output::{FieldPlot, LinePlot, Series, Style, write_figure};
 use crate::scene::{Scene, WeatheringSpec};
 
 /// The simulated times (s) of the paper's figs. 12 and 13, at which a front run writes its
@@ -291,8 +291,6 @@ struct FrontGeometry {
     hi: f64,
     /// The cliff height H (m).
     height: f64,
-    /// The smallest spacing of the scene's bodies (m).
-    spacing: f64,
     /// Particles within this distance (m) of the top level are on it.
     tolerance: f64,
     /// The initial crest (m).
@@ -337,6 +335,8 @@ struct FrontSink<'a> {
     step: u64,
     max_speed_in_motion: f64,
     tracker: Tracker,
+    /// Whether the plots are also written as PNG.
+    png: bool,
 }
 
 impl FrontSink<'_> {
@@ -453,13 +453,13 @@ impl FrontSink<'_> {
                 deposit_error,
             });
             if self.options.plots {
-                write_snapshot(&self.options.out_dir, sim, time, g.height, g.spacing)?;
+                write_snapshot(&self.options.out_dir, sim, time, g.height, self.png)?;
             }
             self.next_snapshot += 1;
         }
         if self.options.plots && last && self.snapshots.last().is_none_or(|&s| (s - t).abs() > eps)
         {
-            write_snapshot(&self.options.out_dir, sim, t, g.height, g.spacing)?;
+            write_snapshot(&self.options.out_dir, sim, t, g.height, self.png)?;
         }
         Ok(())
     }
@@ -477,7 +477,7 @@ impl FrontSink<'_> {
         self.write_row(sim, clock, None, pen0)?;
         if self.options.plots {
             let g = &self.geometry;
-            write_snapshot(&self.options.out_dir, sim, 0.0, g.height, g.spacing)?;
+            write_snapshot(&self.options.out_dir, sim, 0.0, g.height, self.png)?;
         }
         self.tracker.output_time += t_out.elapsed().as_secs_f64();
         Ok(())
@@ -639,6 +639,7 @@ impl<'a> FrontSink<'a> {
             next_snapshot: 1,
             step: 0,
             max_speed_in_motion: 0.0,
+            png: scene.output.png,
             tracker: Tracker {
                 particles0: sim.particles().len(),
                 mass0: sim.particles().total_mass(),
@@ -732,7 +733,6 @@ pub(super) fn run_front(
         lo,
         hi,
         height,
-        spacing,
         tolerance,
         crest0,
         mean_spacing,
@@ -788,7 +788,7 @@ pub(super) fn run_front(
         deposit,
     ));
     if options.plots {
-        write_front_plots(&output, &summary)?;
+        write_front_plots(&output, &summary, scene.output.png)?;
     }
     close_cost(
         &mut summary,
@@ -808,13 +808,14 @@ fn snapshot_label(t: f64) -> String {
 }
 
 /// The paper's figs. 12 and 13 at simulated time `t`: the profile coloured by accumulated
-/// horizontal displacement with the displaced particles (debris) dotted, and the damage.
+/// horizontal displacement with the displaced particles (debris) dotted, and the damage;
+/// also as PNG if `png`.
 fn write_snapshot(
     out: &Path,
     sim: &Simulation,
     t: f64,
     height: f64,
-    _spacing: f64,
+    png: bool,
 ) -> Result<(), RunError> {
     let p = sim.particles();
     let ux: Vec<f64> = p.displacement.iter().map(|d| d[0]).collect();
@@ -832,7 +833,7 @@ fn write_snapshot(
     .with_labels("x (m)", "y (m)")
     .with_value_label("horizontal displacement (m)")
     .with_marked(&debris);
-    write_field_svg(out.join(format!("profile-{label}.svg")), &plot)?;
+    write_figure(out.join(format!("profile-{label}.svg")), &plot, png)?;
     let plot = FieldPlot::new(
         format!("damage at t = {t:.1} s"),
         &p.position,
@@ -842,7 +843,7 @@ fn write_snapshot(
     .with_labels("x (m)", "y (m)")
     .with_value_label("damage D")
     .with_colour_range([0.0, 1.0]);
-    write_field_svg(out.join(format!("damage-{label}.svg")), &plot)?;
+    write_figure(out.join(format!("damage-{label}.svg")), &plot, png)?;
     Ok(())
 }
 
@@ -906,12 +907,13 @@ fn write_deposit_plot(
         Style::Dashed,
     ))
     .with_equal_aspect();
-    write_svg(out.join("deposit.svg"), &plot)?;
+    write_figure(out.join("deposit.svg"), &plot, scene.output.png)?;
     Ok(())
 }
 
-/// The paper's fig. 11 for this run: CR/H against WF/H, from the series.
-fn write_front_plots(output: &RunOutput, summary: &Summary) -> Result<(), RunError> {
+/// The paper's fig. 11 for this run: CR/H against WF/H, from the series; also as PNG if
+/// `png`.
+fn write_front_plots(output: &RunOutput, summary: &Summary, png: bool) -> Result<(), RunError> {
     let (out, table) = (output.dir(), output.series());
     let col = |name: &str| table.column(name).unwrap_or(&[]);
     let points: Vec<[f64; 2]> = col("wf_over_h")
@@ -929,6 +931,6 @@ fn write_front_plots(output: &RunOutput, summary: &Summary) -> Result<(), RunErr
         "CR / H",
     )
     .with_series(Series::new("N-PFEM", points, Style::Line));
-    write_svg(out.join("crest_retreat.svg"), &plot)?;
+    write_figure(out.join("crest_retreat.svg"), &plot, png)?;
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 use super::recession::OnsetPicture;
 use super::{RunError, Summary};
 use crate::limit_analysis::FailureStep;
-use crate::output::{FieldPlot, LinePlot, Series, Style, staircase, write_field_svg, write_svg};
+use crate::output::{BLACK, FieldPlot, LinePlot, Series, Style, staircase, write_figure};
 
 /// Writes the run's plots:
 ///
@@ -18,13 +18,15 @@ use crate::output::{FieldPlot, LinePlot, Series, Style, staircase, write_field_s
 ///   the failed mass marked.
 ///
 /// `reference` is the limit-analysis sequence and the scene's initial crest x (the limit
-/// analysis's cliff faces +x with its crest at x = 0; the scene's faces −x).
+/// analysis's cliff faces +x with its crest at x = 0; the scene's faces −x). Each plot is also
+/// written as PNG if `png`.
 pub(super) fn recession_plots(
     out: &Path,
     summary: &Summary,
     outline: &[[f64; 2]],
     reference: Option<(&[FailureStep], f64)>,
     onsets: &[OnsetPicture],
+    png: bool,
 ) -> Result<(), RunError> {
     let Some(rec) = &summary.recession else {
         return Ok(());
@@ -63,10 +65,10 @@ pub(super) fn recession_plots(
                 staircase(top, &la),
                 Style::DashedMarkers,
             )
-            .with_colour("black"),
+            .with_colour(BLACK),
         );
     }
-    write_svg(out.join("retreat.svg"), &plot)?;
+    write_figure(out.join("retreat.svg"), &plot, png)?;
 
     // Fig. 9.
     if !outline.is_empty() {
@@ -92,10 +94,10 @@ pub(super) fn recession_plots(
                 .map(|p| [crest0 - p[0], p[1]])
                 .collect();
             plot = plot.with_series(
-                Series::new("limit analysis", profile, Style::Dashed).with_colour("black"),
+                Series::new("limit analysis", profile, Style::Dashed).with_colour(BLACK),
             );
         }
-        write_svg(out.join("profile.svg"), &plot)?;
+        write_figure(out.join("profile.svg"), &plot, png)?;
     }
 
     // Fig. 7.
@@ -119,7 +121,8 @@ pub(super) fn recession_plots(
         )
         .with_value_label(label)
         .with_marked(&marked);
-        write_field_svg(out.join(format!("onset-{}.svg", onset.index)), &plot)?;
+        let name = format!("onset-{}.svg", onset.index);
+        write_figure(out.join(name), &plot, png)?;
     }
     Ok(())
 }

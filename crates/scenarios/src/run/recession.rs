@@ -333,6 +333,7 @@ pub(super) fn run_recession(
             &outline(&sim),
             reference.as_ref().map(|r| (&r.0[..], crest0)),
             &sink.onset_frames,
+            scene.output.png,
         )?;
     }
     sink.output.summary(&summary)?;
