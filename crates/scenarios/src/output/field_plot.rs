@@ -25,6 +25,9 @@ const RIGHT_EDGE: u32 = 580;
 const HEIGHTS: [u32; 2] = [160, 640];
 /// The colour bar's left edge and width (px).
 const BAR: [u32; 2] = [600, 16];
+/// The room right of the colour bar's label (px): the bitmap backend draws the rotated label
+/// to the right of where the SVG backend does.
+const BAR_MARGIN: u32 = 20;
 /// Colour levels the values are quantised to.
 const LEVELS: usize = 256;
 /// Radius of the dots that mark points (px).
@@ -255,12 +258,7 @@ impl FieldPlot<'_> {
     ) -> std::result::Result<(), String> {
         let area = figure::below_title(root, &self.title)?;
         let (left, right) = area.split_horizontally(BAR[0]);
-        let mut chart = ChartBuilder::on(&left)
-            .margin_right(BAR[0] - RIGHT_EDGE)
-            .x_label_area_size(BELOW)
-            .y_label_area_size(LEFT)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(fail)?;
+        let mut chart = figure::chart(&left, BAR[0] - RIGHT_EDGE, x0..x1, y0..y1)?;
         let at = |i: usize| (self.points[i][0], self.points[i][1]);
         let shown = |i: &usize| {
             let (a, b) = at(*i);
@@ -284,7 +282,8 @@ impl FieldPlot<'_> {
         // The colour bar: one band per level, framed, with its ticks and label on the right.
         let mut bar = ChartBuilder::on(&right)
             .margin_bottom(BELOW)
-            .right_y_label_area_size(WIDTH - BAR[0] - BAR[1])
+            .margin_right(BAR_MARGIN)
+            .right_y_label_area_size(WIDTH - BAR[0] - BAR[1] - BAR_MARGIN)
             .build_cartesian_2d(0.0..1.0, lo..hi)
             .map_err(fail)?;
         let step = (hi - lo) / LEVELS as f64;

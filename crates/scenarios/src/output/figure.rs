@@ -14,7 +14,7 @@ use std::path::Path;
 use std::sync::Once;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::register_font;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -24,14 +24,17 @@ use super::{OutputError, Result, write_atomic};
 /// The font family of all text.
 pub(super) const FONT: &str = "sans-serif";
 /// Font sizes of the title, the axis labels and the tick labels (plotters' sizes: the
-/// glyphs are 1/1.24 of them, 16, 14 and 12 px).
-pub(super) const TEXT: [f64; 3] = [19.84, 17.36, 14.88];
+/// glyphs are 1/1.24 of them, about 16, 14 and 12 px).
+pub(super) const TEXT: [u32; 3] = [20, 17, 15];
 /// Canvas width (px).
 pub(super) const WIDTH: u32 = 720;
 /// The band above the plot area, for the title (px).
 pub(super) const TOP: u32 = 44;
 /// The room left of the plot area, for the y tick labels and the y label (px).
 pub(super) const LEFT: u32 = 84;
+/// The part of [`LEFT`] kept clear of plotters' label area: the bitmap backend draws the
+/// rotated y label to the left of where the SVG backend does.
+const LEFT_MARGIN: u32 = 20;
 /// The room below the plot area, for the x tick labels and the x label (px).
 pub(super) const BELOW: u32 = 64;
 
@@ -135,6 +138,32 @@ pub(super) fn below_title<DB: DrawingBackend>(
     band.draw_text(title, &style, (w as i32 / 2, h as i32 / 2 + 4))
         .map_err(fail)?;
     Ok(rest)
+}
+
+/// A chart on `area` with the axes `x` and `y`, its plot area [`LEFT`] px from the left,
+/// `right` px from the right and [`BELOW`] px from the bottom.
+#[allow(clippy::type_complexity)]
+pub(super) fn chart<'a, DB, X, Y>(
+    area: &'a DrawingArea<DB, Shift>,
+    right: u32,
+    x: X,
+    y: Y,
+) -> std::result::Result<
+    ChartContext<'a, DB, Cartesian2d<X::CoordDescType, Y::CoordDescType>>,
+    String,
+>
+where
+    DB: DrawingBackend,
+    X: AsRangedCoord,
+    Y: AsRangedCoord,
+{
+    ChartBuilder::on(area)
+        .margin_left(LEFT_MARGIN)
+        .margin_right(right)
+        .x_label_area_size(BELOW)
+        .y_label_area_size(LEFT - LEFT_MARGIN)
+        .build_cartesian_2d(x, y)
+        .map_err(fail)
 }
 
 /// Draws the tick labels, the axis labels `labels` (x then y) and, if `grid`, grid lines at

@@ -25,8 +25,8 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::element::DashedPathElement;
 use plotters::prelude::{
-    ChartBuilder, Circle, Color, DashedLineSeries, DrawingArea, DrawingBackend, IntoLogRange,
-    LineSeries, PathElement, RGBColor, Rectangle, Text, TextStyle, WHITE,
+    Circle, Color, DashedLineSeries, DrawingArea, DrawingBackend, IntoLogRange, LineSeries,
+    PathElement, RGBColor, Rectangle, Text, TextStyle, WHITE,
 };
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -245,12 +245,7 @@ impl LinePlot {
         Y::CoordDescType: ValueFormatter<f64>,
     {
         let area = figure::below_title(root, &self.title)?;
-        let mut chart = ChartBuilder::on(&area)
-            .margin_right(RIGHT)
-            .x_label_area_size(BELOW)
-            .y_label_area_size(LEFT)
-            .build_cartesian_2d(x, y)
-            .map_err(fail)?;
+        let mut chart = figure::chart(&area, RIGHT, x, y)?;
         let log = [self.log_x, self.log_y];
         figure::mesh(&mut chart, [&self.x_label, &self.y_label], log, true, rows)?;
         // Pixels that the series cover, sampled, for the legend's corner.
@@ -309,7 +304,10 @@ impl Figure for LinePlot {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let frame = self.frame().map_err(plot_error(&self.title))?;
         let [[x0, x1], [y0, y1]] = frame.0;
-        let (lx, ly) = ((x0..x1).log_scale(), (y0..y1).log_scale());
+        // plotters starts a log axis's ticks at 10 to the ceiling of log10 of its low end,
+        // which rounding can push a decade up (log10(1e-4) > -4): start a hair lower.
+        let below = |lo: f64| lo * (1.0 - 1e-9);
+        let (lx, ly) = ((below(x0)..x1).log_scale(), (below(y0)..y1).log_scale());
         match (self.log_x, self.log_y) {
             (false, false) => self.draw_on(root, frame, x0..x1, y0..y1),
             (true, false) => self.draw_on(root, frame, lx, y0..y1),
@@ -769,7 +767,7 @@ mod tests {
             "the reference's corners"
         );
         for name in ["N-PFEM, mesh 1", "N-PFEM, mesh 2", "limit analysis"] {
-            assert!(has_text(&svg, &format!("{name}")), "{name}");
+            assert!(has_text(&svg, name), "{name}");
         }
         assert!(has_text(&svg, "c/(γH)") && has_text(&svg, "CR/H"));
     }
