@@ -80,7 +80,8 @@ enum Command {
     ///
     /// The output folder gets summary.json (the headline numbers, the cost and the status),
     /// series.csv (one row per step or state), frames.pvd with its frames_NNNNNN.vtu (every
-    /// particle field, for ParaView) and SVG plots: kinetic_energy.svg for every run and
+    /// particle field, for ParaView) and SVG plots (and PNG ones beside them with the scene's
+    /// `[output] png = true`): kinetic_energy.svg for every run and
     /// slide_distance.svg for a sliding block; retreat.svg, profile.svg, profile.csv and
     /// onset-N.svg (each failure's mechanism) for uniform weathering; crest_retreat.svg,
     /// deposit.svg, profile-LABEL.svg, damage-LABEL.svg and profile-LABEL.csv (snapshots of
@@ -94,7 +95,7 @@ enum Command {
         /// Write no ParaView frames.
         #[arg(long)]
         no_frames: bool,
-        /// Write no SVG plots.
+        /// Write no plots.
         #[arg(long)]
         no_plots: bool,
         /// No progress bar.
