@@ -940,18 +940,41 @@ fn reference_profile(scene: &Scene, failures: usize) -> Result<Option<Vec<[f64; 
     }))
 }
 
+/// The position of `mesh` in [`MESHES`] (coarse first), for sorting.
+fn mesh_order(mesh: &str) -> usize {
+    MESHES
+        .iter()
+        .position(|m| m.0 == mesh)
+        .unwrap_or(usize::MAX)
+}
+
+/// The colour of a mesh's series.
+fn mesh_colour(mesh: &str) -> [u8; 3] {
+    PALETTE[mesh_order(mesh) % PALETTE.len()]
+}
+
 /// Writes the cliff's plots, also as PNG if `png`.
 pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Result<()> {
-    let order = |mesh: &str| {
-        MESHES
-            .iter()
-            .position(|m| m.0 == mesh)
-            .unwrap_or(usize::MAX)
-    };
-    let colour = |mesh: &str| PALETTE[order(mesh) % PALETTE.len()];
+    error_plots(out, r, png)?;
+    // The fixtures' own bisection staircases and outlines (not the `keep` cases).
+    let mut bisections: Vec<&CliffCase> = r
+        .cases
+        .iter()
+        .filter(|c| {
+            c.search == "bisection"
+                && c.decrement == BISECTION_DC
+                && !is_keep_variant(c)
+                && !c.failures.is_empty()
+        })
+        .collect();
+    bisections.sort_by_key(|c| mesh_order(&c.mesh));
+    retreat_plot(out, r, &bisections, png)?;
+    profiles_plot(root, out, &bisections, png)
+}
 
-    // Error against wall time: one series per search with the fixture's setting and one for the
-    // bisection with `keep`, points = meshes.
+/// Error against wall time: one series per search with the fixture's setting and one for the
+/// bisection with `keep`, points = meshes.
+fn error_plots(out: &Path, r: &CliffResults, png: bool) -> Result<()> {
     for (file, title, y_label, cohesion) in [
         (
             "cliff-error-vs-time.svg",
@@ -990,7 +1013,7 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Resu
                         && is_keep_variant(c) == keep
                 })
                 .collect();
-            cases.sort_by_key(|c| order(&c.mesh));
+            cases.sort_by_key(|c| mesh_order(&c.mesh));
             for all in [true, false] {
                 let pts: Vec<[f64; 2]> = cases
                     .iter()
@@ -1033,20 +1056,11 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Resu
             write_figure(out.join(file), &plot, png)?;
         }
     }
+    Ok(())
+}
 
-    // Fig. 8: the fixtures' own bisection staircases (not the `keep` cases) and the
-    // limit-analysis sequence.
-    let mut bisections: Vec<&CliffCase> = r
-        .cases
-        .iter()
-        .filter(|c| {
-            c.search == "bisection"
-                && c.decrement == BISECTION_DC
-                && !is_keep_variant(c)
-                && !c.failures.is_empty()
-        })
-        .collect();
-    bisections.sort_by_key(|c| order(&c.mesh));
+/// Fig. 8: the `bisections`' staircases and the limit-analysis sequence.
+fn retreat_plot(out: &Path, r: &CliffResults, bisections: &[&CliffCase], png: bool) -> Result<()> {
     let setting = settings(bisections.iter().copied());
     let first = r
         .reference
@@ -1063,7 +1077,7 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Resu
             "CR/H",
             "c/(γH)",
         );
-        for c in &bisections {
+        for c in bisections {
             let steps: Vec<[f64; 2]> = c
                 .failures
                 .iter()
@@ -1075,7 +1089,7 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Resu
                     staircase(top, &steps),
                     Style::LineMarkers,
                 )
-                .with_colour(colour(&c.mesh)),
+                .with_colour(mesh_colour(&c.mesh)),
             );
         }
         if let Some(seq) = &r.reference {
@@ -1093,8 +1107,12 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Resu
             write_figure(out.join("cliff-retreat.svg"), &plot, png)?;
         }
     }
+    Ok(())
+}
 
-    // Fig. 9: the outlines after the fourth failure.
+/// Fig. 9: the `bisections`' outlines after the fourth failure and the limit analysis's.
+fn profiles_plot(root: &Path, out: &Path, bisections: &[&CliffCase], png: bool) -> Result<()> {
+    let setting = settings(bisections.iter().copied());
     let mut plot = LinePlot::new(
         format!("Cliff after {FAILURES} failures (bisection, Δc = {BISECTION_DC} Pa, {setting})"),
         "x (m)",
@@ -1103,7 +1121,7 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Resu
     .with_equal_aspect();
     let mut fixture = None;
     let mut min_x = f64::INFINITY;
-    for c in &bisections {
+    for c in bisections {
         let path = out
             .join("cases")
             .join(&c.id)
@@ -1120,7 +1138,7 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Resu
         min_x = pts.iter().map(|p| p[0]).fold(min_x, f64::min);
         plot = plot.with_series(
             Series::new(format!("{} mesh", c.mesh), pts, Style::Line)
-                .with_colour(colour(&c.mesh))
+                .with_colour(mesh_colour(&c.mesh))
                 .closed(),
         );
         fixture.get_or_insert(c.scene.clone());
