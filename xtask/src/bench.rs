@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use talus_scenarios::output::{LinePlot, Series, Style, read_csv, write_svg};
-use talus_scenarios::run::{BenchmarkSummary, RunOptions, Summary, run};
+use talus_scenarios::run::{BenchmarkSummary, Existing, RunOptions, Summary, run};
 use talus_scenarios::scene::Scene;
 
 use crate::cliff::{self, CliffOptions, CliffResults};
@@ -144,6 +144,8 @@ fn measure(
     let mut summaries: Vec<Summary> = Vec::new();
     for r in 0..repeat {
         let mut options = RunOptions::new(&dir);
+        // A bench case replaces its own earlier run.
+        options.existing = Existing::Replace;
         options.progress = false;
         options.frames = false;
         options.plots = r == 0;

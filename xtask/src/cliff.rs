@@ -22,7 +22,7 @@ use serde::Serialize;
 use talus_scenarios::limit_analysis::{Profile, SearchOptions, failure_sequence};
 use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, staircase, write_svg};
 use talus_scenarios::pfem::recession::Resurface;
-use talus_scenarios::run::{RunError, RunOptions, Summary, run};
+use talus_scenarios::run::{Existing, RunError, RunOptions, Summary, run};
 use talus_scenarios::scene::{Benchmark, DebrisParams, Scene, SearchMethod, WeatheringSpec};
 
 /// How many failures each case runs to.
@@ -363,6 +363,8 @@ fn measure(
     let mut stopped = None;
     for r in 0..repeat {
         let mut options = RunOptions::new(&dir);
+        // A bench case replaces its own earlier run.
+        options.existing = Existing::Replace;
         // A spinner on a terminal only; these runs take minutes.
         options.progress = true;
         options.frames = false;

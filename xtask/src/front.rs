@@ -23,7 +23,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Deserializer, Serialize};
 use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_svg};
-use talus_scenarios::run::{RunError, RunOptions, run};
+use talus_scenarios::run::{Existing, RunError, RunOptions, run};
 use talus_scenarios::scene::{Scene, WeatheringSpec};
 
 /// The three speed-up ratios κ of the paper's fig. 11.
@@ -767,6 +767,8 @@ fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
         scene.time.duration
     );
     let mut options = RunOptions::new(&dir);
+    // A bench case replaces its own earlier run.
+    options.existing = Existing::Replace;
     options.progress = false;
     options.frames = false;
     options.plots = true;

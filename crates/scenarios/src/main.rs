@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use talus_scenarios::run::{RunError, RunOptions, run};
+use talus_scenarios::run::{Existing, RunError, RunOptions, run};
 use talus_scenarios::scene::{
     ResourceLimits, Resources, Scene, SceneError, WeatheringSpec, format_bytes, machine_memory,
 };
@@ -31,7 +31,7 @@ const EXIT_STOPPED: u8 = 4;
 
 const AFTER_HELP: &str = "\
 With no command, talus runs its default scene (a 40 m cliff that weathers uniformly and \
-fails four times, about a minute) into ./talus-out.
+fails four times, about a minute) into ./talus-out, replacing its earlier run there.
 
 Exit codes:
   0    success
@@ -88,9 +88,15 @@ enum Command {
     Run {
         /// The scene file (TOML).
         scene: PathBuf,
-        /// The output folder (created if missing).
+        /// The output folder: created if missing; it must be empty, or hold an earlier talus
+        /// run to be replaced with --force. Its talus-run.json says whether the run is still
+        /// going and lists the files it wrote.
         #[arg(long, default_value = "talus-out")]
         out: PathBuf,
+        /// Clear an earlier talus run from the output folder first (a folder with other
+        /// files is refused all the same).
+        #[arg(long)]
+        force: bool,
         /// Write no ParaView frames.
         #[arg(long)]
         no_frames: bool,
@@ -154,7 +160,10 @@ fn main() -> ExitCode {
             let out = PathBuf::from("talus-out");
             println!("talus: running the default scene `{}`", scene.info.name);
             println!("       {}", scene.info.description);
-            execute(&scene, RunOptions::new(&out), None)
+            // A bare `talus` replaces its own earlier run in ./talus-out.
+            let mut options = RunOptions::new(&out);
+            options.existing = Existing::Replace;
+            execute(&scene, options, None)
         }
         Some(Command::Run {
             scene: path,
@@ -163,6 +172,7 @@ fn main() -> ExitCode {
             no_plots,
             quiet,
             capture_programs,
+            force,
             limits,
         }) => {
             let (scene, text) = match read_scene(&path) {
@@ -179,15 +189,11 @@ fn main() -> ExitCode {
                     refusals.into_iter().map(|e| e.located_in(&text)).collect();
                 return scene_failure(&path, &located);
             }
-            if let Some(every) = capture_programs.filter(|&n| n > 0)
-                && let Err(e) = talus_scenarios::pfem::conic::capture::capture_every(
-                    out.join("programs"),
-                    every,
-                )
-            {
-                return fail(&format!("{}: {e}", out.join("programs").display()), EXIT_IO);
-            }
             let mut options = RunOptions::new(out);
+            options.capture_programs = capture_programs;
+            if force {
+                options.existing = Existing::Replace;
+            }
             options.frames = !no_frames;
             options.plots = !no_plots;
             options.progress = !quiet;

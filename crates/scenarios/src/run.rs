@@ -12,10 +12,12 @@ use crate::output::{FieldData, Frame, LinePlot, OutputError, Series, Style, writ
 use crate::reference::SlidingBlockReference;
 
 mod front;
+mod out_dir;
 mod output;
 mod plots;
 mod recession;
 
+pub use out_dir::{Existing, MANIFEST, Manifest, read_manifest};
 use output::RunOutput;
 
 use crate::scene::{Benchmark, Scene, SceneError};
@@ -45,6 +47,14 @@ pub enum RunError {
         #[source]
         source: std::io::Error,
     },
+    /// The output folder cannot take the run; nothing was written.
+    #[error("the output folder {}: {reason}", path.display())]
+    OutFolder {
+        /// The folder.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A benchmark's reference could not be computed, or the scene has nothing to measure
     /// it on.
     #[error("{0}")]
@@ -63,8 +73,13 @@ pub enum RunError {
 /// How to run a scene.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// The output folder (created if missing).
+    /// The output folder (created if missing; see [`Existing`] for one that is not empty).
     pub out_dir: PathBuf,
+    /// What to do if the output folder holds an earlier run. Default: refuse.
+    pub existing: Existing,
+    /// Write every n-th cone program the run solves to `OUT/programs` (for
+    /// `cargo xtask solver-bench --programs`). Default: none.
+    pub capture_programs: Option<u64>,
     /// Show a progress bar on standard error (hidden anyway when it is not a terminal).
     pub progress: bool,
     /// Write ParaView frames.
@@ -78,6 +93,8 @@ impl RunOptions {
     pub fn new(out_dir: impl Into<PathBuf>) -> Self {
         Self {
             out_dir: out_dir.into(),
+            existing: Existing::Refuse,
+            capture_programs: None,
             progress: true,
             frames: true,
             plots: true,
@@ -435,11 +452,48 @@ impl Sink<NoWeathering> for StepSink {
 /// SVG plots into `options.out_dir`.
 ///
 /// The scene is built (and so fully validated) before anything is written: a bad scene
-/// leaves no folder behind. A step that fails even with Δt halved stops the run: the last
+/// leaves no folder behind. The folder must be empty or new, or hold an earlier run that
+/// [`RunOptions::existing`] allows to be replaced; its manifest (`talus-run.json`) says
+/// whether the run is still going, and lists the files it wrote once it ends. A step that fails even with Δt halved stops the run: the last
 /// good state is written as a final frame, the summary says why, and the error is returned.
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<Summary, RunError> {
     let wall = Instant::now();
-    let mut sim = scene.build()?;
+    let sim = scene.build()?;
+    let out = &options.out_dir;
+    let name = &scene.info.name;
+    out_dir::prepare(out, options.existing, name)?;
+    let capture = options.capture_programs.filter(|&n| n > 0);
+    let programs = out.join("programs");
+    if let Some(every) = capture {
+        talus_pfem::conic::capture::capture_every(&programs, every).map_err(|source| {
+            RunError::Io {
+                path: programs.clone(),
+                source,
+            }
+        })?;
+    }
+    let result = run_scene(scene, options, wall, sim);
+    if capture.is_some() {
+        // Capture is process-wide: it ends with the run that asked for it.
+        let _ = talus_pfem::conic::capture::capture_every(&programs, 0);
+    }
+    match &result {
+        Ok(summary) => out_dir::finish(out, name, &summary.status)?,
+        // The run's own error is the one to report.
+        Err(_) => {
+            let _ = out_dir::finish(out, name, "stopped");
+        }
+    }
+    result
+}
+
+/// A run into the prepared output folder.
+fn run_scene(
+    scene: &Scene,
+    options: &RunOptions,
+    wall: Instant,
+    mut sim: Simulation,
+) -> Result<Summary, RunError> {
     match scene.weathering {
         Some(crate::scene::WeatheringSpec::Front { .. }) => {
             return front::run_front(scene, options, wall, sim);

@@ -347,3 +347,72 @@ fn check_is_fast_at_a_million_particles() {
     assert!(elapsed.as_secs_f64() < 5.0, "check took {elapsed:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_run_never_mixes_with_an_earlier_one_in_its_folder() {
+    let dir = scratch("out-policy");
+    let out = dir.join("out");
+    let run = |scene: &Path, force: bool| {
+        let mut cmd = talus();
+        cmd.args(["run", "-q", "--no-plots"])
+            .arg(scene)
+            .arg("--out")
+            .arg(&out);
+        if force {
+            cmd.arg("--force");
+        }
+        cmd.output().unwrap()
+    };
+    let long = fixture("sliding-block-45-c0");
+    let first = run(&long, false);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(out.join("frames_000020.vtu").exists());
+    let manifest = std::fs::read_to_string(out.join("talus-run.json")).unwrap();
+    assert!(manifest.contains("\"completed\""), "{manifest}");
+    assert!(manifest.contains("frames_000020.vtu"), "{manifest}");
+
+    // A shorter run into the same folder is refused, and touches nothing.
+    let short = broken(&dir, "duration = 2.0", "duration = 0.2");
+    let refused = run(&short, false);
+    assert_eq!(refused.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("earlier run") && err.contains("--force"),
+        "{err}"
+    );
+    assert!(out.join("frames_000020.vtu").exists());
+
+    // With --force the earlier run is cleared first: only the new run's frames are left.
+    let replaced = run(&short, true);
+    assert!(
+        replaced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&replaced.stderr)
+    );
+    assert!(out.join("frames_000002.vtu").exists());
+    assert!(!out.join("frames_000003.vtu").exists());
+    assert!(!out.join("frames_000020.vtu").exists());
+
+    // A folder with files of anything else is never cleared.
+    let other = dir.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("notes.txt"), "mine").unwrap();
+    let refused = talus()
+        .args(["run", "-q", "--force"])
+        .arg(&long)
+        .arg("--out")
+        .arg(&other)
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert_eq!(
+        std::fs::read_to_string(other.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert_eq!(std::fs::read_dir(&other).unwrap().count(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
