@@ -24,7 +24,7 @@ use talus_scenarios::output::{
     BLACK, LinePlot, PALETTE, Series, Style, read_csv, staircase, write_figure,
 };
 use talus_scenarios::pfem::recession::Resurface;
-use talus_scenarios::run::{RunError, RunOptions, Summary, run};
+use talus_scenarios::run::{Existing, RunError, RunOptions, Summary, run};
 use talus_scenarios::scene::{Benchmark, DebrisParams, Scene, SearchMethod, WeatheringSpec};
 
 /// How many failures each case runs to.
@@ -365,6 +365,8 @@ fn measure(
     let mut stopped = None;
     for r in 0..repeat {
         let mut options = RunOptions::new(&dir);
+        // A bench case replaces its own earlier run.
+        options.existing = Existing::Replace;
         // A spinner on a terminal only; these runs take minutes.
         options.progress = true;
         options.frames = false;
