@@ -20,9 +20,11 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use talus_scenarios::limit_analysis::{Profile, SearchOptions, failure_sequence};
-use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, staircase, write_svg};
+use talus_scenarios::output::{
+    BLACK, LinePlot, PALETTE, Series, Style, read_csv, staircase, write_figure,
+};
 use talus_scenarios::pfem::recession::Resurface;
-use talus_scenarios::run::{RunError, RunOptions, Summary, run};
+use talus_scenarios::run::{Existing, RunError, RunOptions, Summary, run};
 use talus_scenarios::scene::{Benchmark, DebrisParams, Scene, SearchMethod, WeatheringSpec};
 
 /// How many failures each case runs to.
@@ -363,6 +365,8 @@ fn measure(
     let mut stopped = None;
     for r in 0..repeat {
         let mut options = RunOptions::new(&dir);
+        // A bench case replaces its own earlier run.
+        options.existing = Existing::Replace;
         // A spinner on a terminal only; these runs take minutes.
         options.progress = true;
         options.frames = false;
@@ -989,10 +993,23 @@ fn reference_profile(scene: &Scene, failures: usize) -> Result<Option<Vec<[f64; 
     }))
 }
 
-/// Writes the cliff's plots.
-pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
-    error_plots(out, r)?;
-    // The fixtures' own bisections (not the `keep` cases), for figs. 8 and 9.
+/// The position of `mesh` in [`MESHES`] (coarse first), for sorting.
+fn mesh_order(mesh: &str) -> usize {
+    MESHES
+        .iter()
+        .position(|m| m.0 == mesh)
+        .unwrap_or(usize::MAX)
+}
+
+/// The colour of a mesh's series.
+fn mesh_colour(mesh: &str) -> [u8; 3] {
+    PALETTE[mesh_order(mesh) % PALETTE.len()]
+}
+
+/// Writes the cliff's plots, also as PNG if `png`.
+pub fn write_plots(root: &Path, out: &Path, r: &CliffResults, png: bool) -> Result<()> {
+    error_plots(out, r, png)?;
+    // The fixtures' own bisection staircases and outlines (not the `keep` cases).
     let mut bisections: Vec<&CliffCase> = r
         .cases
         .iter()
@@ -1003,29 +1020,14 @@ pub fn write_plots(root: &Path, out: &Path, r: &CliffResults) -> Result<()> {
                 && !c.failures.is_empty()
         })
         .collect();
-    bisections.sort_by_key(|c| order(&c.mesh));
-    let setting = settings(bisections.iter().copied());
-    retreat_plot(out, r, &bisections, &setting)?;
-    profile_plot(root, out, &bisections, &setting)
+    bisections.sort_by_key(|c| mesh_order(&c.mesh));
+    retreat_plot(out, r, &bisections, png)?;
+    profiles_plot(root, out, &bisections, png)
 }
 
-/// A mesh's rank in [`MESHES`], coarse first.
-fn order(mesh: &str) -> usize {
-    MESHES
-        .iter()
-        .position(|m| m.0 == mesh)
-        .unwrap_or(usize::MAX)
-}
-
-/// A mesh's colour in the plots.
-fn colour(mesh: &str) -> &'static str {
-    PALETTE[order(mesh) % PALETTE.len()]
-}
-
-/// The error plots against wall time.
-fn error_plots(out: &Path, r: &CliffResults) -> Result<()> {
-    // Error against wall time: one series per search with the fixture's setting and one for the
-    // bisection with `keep`, points = meshes.
+/// Error against wall time: one series per search with the fixture's setting and one for the
+/// bisection with `keep`, points = meshes.
+fn error_plots(out: &Path, r: &CliffResults, png: bool) -> Result<()> {
     for (file, title, y_label, cohesion) in [
         (
             "cliff-error-vs-time.svg",
@@ -1064,7 +1066,7 @@ fn error_plots(out: &Path, r: &CliffResults) -> Result<()> {
                         && is_keep_variant(c) == keep
                 })
                 .collect();
-            cases.sort_by_key(|c| order(&c.mesh));
+            cases.sort_by_key(|c| mesh_order(&c.mesh));
             for all in [true, false] {
                 let pts: Vec<[f64; 2]> = cases
                     .iter()
@@ -1104,20 +1106,15 @@ fn error_plots(out: &Path, r: &CliffResults) -> Result<()> {
             }
         }
         if !plot.series.is_empty() {
-            write_svg(out.join(file), &plot)?;
+            write_figure(out.join(file), &plot, png)?;
         }
     }
     Ok(())
 }
 
-/// Fig. 8, the crest retreat of the fixtures' own `bisections` as staircases, with the
-/// limit-analysis sequence.
-fn retreat_plot(
-    out: &Path,
-    r: &CliffResults,
-    bisections: &[&CliffCase],
-    setting: &str,
-) -> Result<()> {
+/// Fig. 8: the `bisections`' staircases and the limit-analysis sequence.
+fn retreat_plot(out: &Path, r: &CliffResults, bisections: &[&CliffCase], png: bool) -> Result<()> {
+    let setting = settings(bisections.iter().copied());
     let first = r
         .reference
         .as_ref()
@@ -1145,7 +1142,7 @@ fn retreat_plot(
                     staircase(top, &steps),
                     Style::LineMarkers,
                 )
-                .with_colour(colour(&c.mesh)),
+                .with_colour(mesh_colour(&c.mesh)),
             );
         }
         if let Some(seq) = &r.reference {
@@ -1156,19 +1153,19 @@ fn retreat_plot(
                     staircase(top, &steps),
                     Style::DashedMarkers,
                 )
-                .with_colour("black"),
+                .with_colour(BLACK),
             );
         }
         if !plot.series.is_empty() {
-            write_svg(out.join("cliff-retreat.svg"), &plot)?;
+            write_figure(out.join("cliff-retreat.svg"), &plot, png)?;
         }
     }
     Ok(())
 }
 
-/// Fig. 9, the outlines of the fixtures' own `bisections`.
-fn profile_plot(root: &Path, out: &Path, bisections: &[&CliffCase], setting: &str) -> Result<()> {
-    // Fig. 9: the outlines after the fourth failure.
+/// Fig. 9: the `bisections`' outlines after the fourth failure and the limit analysis's.
+fn profiles_plot(root: &Path, out: &Path, bisections: &[&CliffCase], png: bool) -> Result<()> {
+    let setting = settings(bisections.iter().copied());
     let mut plot = LinePlot::new(
         format!("Cliff after {FAILURES} failures (bisection, Δc = {BISECTION_DC} Pa, {setting})"),
         "x (m)",
@@ -1194,7 +1191,7 @@ fn profile_plot(root: &Path, out: &Path, bisections: &[&CliffCase], setting: &st
         min_x = pts.iter().map(|p| p[0]).fold(min_x, f64::min);
         plot = plot.with_series(
             Series::new(format!("{} mesh", c.mesh), pts, Style::Line)
-                .with_colour(colour(&c.mesh))
+                .with_colour(mesh_colour(&c.mesh))
                 .closed(),
         );
         fixture.get_or_insert(c.scene.clone());
@@ -1213,10 +1210,10 @@ fn profile_plot(root: &Path, out: &Path, bisections: &[&CliffCase], setting: &st
         plot.x_range = Some([min_x - 10.0, max_x]);
         if let Some(profile) = reference_profile(&scene, FAILURES)? {
             plot = plot.with_series(
-                Series::new("limit analysis", profile, Style::Dashed).with_colour("black"),
+                Series::new("limit analysis", profile, Style::Dashed).with_colour(BLACK),
             );
         }
-        write_svg(out.join("cliff-profiles.svg"), &plot)?;
+        write_figure(out.join("cliff-profiles.svg"), &plot, png)?;
     }
     Ok(())
 }

@@ -22,8 +22,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Deserializer, Serialize};
-use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_svg};
-use talus_scenarios::run::{RunError, RunOptions, run};
+use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_figure};
+use talus_scenarios::run::{Existing, RunError, RunOptions, run};
 use talus_scenarios::scene::{Scene, WeatheringSpec};
 
 /// The three speed-up ratios κ of the paper's fig. 11.
@@ -767,6 +767,8 @@ fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
         scene.time.duration
     );
     let mut options = RunOptions::new(&dir);
+    // A bench case replaces its own earlier run.
+    options.existing = Existing::Replace;
     options.progress = false;
     options.frames = false;
     options.plots = true;
@@ -1272,8 +1274,9 @@ fn paper_checks(md: &mut String, r: &FrontResults) {
     }
 }
 
-/// Writes `front-crest-retreat.svg`: CR/H against WF/H for each case (fig. 11).
-pub fn write_plots(out: &Path, r: &FrontResults) -> Result<()> {
+/// Writes `front-crest-retreat.svg` (and `.png` if `png`): CR/H against WF/H for each case
+/// (fig. 11).
+pub fn write_plots(out: &Path, r: &FrontResults, png: bool) -> Result<()> {
     let reached = r
         .cases
         .iter()
@@ -1315,7 +1318,7 @@ pub fn write_plots(out: &Path, r: &FrontResults) -> Result<()> {
     if top > 0.0 {
         plot.x_range = Some([0.0, top]);
     }
-    write_svg(out.join("front-crest-retreat.svg"), &plot)?;
+    write_figure(out.join("front-crest-retreat.svg"), &plot, png)?;
     Ok(())
 }
 
