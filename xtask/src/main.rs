@@ -4,6 +4,9 @@
 //! - `solver-bench [--repeats N] [--programs DIR] [SCENE …]`: both cone-solver backends on
 //!   each scene's first step program and on captured programs, side by side; writes
 //!   `target/bench-suite/solver.md`, `solver.json` and `solver.svg`.
+//! - `region-bench [--fixture NAME …] [--duration S] [--reuse-whole]`: the paused front run
+//!   with and without the active region of dynamic steps, side by side; writes
+//!   `target/bench-suite/region.md` and `region.json`.
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
 //! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
 //!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]`:
@@ -22,6 +25,7 @@ mod bench;
 mod cliff;
 mod front;
 mod layers;
+mod region;
 mod solver;
 
 /// Project chores for talus.
@@ -36,6 +40,8 @@ enum Cli {
     BenchSuite(bench::Options),
     /// Both cone-solver backends on the same step programs, side by side.
     SolverBench(solver::Options),
+    /// The paused front run with and without the active region of dynamic steps.
+    RegionBench(region::Options),
 }
 
 fn main() -> Result<()> {
@@ -44,6 +50,7 @@ fn main() -> Result<()> {
         Cli::Ci => ci(&root),
         Cli::BenchSuite(options) => bench::bench_suite(&root, &options),
         Cli::SolverBench(options) => solver::solver_bench(&root, &options),
+        Cli::RegionBench(options) => region::region_bench(&root, &options),
         Cli::Layers => {
             layers::check(&root)?;
             println!("layering holds");

@@ -14,6 +14,8 @@
 //! - [`scaling`]: the internal scaling of the cone program.
 //! - [`step`]: one time step as a cone program (eqs. 19, A5).
 //! - [`simulation`]: the PFEM cycle with retries on non-convergence.
+//! - [`region`]: the active region of a dynamic step, checked by the out-of-balance force
+//!   on the particles it holds.
 //! - [`campaign`]: the campaign loop (weather, step, detect failure, handle debris, emit
 //!   events) with its parts and searches.
 //! - [`front`]: weathering under a moving front with the time scaling κ (paper section 6).
@@ -28,6 +30,7 @@ pub mod front;
 pub mod particles;
 pub mod recession;
 pub mod reduction;
+pub mod region;
 pub mod scaling;
 pub mod simulation;
 pub mod step;
@@ -36,6 +39,7 @@ pub use boundary::{Contact, ContactLaw, RigidBoundary};
 pub use effects::{Effects, Inertia, Remeshing};
 pub use error::{PfemError, StepFailure};
 pub use particles::Particles;
+pub use region::{RegionParams, RegionReport, RegionStats};
 pub use scaling::Scaling;
 pub use simulation::{NonAssociated, RunStats, Simulation, SimulationParams, StepReport};
 pub use step::{StepInput, StepParams, StepResult};

@@ -13,6 +13,10 @@ use crate::boundary::{Contact, RigidBoundary, detect_contacts};
 use crate::effects::Effects;
 use crate::error::{PfemError, StepFailure, invalid};
 use crate::particles::Particles;
+use crate::region::{
+    Region, RegionContext, RegionParams, RegionReport, RegionState, RegionStats, out_of_balance,
+    select,
+};
 use crate::step::{StepInput, StepLayout, StepParams, StepResult, assemble, solve_step};
 
 /// The parameters of a simulation beyond one step's.
@@ -44,6 +48,9 @@ pub struct SimulationParams {
     /// fraction of the radius at the solved one (for a particle inside the cone: when its
     /// stress is also admissible at the solved mean stress to within it). Default 10⁻².
     pub pressure_tolerance: f64,
+    /// The active region of dynamic steps ([`crate::region`]): `None` solves the whole
+    /// program in every step. Default `None`.
+    pub region: Option<RegionParams>,
 }
 
 /// How a step represents a non-associated Mohr-Coulomb material (ψ < φ) in its cone program.
@@ -81,6 +88,7 @@ impl SimulationParams {
             remesh_distance: 0.1,
             non_associated: NonAssociated::Davis,
             pressure_tolerance: 1e-2,
+            region: None,
         }
     }
 }
@@ -175,6 +183,8 @@ pub struct StepReport {
     /// The mesh area just before and just after this step's last remesh (m² per metre), if
     /// it remeshed.
     pub remesh_area: Option<[f64; 2]>,
+    /// What the active region did, in a dynamic step of a simulation that has one.
+    pub region: Option<RegionReport>,
 }
 
 /// A running simulation: the particles, what acts on them, and the current mesh.
@@ -200,6 +210,13 @@ pub struct Simulation {
     /// Each particle's acceleration over the last dynamic (sub-)step, (v_{n+1} − v_n)/Δt
     /// (m/s²): the friction fixed point's first slip estimates extrapolate with it.
     acceleration: Vec<[f64; 2]>,
+    /// The active region's memory between steps.
+    region: RegionState,
+    /// The active region's counters.
+    region_stats: RegionStats,
+    /// The step under way: what its region did, and which particles its programs solved
+    /// (`None`: all, a whole sub-step).
+    step_region: Option<(RegionReport, Option<Vec<bool>>)>,
 }
 
 impl Simulation {
@@ -252,6 +269,9 @@ impl Simulation {
                 format!("must be positive, got {}", params.alpha),
             ));
         }
+        if let Some(region) = &params.region {
+            region.validate()?;
+        }
         if !(params.remesh_distance > 0.0 && params.remesh_distance.is_finite()) {
             return Err(invalid(
                 "remesh_distance",
@@ -282,6 +302,9 @@ impl Simulation {
             meshed_at: particles.position.clone(),
             last_remesh_area: None,
             acceleration: vec![[0.0; 2]; particles.len()],
+            region: RegionState::default(),
+            region_stats: RegionStats::default(),
+            step_region: None,
             particles,
             materials,
             boundaries,
@@ -393,6 +416,17 @@ impl Simulation {
         &self.stats
     }
 
+    /// The active region's counters so far.
+    pub fn region_stats(&self) -> &RegionStats {
+        &self.region_stats
+    }
+
+    /// Asks the next dynamic step to solve the whole program (a phase change: motion
+    /// starts or ends). Does nothing without an active region.
+    pub fn request_whole_step(&mut self) {
+        self.region.whole_next = true;
+    }
+
     /// The force each rigid boundary exerted on the body in the last step (N/m).
     pub fn boundary_forces(&self) -> &[[f64; 2]] {
         &self.boundary_forces
@@ -429,7 +463,9 @@ impl Simulation {
             contacts: 0,
             remeshes: 0,
             remesh_area: None,
+            region: None,
         };
+        self.step_region = None;
         let mut left = dt;
         loop {
             let cover = self.advance(left, 0, &mut report)?;
@@ -445,6 +481,10 @@ impl Simulation {
         }
         if report.substeps > 1 {
             self.stats.retried_steps += 1;
+        }
+        if let (Some(rp), Some((r, solved))) = (self.params.region, self.step_region.take()) {
+            self.region.record(&self.particles, &rp, solved.as_deref());
+            report.region = Some(r);
         }
         self.stats.steps += 1;
         report.time = self.time;
@@ -470,6 +510,7 @@ impl Simulation {
             return Err(invalid("remove", "would remove every particle"));
         }
         self.particles.retain(|k| !gone[k]);
+        self.region = RegionState::default();
         let mut k = 0;
         self.acceleration.retain(|_| {
             k += 1;
@@ -657,11 +698,31 @@ impl Simulation {
     /// more while the friction fixed point iterates. Gives the last result and why it cannot
     /// be accepted, if it cannot.
     fn solve(&mut self, dt: f64) -> Result<(StepResult, Option<StepFailure>), PfemError> {
+        let contacts = self.contacts(dt);
+        match self.params.region {
+            Some(rp) if self.effects.inertia == crate::effects::Inertia::Dynamic => {
+                self.solve_with_region(dt, contacts, &rp)
+            }
+            _ => {
+                // What nothing supports is held in a quasi-static step.
+                let held = self.unsupported(&contacts)?;
+                self.solve_program(dt, contacts, &held, &[])
+            }
+        }
+    }
+
+    /// The programs of a sub-step `dt` with `contacts`, the particles `held` and the stress
+    /// blocks of `stress_nodes` (empty for all): one, or more while the friction and
+    /// mean-stress fixed points iterate.
+    fn solve_program(
+        &mut self,
+        dt: f64,
+        mut contacts: Vec<Contact>,
+        held: &[bool],
+        stress_nodes: &[bool],
+    ) -> Result<(StepResult, Option<StepFailure>), PfemError> {
         let mut params = self.params.step.clone();
         params.dt = dt;
-        let mut contacts = self.contacts(dt);
-        // What nothing supports is held in a quasi-static step.
-        let held = self.unsupported(&contacts)?;
         let mut iterations = 0;
         let mut iterations_total = 0u32;
         // Each contact's previous (estimate, slip) pair, for a secant step on the fixed point
@@ -676,7 +737,9 @@ impl Simulation {
             Vec::new()
         };
         loop {
-            let mut result = solve_step(&self.input(&contacts, &params, &held, mean.as_deref()))?;
+            let mut input = self.input(&contacts, &params, held, mean.as_deref());
+            input.stress_nodes = stress_nodes;
+            let mut result = solve_step(&input)?;
             iterations += 1;
             iterations_total += result.iterations;
             self.stats.solves += 1;
@@ -770,6 +833,192 @@ impl Simulation {
                 };
                 return Ok((result, Some(failure)));
             }
+        }
+    }
+
+    /// What the active region reads of the current state.
+    fn region_context(&self) -> RegionContext<'_> {
+        RegionContext {
+            particles: &self.particles,
+            cells: &self.cells,
+            materials: &self.materials,
+            boundaries: &self.boundaries,
+            step: &self.params.step,
+            gravity: self.effects.gravity,
+        }
+    }
+
+    /// A sub-step `dt` with an active region ([`crate::region`]): the region's program,
+    /// checked by the out-of-balance force on the held particles and solved again with the
+    /// unbalanced ones and their rings woken, up to `max_resolves` times; the whole program
+    /// when the region's state asks for it (every `whole_every` steps, a phase change) or
+    /// the re-solves do not balance.
+    fn solve_with_region(
+        &mut self,
+        dt: f64,
+        contacts: Vec<Contact>,
+        rp: &RegionParams,
+    ) -> Result<(StepResult, Option<StepFailure>), PfemError> {
+        let start = Instant::now();
+        let n = self.particles.len();
+        let mut region = select(&self.region_context(), &self.region, rp);
+        let (_, total) = region.dofs(&self.particles);
+        if self.region.wants_whole(n, rp) {
+            // The check: the particles this region would hold, in the state reached.
+            if self.region.since_moved.len() == n {
+                let held = region.held();
+                let balance = out_of_balance(
+                    &self.region_context(),
+                    &held,
+                    &self.particles.stress,
+                    &contacts,
+                    dt,
+                    rp.balance_tolerance,
+                );
+                self.region_stats.unbalanced_at_checks += balance.unbalanced.len() as u64;
+                self.region_stats.worst_at_checks =
+                    self.region_stats.worst_at_checks.max(balance.worst);
+            }
+            return self.solve_whole(dt, contacts, total, 0, start);
+        }
+        let mut resolves = 0u32;
+        let mut iterations = 0u32;
+        loop {
+            let held = region.held();
+            let (dofs, _) = region.dofs(&self.particles);
+            let (mut result, failure) = if region.is_empty() {
+                (self.still_result(), None)
+            } else {
+                let inside: Vec<Contact> = contacts
+                    .iter()
+                    .filter(|c| region.active[c.particle])
+                    .cloned()
+                    .collect();
+                self.solve_program(dt, inside, &held, &region.stress_nodes)?
+            };
+            iterations += result.iterations;
+            result.iterations = iterations;
+            if failure.is_some() {
+                self.region_stats.region_time += start.elapsed().as_secs_f64();
+                return Ok((result, failure));
+            }
+            let balance = out_of_balance(
+                &self.region_context(),
+                &held,
+                &result.stress,
+                &contacts,
+                dt,
+                rp.balance_tolerance,
+            );
+            if balance.unbalanced.is_empty() {
+                for (b, f) in result
+                    .boundary_forces
+                    .iter_mut()
+                    .zip(&balance.boundary_forces)
+                {
+                    b[0] += f[0];
+                    b[1] += f[1];
+                }
+                let st = &mut self.region_stats;
+                st.region_steps += 1;
+                st.still_steps += u64::from(region.is_empty());
+                st.resolves += u64::from(resolves);
+                st.region_dofs += dofs as u64;
+                st.region_total_dofs += total as u64;
+                st.region_time += start.elapsed().as_secs_f64();
+                let report = RegionReport {
+                    dofs,
+                    total_dofs: total,
+                    cones: result.counts.second_order_cones,
+                    resolves,
+                    whole: false,
+                };
+                self.note_region(report, Some(&region));
+                return Ok((result, None));
+            }
+            if resolves >= rp.max_resolves {
+                self.region_stats.resolves += u64::from(resolves);
+                self.region_stats.fallbacks += 1;
+                self.region_stats.region_time += start.elapsed().as_secs_f64();
+                return self.solve_whole(dt, contacts, total, resolves, Instant::now());
+            }
+            region.wake(&self.cells, &balance.unbalanced, rp.rings);
+            resolves += 1;
+        }
+    }
+
+    /// A dynamic sub-step of the whole program, in a simulation with an active region.
+    fn solve_whole(
+        &mut self,
+        dt: f64,
+        contacts: Vec<Contact>,
+        total: usize,
+        resolves: u32,
+        start: Instant,
+    ) -> Result<(StepResult, Option<StepFailure>), PfemError> {
+        let (result, failure) = self.solve_program(dt, contacts, &[], &[])?;
+        let st = &mut self.region_stats;
+        st.whole_steps += 1;
+        st.whole_dofs += total as u64;
+        st.whole_time += start.elapsed().as_secs_f64();
+        if failure.is_none() {
+            let report = RegionReport {
+                dofs: total,
+                total_dofs: total,
+                cones: result.counts.second_order_cones,
+                resolves,
+                whole: true,
+            };
+            self.note_region(report, None);
+        }
+        Ok((result, failure))
+    }
+
+    /// Adds a solved sub-step's region to the step under way: its report (re-solves
+    /// summed) and the particles its program solved (`None`: all).
+    fn note_region(&mut self, mut report: RegionReport, region: Option<&Region>) {
+        let (previous, solved) = match self.step_region.take() {
+            Some((r, solved)) => (r.resolves, solved),
+            None => (0, Some(vec![false; self.particles.len()])),
+        };
+        report.resolves += previous;
+        let solved = match (solved, region) {
+            (Some(mut s), Some(region)) => {
+                for (s, &r) in s.iter_mut().zip(&region.stress_nodes) {
+                    *s |= r;
+                }
+                Some(s)
+            }
+            _ => None,
+        };
+        self.step_region = Some((report, solved));
+    }
+
+    /// The result of a sub-step in which nothing moves: Δu = 0, every stress kept.
+    fn still_result(&self) -> StepResult {
+        let n = self.particles.len();
+        let areas = self.cells.areas();
+        let stress = (0..n)
+            .map(|k| {
+                let rho = self.materials[self.particles.material[k]].density();
+                if crate::step::carries_stress(areas[k], self.particles.mass[k], rho) {
+                    self.particles.stress[k]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect();
+        StepResult {
+            status: SolveStatus::Solved,
+            delta_u: vec![[0.0; 2]; n],
+            stress,
+            contact_forces: Vec::new(),
+            boundary_forces: vec![[0.0; 2]; self.boundaries.len()],
+            iterations: 0,
+            solver_fallback: false,
+            assembly_time: 0.0,
+            solve_time: 0.0,
+            counts: talus_conic::ProblemCounts::default(),
         }
     }
 
@@ -943,6 +1192,7 @@ impl Simulation {
             effects: &self.effects,
             params,
             held,
+            stress_nodes: &[],
             mean_stress,
         }
     }

@@ -135,6 +135,33 @@ pub struct Summary {
     /// The results of a front-weathering (transport-limited) run (absent for other runs).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub front: Option<FrontSummary>,
+    /// What the active region did (absent without `[effects] active_region`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub region: Option<RegionSummary>,
+}
+
+/// The active region's part of `summary.json` (docs/active-region.md).
+#[derive(Debug, Clone, Serialize)]
+pub struct RegionSummary {
+    /// The mean fraction of the free degrees of freedom that the dynamic sub-steps solved
+    /// (a whole sub-step counts 1).
+    pub mean_active_fraction: Option<f64>,
+    /// An estimate of the time the region sub-steps would have taken as whole programs, from
+    /// the whole sub-steps' time per degree of freedom (s).
+    pub whole_estimate: Option<f64>,
+    /// That estimate less the region sub-steps' time (s).
+    pub time_saved: Option<f64>,
+    /// The region's counters.
+    pub stats: talus_pfem::RegionStats,
+}
+
+/// The three region columns of a series row: the region's free degrees of freedom, its
+/// yield cones and its re-solves (zeros without a region).
+pub(crate) fn region_columns(report: Option<&talus_pfem::StepReport>) -> [f64; 3] {
+    match report.and_then(|r| r.region) {
+        Some(r) => [r.dofs as f64, r.cones as f64, f64::from(r.resolves)],
+        None => [0.0; 3],
+    }
 }
 
 impl Summary {
@@ -175,6 +202,15 @@ impl Summary {
             failures: None,
             recession: None,
             front: None,
+            region: sim.params().region.map(|_| {
+                let st = *sim.region_stats();
+                RegionSummary {
+                    mean_active_fraction: st.mean_active_fraction(),
+                    whole_estimate: st.whole_estimate(),
+                    time_saved: st.time_saved(),
+                    stats: st,
+                }
+            }),
         }
     }
 }
@@ -322,6 +358,9 @@ pub const SERIES_COLUMNS: &[&str] = &[
     "contacts",
     "boundary_force_x",
     "boundary_force_y",
+    "region_dofs",
+    "region_cones",
+    "region_resolves",
 ];
 
 /// A ParaView frame of the simulation's current state, every particle field included.
@@ -399,6 +438,7 @@ impl StepSink {
             force[0],
             force[1],
         ]);
+        self.row.extend(region_columns(report));
         self.probe.record(sim, &mut self.row);
         self.output.row(&self.row)?;
         self.last_row_time = sim.time();

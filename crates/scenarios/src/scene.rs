@@ -397,6 +397,15 @@ pub struct EffectsParams {
     pub contact: Option<bool>,
     /// `"never"`, `"every-step"` or `{ every = n }` (n ≥ 1). Default `"never"`.
     pub remeshing: Remeshing,
+    /// Whether dynamic steps solve only an active region, checked by the out-of-balance
+    /// force on the particles it holds (talus_pfem::region; docs/active-region.md).
+    /// Default `false`.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub active_region: bool,
+    /// The `[effects.region]` table: the active region's parameters (talus_pfem's
+    /// `RegionParams`, each with its default). Only with `active_region = true`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub region: Option<talus_pfem::RegionParams>,
 }
 
 impl Default for EffectsParams {
@@ -407,6 +416,8 @@ impl Default for EffectsParams {
             plasticity: None,
             contact: None,
             remeshing: Remeshing::Never,
+            active_region: false,
+            region: None,
         }
     }
 }
@@ -950,6 +961,9 @@ impl Scene {
         }
         if let Some(t) = self.solver.pressure_tolerance {
             params.pressure_tolerance = t;
+        }
+        if self.effects.active_region {
+            params.region = Some(self.effects.region.unwrap_or_default());
         }
         Ok(params)
     }

@@ -223,6 +223,11 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
                     last,
                     end,
                 } => {
+                    // A phase change (motion starts or ends): the next step solves the
+                    // whole program, whatever its active region.
+                    if change.is_some() {
+                        sim.request_whole_step();
+                    }
                     self.debris.after_step(sim)?;
                     let event = StateEvent {
                         sim,

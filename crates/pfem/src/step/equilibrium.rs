@@ -21,6 +21,18 @@ pub(super) fn assemble(
     let input = plan.input;
     let (particles, cells, params) = (input.particles, input.cells, input.params);
     let equilibrium = layout.equilibrium;
+    // The internal force of the particles that keep σ_n outside the program, a known force
+    // on the rows it reaches (moved to the right-hand side).
+    let mut kept = vec![0.0; plan.n_rows];
+    if plan.frozen.iter().any(|&f| f) {
+        cells.for_each_internal_force_entry(|dof, col, w| {
+            let row = plan.row_of[dof];
+            let (k, comp) = (col / 3, col % 3);
+            if row != NONE && plan.frozen[k] {
+                kept[row] += w * particles.stress[k][comp];
+            }
+        });
+    }
     if let Some(sv) = layout.stress {
         let mut err = None;
         cells.for_each_internal_force_entry(|dof, col, w| {
@@ -70,6 +82,7 @@ pub(super) fn assemble(
             if let Some(f) = &old_internal {
                 rhs -= (1.0 - th1) / th1 * f[2 * k + d];
             }
+            rhs -= kept[row];
             b.add_rhs(equilibrium, row, rhs / plan.f_ref)?;
             if coordinates {
                 b.set_row_coordinates(equilibrium, row, particles.position[k])?;

@@ -139,10 +139,17 @@ pub struct StepInput<'a> {
     pub effects: &'a Effects,
     /// Δt, θ, gravity, scaling and solver settings.
     pub params: &'a StepParams,
-    /// Particles held in place in a quasi-static step (no equilibrium rows, Δu = 0), one flag
-    /// per particle, or empty for none. [`crate::Simulation`] holds the parts of the mesh that
-    /// nothing supports, which a quasi-static step cannot carry.
+    /// Particles held in place (no equilibrium rows, Δu = 0), one flag per particle, or empty
+    /// for none. [`crate::Simulation`] holds the parts of the mesh that nothing supports in a
+    /// quasi-static step, which it cannot carry, and in a dynamic step with an active region
+    /// ([`crate::region`]) every particle outside the region.
     pub held: &'a [bool],
+    /// The particles whose stress blocks enter the program, one flag per particle, or empty
+    /// for all. A particle that carries stress but is not listed keeps its stress σ_n: it
+    /// has no variables, and its internal force A_k B̄_kᵀ σ_n,k goes to the right-hand side of
+    /// the rows it reaches. [`crate::region`] lists the particles whose cell touches a
+    /// degree of freedom that is not held.
+    pub stress_nodes: &'a [bool],
     /// How the cones of non-associated materials (ψ < φ) are written. `None`: the Davis
     /// reduced strength, associated on φ*. `Some(σ̂m)`, one mean stress per particle (Pa,
     /// tension positive): the fixed-pressure cones of
@@ -202,6 +209,9 @@ pub struct StepLayout {
     pub tension_cutoffs: Option<ConBlock>,
     /// The stress variable index (in cells) of each particle, `usize::MAX` for none.
     pub cell_of: Vec<usize>,
+    /// Whether each particle carries stress but keeps σ_n outside the program
+    /// ([`StepInput::stress_nodes`]).
+    pub frozen: Vec<bool>,
     /// The equilibrium row of each degree of freedom, `usize::MAX` for none.
     pub row_of: Vec<usize>,
     /// The shear variable of each contact, `usize::MAX` for none.
@@ -242,6 +252,9 @@ struct Plan<'a> {
     /// The cell (stress block) of each particle, or [`NONE`].
     cell_of: Vec<usize>,
     n_cells: usize,
+    /// Whether each particle carries stress but keeps σ_n, outside the program
+    /// ([`StepInput::stress_nodes`]).
+    frozen: Vec<bool>,
     /// The equilibrium row of each degree of freedom, or [`NONE`].
     row_of: Vec<usize>,
     n_rows: usize,
@@ -270,27 +283,34 @@ impl<'a> Plan<'a> {
             effects,
             params,
             held,
+            stress_nodes,
             ..
         } = *input;
         let n = particles.len();
         let dynamic = effects.inertia == Inertia::Dynamic;
         let areas = cells.areas();
         let mut cell_of = vec![NONE; n];
+        let mut frozen = vec![false; n];
         let mut n_cells = 0;
         for k in 0..n {
             let density = materials[particles.material[k]].density();
             if carries_stress(areas[k], particles.mass[k], density) {
-                cell_of[k] = n_cells;
-                n_cells += 1;
+                if stress_nodes.get(k).copied().unwrap_or(true) {
+                    cell_of[k] = n_cells;
+                    n_cells += 1;
+                } else {
+                    frozen[k] = true;
+                }
             }
         }
         let mut row_of = vec![NONE; 2 * n];
         let mut n_rows = 0;
         for k in 0..n {
             // Quasi-static steps hold particles that carry no stress (in no triangle, or on
-            // a degenerate cell), and those asked to be.
-            let is_held = !dynamic && held.get(k).copied().unwrap_or(false);
-            let active = particles.mass[k] > 0.0 && (dynamic || cell_of[k] != NONE) && !is_held;
+            // a degenerate cell); every step holds those asked to be.
+            let is_held = held.get(k).copied().unwrap_or(false);
+            let stressed = cell_of[k] != NONE || frozen[k];
+            let active = particles.mass[k] > 0.0 && (dynamic || stressed) && !is_held;
             for d in 0..2 {
                 if active && !particles.fixed[k][d] {
                     row_of[2 * k + d] = n_rows;
@@ -322,6 +342,7 @@ impl<'a> Plan<'a> {
             dynamic,
             cell_of,
             n_cells,
+            frozen,
             row_of,
             n_rows,
             contacts,
@@ -367,6 +388,15 @@ fn check_input(input: &StepInput<'_>) -> Result<(), PfemError> {
             format!("one flag per particle: {} for {n}", input.held.len()),
         ));
     }
+    if !input.stress_nodes.is_empty() && input.stress_nodes.len() != n {
+        return Err(invalid(
+            "stress_nodes",
+            format!(
+                "one flag per particle: {} for {n}",
+                input.stress_nodes.len()
+            ),
+        ));
+    }
     if input.cells.n_nodes() != n {
         return Err(invalid(
             "cells",
@@ -410,6 +440,7 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
         yield_cones,
         tension_cutoffs,
         cell_of: Vec::new(),
+        frozen: Vec::new(),
         row_of: Vec::new(),
         shear_of: Vec::new(),
     };
@@ -423,6 +454,7 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
         problem,
         StepLayout {
             cell_of: plan.cell_of,
+            frozen: plan.frozen,
             row_of: plan.row_of,
             shear_of: plan.shear_of,
             ..layout
@@ -473,7 +505,16 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
             }
         }
     }
-    let mut stress = vec![[0.0; 3]; n];
+    // Particles outside the program keep σ_n.
+    let mut stress: Vec<[f64; 3]> = (0..n)
+        .map(|k| {
+            if layout.frozen[k] {
+                input.particles.stress[k]
+            } else {
+                [0.0; 3]
+            }
+        })
+        .collect();
     if let Some(sv) = layout.stress {
         let x = solution.primal(sv);
         for k in 0..n {

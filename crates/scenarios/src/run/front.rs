@@ -55,6 +55,9 @@ pub const FRONT_COLUMNS: &[&str] = &[
     "contacts",
     "base_penetration",
     "wall_time",
+    "region_dofs",
+    "region_cones",
+    "region_resolves",
 ];
 
 /// One landslide (dynamic phase) of a front run.
@@ -379,6 +382,7 @@ impl FrontSink<'_> {
             pen,
             self.wall.elapsed().as_secs_f64(),
         ]);
+        self.row.extend(crate::run::region_columns(report));
         self.output.row(&self.row)?;
         Ok(())
     }

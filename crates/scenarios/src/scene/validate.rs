@@ -179,6 +179,20 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
             "is on, but the scene has no [[boundaries]]",
         );
     }
+    if e.active_region && e.inertia == Inertia::QuasiStatic {
+        p.push(
+            "effects.active_region",
+            "is on, but the steps are quasi-static (the region is for dynamic steps)",
+        );
+    }
+    if e.region.is_some() && !e.active_region {
+        p.push("effects.region", "is set, but active_region is false");
+    }
+    for problem in e.region.unwrap_or_default().problems() {
+        if let talus_pfem::PfemError::InvalidInput { field, reason } = problem {
+            p.push(field, reason);
+        }
+    }
 
     // [[materials]]
     if scene.materials.is_empty() {

@@ -1,0 +1,352 @@
+//! The active region of dynamic steps (crate::region) against the whole program, on the hard
+//! cases of its acceptance: a block landing on a slab that has stood still for a second, a
+//! block creeping down a plane with a driving force below the balance tolerance, the energy
+//! of both, and a standing cut whose face is weakened as a weathering front would weaken it.
+//! Each case runs the same scene twice, with and without the region, and compares.
+
+mod common;
+
+use common::*;
+use talus_geometry::{Polygon, fill_polygon};
+use talus_pfem::{
+    ContactLaw, Inertia, Particles, RegionParams, Remeshing, RigidBoundary, Scaling, Simulation,
+};
+
+const DT: f64 = 0.01;
+
+/// The same simulation with the region on (default parameters).
+fn with_region(sim: &Simulation) -> Simulation {
+    let mut params = sim.params().clone();
+    params.region = Some(RegionParams::default());
+    Simulation::new(
+        sim.particles().clone(),
+        sim.materials().to_vec(),
+        sim.boundaries().to_vec(),
+        *sim.effects(),
+        params,
+    )
+    .unwrap()
+}
+
+/// The mechanical energy (J/m): kinetic, gravitational and elastic over the current cells.
+fn energy(sim: &Simulation) -> f64 {
+    let p = sim.particles();
+    let areas = sim.cells().areas();
+    let mut e = p.kinetic_energy();
+    for k in 0..p.len() {
+        e += p.mass[k] * G * p.position[k][1];
+        let c = sim.materials()[p.material[k]].elastic().compliance();
+        let s = p.stress[k];
+        let w: f64 = (0..3)
+            .map(|i| (0..3).map(|j| s[i] * c[i][j] * s[j]).sum::<f64>())
+            .sum();
+        e += 0.5 * w * areas[k];
+    }
+    e
+}
+
+/// The largest rise of the energy over one step of `history`.
+fn largest_rise(history: &[f64]) -> f64 {
+    history.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
+}
+
+/// The largest difference of two displacement fields over `which`, and the largest
+/// displacement of the first (m).
+fn displacement_difference(a: &Simulation, b: &Simulation, which: &[usize]) -> (f64, f64) {
+    let (ua, ub) = (&a.particles().displacement, &b.particles().displacement);
+    let mut diff = 0.0f64;
+    let mut size = 0.0f64;
+    for &k in which {
+        diff = diff.max((ua[k][0] - ub[k][0]).hypot(ua[k][1] - ub[k][1]));
+        size = size.max(ua[k][0].hypot(ua[k][1]));
+    }
+    (diff, size)
+}
+
+/// A slab 6 m × 1 m on a rough base (E = 10 MPa, elastic) and a 0.5 m block 5 m above it,
+/// remeshed every step: the block falls for a second and lands on the slab, which has stood
+/// still all that time.
+fn slab_and_block() -> (Simulation, usize) {
+    let slab = block_particles([0.0, 0.0], 6.0, 1.0, 0.0, 0.25);
+    let block = block_particles([2.75, 6.0], 0.5, 0.5, 0.0, 0.25);
+    let n_slab = slab.len();
+    let points: Vec<[f64; 2]> = slab
+        .position
+        .iter()
+        .chain(&block.position)
+        .copied()
+        .collect();
+    let n = points.len();
+    let particles = Particles::new(points, vec![0.25; n], vec![0; n], vec![0.0; n]).unwrap();
+    let mut e = effects(Inertia::Dynamic, true);
+    e.remeshing = Remeshing::EveryStep;
+    let base =
+        RigidBoundary::new("base", vec![[-5.0, 0.0], [11.0, 0.0]], ContactLaw::Rough).unwrap();
+    // The friction fixed point stops within 10⁻³ h by default, 2.5·10⁻⁴ m here, and two
+    // runs from states 10⁻⁶ m apart may stop at iterates that far apart: more than the 1%
+    // bar of the slab's millimetres. Both runs converge it much further.
+    let mut p = params(DT, Scaling::for_body(1.0, 2000.0, G, 0.0));
+    p.slip_tolerance = 1e-7;
+    p.friction_iterations = 60;
+    let mut sim =
+        Simulation::new(particles, vec![elastic(2000.0, 1e7, 0.3)], vec![base], e, p).unwrap();
+    sim.geostatic_start().unwrap();
+    (sim, n_slab)
+}
+
+/// The slab's mean vertical displacement under the block (its top within 0.5 m of the
+/// block's axis), m.
+fn settlement(sim: &Simulation, slab: &[usize], top: &[[f64; 2]]) -> f64 {
+    let under: Vec<usize> = slab
+        .iter()
+        .copied()
+        .filter(|&k| (top[k][0] - 3.0).abs() < 0.5 && top[k][1] > 0.9)
+        .collect();
+    let u = &sim.particles().displacement;
+    under.iter().map(|&k| u[k][1]).sum::<f64>() / under.len() as f64
+}
+
+/// The slab's response to the block landing matches the whole program's: its settlement
+/// under the block within 1% at every step after the landing. The region holds the still
+/// slab while the block falls and wakes it where the block lands, and neither run creates
+/// energy. The largest difference of a single particle's displacement is reported, with that
+/// of a second whole-program run from positions moved by 10⁻⁶ m: the landing amplifies such
+/// differences (the Delaunay mesh of a lattice has co-circular quadrilaterals whose diagonal
+/// a micrometre decides), and the region's held slab differs from the whole program's, which
+/// settles by 7.6·10⁻⁷ m in that second, by that much before the landing.
+#[test]
+fn a_block_landing_on_a_still_slab_wakes_it_where_it_lands() {
+    let (mut whole, n_slab) = slab_and_block();
+    let mut region = with_region(&whole);
+    region.geostatic_start().unwrap();
+    let mut perturbed = {
+        let (sim, _) = slab_and_block();
+        let mut particles = sim.particles().clone();
+        for (k, x) in particles.position.iter_mut().enumerate().take(n_slab) {
+            x[0] += 1e-6 * ((k as f64) * 0.618_034).fract();
+        }
+        let mut s = Simulation::new(
+            particles,
+            sim.materials().to_vec(),
+            sim.boundaries().to_vec(),
+            *sim.effects(),
+            sim.params().clone(),
+        )
+        .unwrap();
+        s.geostatic_start().unwrap();
+        s
+    };
+    let slab: Vec<usize> = (0..n_slab).collect();
+    let top = whole.particles().position.clone();
+    let (mut e_whole, mut e_region) = (vec![energy(&whole)], vec![energy(&region)]);
+    let (mut worst, mut worst_particle, mut worst_perturbed) = (0.0f64, 0.0f64, 0.0f64);
+    let mut woken_under_block = false;
+    let mut held_far = false;
+    for step in 0..160 {
+        whole.step().unwrap();
+        perturbed.step().unwrap();
+        let report = region.step().unwrap();
+        e_whole.push(energy(&whole));
+        e_region.push(energy(&region));
+        let (sw, sr) = (
+            settlement(&whole, &slab, &top),
+            settlement(&region, &slab, &top),
+        );
+        if sw.abs() > 1e-4 {
+            worst = worst.max((sr - sw).abs() / sw.abs());
+        }
+        let (diff, size) = displacement_difference(&whole, &region, &slab);
+        let (diff_p, _) = displacement_difference(&whole, &perturbed, &slab);
+        if size > 1e-4 {
+            worst_particle = worst_particle.max(diff / size);
+            worst_perturbed = worst_perturbed.max(diff_p / size);
+        }
+        let r = report
+            .region
+            .expect("a dynamic step with a region reports it");
+        // While the block is in the air the slab is held: the region is the block's.
+        if step > 30 && step < 90 && !r.whole {
+            held_far |= r.dofs < 40;
+        }
+        // The slab's top under the block moves in the region run once the block is there.
+        let p = region.particles();
+        woken_under_block |= slab.iter().any(|&k| {
+            (p.position[k][0] - 3.0).abs() < 0.5
+                && p.position[k][1] > 0.9
+                && p.displacement[k][1] < -1e-5
+        });
+    }
+    let stats = *region.region_stats();
+    eprintln!(
+        "landing: settlement under the block differs by at most {worst:.3e} of the whole \
+         program's; a particle's displacement by {worst_particle:.3e} of the largest (a \
+         whole run from positions 10⁻⁶ m apart: {worst_perturbed:.3e}); {stats:?}; mean \
+         active fraction {:?}",
+        stats.mean_active_fraction()
+    );
+    assert!(
+        held_far,
+        "the still slab was never held while the block fell"
+    );
+    assert!(
+        woken_under_block,
+        "the slab did not move where the block landed"
+    );
+    assert!(
+        worst <= 0.01,
+        "the settlement under the block differs from the whole program's by {worst} of it"
+    );
+    let scale = e_whole[0].abs();
+    for (label, e) in [("whole", &e_whole), ("region", &e_region)] {
+        let rise = largest_rise(e);
+        assert!(
+            rise <= 1e-4 * scale,
+            "{label}: the energy rose by {rise} J/m in a step (of {scale} J/m)"
+        );
+    }
+}
+
+/// A block on a plane whose slope exceeds its friction angle so little that the driving
+/// force is 0.5% of its weight, below the region's balance tolerance (1%): it creeps, and
+/// the region never freezes it. Its slide matches the whole program's within 1% at every
+/// step from 1 mm on, and it never stops.
+#[test]
+fn a_block_creeping_below_the_balance_tolerance_is_never_frozen() {
+    // sin β − cos β tan 20° = 0.005.
+    let t = 20f64.to_radians().tan();
+    let target = 0.005;
+    let beta = {
+        let (mut lo, mut hi) = (15f64.to_radians(), 30f64.to_radians());
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if mid.sin() - mid.cos() * t < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let beta_deg = beta.to_degrees();
+    let mut whole = sliding_block(beta_deg, 0.0, 0.25, DT, 1e8);
+    let mut region = with_region(&whole);
+    let start = whole.particles().centre_of_mass();
+    let mut worst = 0.0f64;
+    let mut last = 0.0;
+    for _ in 0..120 {
+        whole.step().unwrap();
+        region.step().unwrap();
+        let (sw, sr) = (
+            slide_distance(&whole, start, beta_deg),
+            slide_distance(&region, start, beta_deg),
+        );
+        if sw > 1e-3 {
+            worst = worst.max((sr - sw).abs() / sw);
+        }
+        assert!(
+            sr > last,
+            "the block stopped at {sr} m (whole program: {sw} m)"
+        );
+        last = sr;
+    }
+    eprintln!(
+        "creep: slide {last:.4e} m, worst relative difference {worst:.3e}; {:?}",
+        region.region_stats()
+    );
+    assert!(
+        worst <= 0.01,
+        "the slide differs by {worst} of the whole program's"
+    );
+}
+
+/// A 4 m cut of strong rock (c = 200 kPa, φ = 30°) standing on a rough base stands still;
+/// then the 1.5 m behind its face and below its top lose their cohesion (c = 1 kPa), as a
+/// front would weaken them. The region wakes where the weakened face fails: the particles
+/// that move more than 1 cm in the whole program are the ones that do with the region, and
+/// the displacements of the face agree within 1% of the largest.
+#[test]
+fn a_standing_cut_weakened_at_its_face_wakes_where_it_fails() {
+    let (h, w) = (4.0, 10.0);
+    let polygon = Polygon::new(vec![[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]).unwrap();
+    let cloud = fill_polygon(&polygon, 0.5).unwrap();
+    let n = cloud.points.len();
+    let c0 = 200e3;
+    let particles = Particles::new(
+        cloud.points.clone(),
+        cloud.spacing.clone(),
+        vec![0; n],
+        vec![c0; n],
+    )
+    .unwrap();
+    let mut e = effects(Inertia::Dynamic, true);
+    e.plasticity = true;
+    e.remeshing = Remeshing::WhenMoved;
+    let base =
+        RigidBoundary::new("base", vec![[-20.0, 0.0], [30.0, 0.0]], ContactLaw::Rough).unwrap();
+    let back =
+        RigidBoundary::new("back", vec![[w, -1.0], [w, 10.0]], ContactLaw::Frictionless).unwrap();
+    let mut whole = Simulation::with_known_boundary(
+        particles,
+        vec![mohr_coulomb(2000.0, 1e8, 0.3, c0, 30.0)],
+        vec![base, back],
+        e,
+        params(DT, Scaling::for_body(h, 2000.0, G, c0)),
+        &cloud.boundary_edges,
+    )
+    .unwrap();
+    whole.geostatic_start().unwrap();
+    let mut params = whole.params().clone();
+    params.region = Some(RegionParams::default());
+    let mut region = Simulation::with_known_boundary(
+        whole.particles().clone(),
+        whole.materials().to_vec(),
+        whole.boundaries().to_vec(),
+        *whole.effects(),
+        params,
+        &cloud.boundary_edges,
+    )
+    .unwrap();
+    region.geostatic_start().unwrap();
+    let weakened: Vec<usize> = (0..n)
+        .filter(|&k| cloud.points[k][0] < 1.5 || cloud.points[k][1] > h - 1.5)
+        .collect();
+    let mut first_dofs = None;
+    for step in 0..60 {
+        if step == 10 {
+            for sim in [&mut whole, &mut region] {
+                for &k in &weakened {
+                    sim.particles_mut().cohesion[k] = 1e3;
+                }
+            }
+        }
+        whole.step().unwrap();
+        let report = region.step().unwrap();
+        if step == 10 {
+            first_dofs = report.region.map(|r| r.dofs);
+        }
+    }
+    let moved = |sim: &Simulation| -> Vec<usize> {
+        let u = &sim.particles().displacement;
+        (0..n).filter(|&k| u[k][0].hypot(u[k][1]) > 0.01).collect()
+    };
+    let all: Vec<usize> = (0..n).collect();
+    let (diff, size) = displacement_difference(&whole, &region, &all);
+    eprintln!(
+        "cut: {} moved (whole) / {} (region), the weakened step's region {first_dofs:?} \
+         dofs, largest displacement {size:.3e} m, difference {diff:.3e} m; {:?}",
+        moved(&whole).len(),
+        moved(&region).len(),
+        region.region_stats()
+    );
+    assert!(size > 0.01, "the weakened face did not fail ({size} m)");
+    assert!(
+        first_dofs.is_some_and(|d| d >= weakened.len()),
+        "the weakened particles were not woken: {first_dofs:?} dofs for {}",
+        weakened.len()
+    );
+    assert_eq!(moved(&whole), moved(&region), "the failed masses differ");
+    assert!(
+        diff <= 0.01 * size,
+        "the displacements differ by {diff} m of {size} m"
+    );
+}
