@@ -405,3 +405,42 @@ fn a_scene_that_needs_more_memory_than_allowed_is_refused() {
     assert!(needs.memory > 20 << 30, "{needs:?}");
     assert_eq!(fine.resource_refusals(&needs, &limits(16 << 30)).len(), 1);
 }
+
+#[test]
+fn active_region_parameters_are_validated_by_field() {
+    let remeshing = "remeshing = \"never\"";
+    let on = with(
+        &sliding_block(),
+        remeshing,
+        &format!("{remeshing}\nactive_region = true"),
+    );
+    // The switch alone is a valid scene, and so is its table with valid values.
+    assert!(Scene::check_toml_str(&on).is_ok());
+    let valid = with(
+        &sliding_block(),
+        remeshing,
+        &format!("{remeshing}\nactive_region = true\n\n[effects.region]\nrings = 3\nwhole_every = 10"),
+    );
+    assert!(Scene::check_toml_str(&valid).is_ok());
+    let bad = with(
+        &sliding_block(),
+        remeshing,
+        &format!(
+            "{remeshing}\nactive_region = true\n\n[effects.region]\nspeed = -1.0\n\
+             yield_ratio = 1.5\nbalance_tolerance = 0.0\nwhole_every = 0"
+        ),
+    );
+    refused(&bad, "effects.region.speed", "non-negative");
+    refused(&bad, "effects.region.yield_ratio", "(0, 1]");
+    refused(&bad, "effects.region.balance_tolerance", "positive");
+    refused(&bad, "effects.region.whole_every", "at least 1");
+    // Parameters without the switch, and the switch on quasi-static steps.
+    let off = with(
+        &sliding_block(),
+        remeshing,
+        &format!("{remeshing}\n\n[effects.region]\nrings = 3"),
+    );
+    refused(&off, "effects.region", "active_region is false");
+    let quasi = with(&on, "inertia = \"dynamic\"", "inertia = \"quasi-static\"");
+    refused(&quasi, "effects.active_region", "quasi-static");
+}
