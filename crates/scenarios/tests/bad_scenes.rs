@@ -419,7 +419,9 @@ fn active_region_parameters_are_validated_by_field() {
     let valid = with(
         &sliding_block(),
         remeshing,
-        &format!("{remeshing}\nactive_region = true\n\n[effects.region]\nrings = 3\nwhole_every = 10"),
+        &format!(
+            "{remeshing}\nactive_region = true\n\n[effects.region]\nrings = 3\nwhole_every = 10"
+        ),
     );
     assert!(Scene::check_toml_str(&valid).is_ok());
     let bad = with(
