@@ -96,8 +96,8 @@ fn every_fixture_parses_and_builds() {
     let files = fixture_files();
     assert_eq!(
         files.len(),
-        16,
-        "six sliding blocks, three uniformly weathering cliffs, five under a weathering front, \
+        17,
+        "six sliding blocks, three uniformly weathering cliffs, six under a weathering front, \
          the block run-out and the default: {files:?}"
     );
     for path in files {
