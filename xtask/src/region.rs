@@ -15,7 +15,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use talus_scenarios::output::read_csv;
-use talus_scenarios::run::{RunOptions, run};
+use talus_scenarios::run::{Existing, RunOptions, run};
 use talus_scenarios::scene::{Scene, WeatheringSpec};
 
 /// `region-bench` options.
@@ -127,6 +127,8 @@ fn one_run(scene: &Scene, on: bool, dir: &Path) -> Result<RegionRun> {
     let mut scene = scene.clone();
     scene.effects.active_region = on;
     let mut options = RunOptions::new(dir);
+    // A bench case replaces its own earlier run.
+    options.existing = Existing::Replace;
     options.progress = false;
     options.frames = false;
     options.plots = false;
