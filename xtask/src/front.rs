@@ -425,7 +425,7 @@ pub fn cases(root: &Path, quick: bool, coarse: bool) -> Result<Vec<FrontSpec>> {
 /// The scene's κ.
 fn time_scale(scene: &Scene) -> Result<f64> {
     match &scene.weathering {
-        Some(WeatheringSpec::Front { time_scale, .. }) => Ok(*time_scale),
+        Some(WeatheringSpec::Front { time_scale, .. }) => Ok(time_scale.unwrap_or(1.0)),
         _ => bail!("{}: not a front-weathering scene", scene.info.name),
     }
 }
@@ -434,7 +434,7 @@ fn time_scale(scene: &Scene) -> Result<f64> {
 fn with_time_scale(base: &Scene, k: f64) -> Result<Scene> {
     let mut scene = base.clone();
     match scene.weathering.as_mut() {
-        Some(WeatheringSpec::Front { time_scale, .. }) => *time_scale = k,
+        Some(WeatheringSpec::Front { time_scale, .. }) => *time_scale = Some(k),
         _ => bail!("{}: not a front-weathering scene", base.info.name),
     }
     scene.info.name = format!("{}-k{}", base.info.name, kappa_label(k));
@@ -620,6 +620,7 @@ struct FrontRecord {
     weathering_time: f64,
     #[serde(deserialize_with = "nan_if_null")]
     dynamic_time: f64,
+    #[serde(alias = "landslides")]
     motions: Vec<serde_json::Value>,
     #[serde(default)]
     final_max_speed: Option<f64>,

@@ -10,7 +10,8 @@
 //! cliff is quasi-static, real time runs κ times faster than simulated time,
 //! t_real = κ t_sim (eq. 23). As soon as any particle moves dynamically, weathering stops and
 //! κ = 1 until the motion has died out; then κ is restored ([`ClockMode::Paused`]; with
-//! [`ClockMode::Continuous`] t_real = κ t_sim throughout). [`FrontClock`] keeps the two
+//! [`ClockMode::Continuous`] t_real = κ t_sim throughout; [`ClockMode::Event`] is the limit
+//! κ → 0, quasi-static states advancing the front between landslides). [`FrontClock`] keeps the two
 //! times and the phase; "moving" and "at rest again" are decided by [`MotionThresholds`]:
 //! the motion starts when the fastest particle exceeds `start_speed`, and ends when every
 //! particle has stayed below `stop_speed` for `quiet_time` of simulated time. Which particles
@@ -137,6 +138,14 @@ pub enum ClockMode {
     /// section 7 amount to (e.g. 199.8 years at t_sim = 6.3 s with κ = 10⁹, after several
     /// landslides).
     Continuous,
+    /// The limit κ → 0, an event-driven onset: while the cliff stands, the weathering phase
+    /// is a sequence of quasi-static states that advance the front and take no simulated
+    /// time; the first state with no admissible solution, or whose crest index passes the
+    /// threshold, is bracketed in the front's depth by bisection, and the dynamic phase
+    /// starts from the last admissible state with the front just past it
+    /// ([`crate::campaign::Search::Event`]). Dynamic phases are as with [`ClockMode::Paused`].
+    /// No κ enters: [`FrontParams::time_scale`] is 1.
+    Event,
 }
 
 /// The parameters of front weathering with time scaling.
@@ -144,7 +153,8 @@ pub enum ClockMode {
 pub struct FrontParams {
     /// v_front and W_D (eqs. 21-22).
     pub front: WeatheringFront,
-    /// The speed-up ratio κ = t_real / t_sim of the weathering phases (eq. 23), ≥ 1.
+    /// The speed-up ratio κ = t_real / t_sim of the weathering phases (eq. 23), ≥ 1; 1 for
+    /// [`ClockMode::Event`], which steps no weathering phase in time.
     pub time_scale: f64,
     /// What counts as moving.
     pub motion: MotionThresholds,
@@ -165,6 +175,20 @@ impl FrontParams {
                 name,
                 format!(
                     "the speed-up ratio κ must be at least 1 and finite, got {}",
+                    self.time_scale
+                ),
+            ));
+        }
+        if self.clock == ClockMode::Event && self.time_scale != 1.0 {
+            let name = if prefix.is_empty() {
+                "time_scale".to_string()
+            } else {
+                format!("{prefix}.time_scale")
+            };
+            return Err(invalid(
+                name,
+                format!(
+                    "the event clock is the limit κ → 0 and takes no κ, got {}",
                     self.time_scale
                 ),
             ));
@@ -241,19 +265,45 @@ impl FrontClock {
     }
 
     /// Advances the real time over a step of simulated time `dt` (s): by κ dt while
-    /// weathering (eq. 23), by dt during a dynamic phase ([`ClockMode::Paused`]) or κ dt
-    /// ([`ClockMode::Continuous`]).
+    /// weathering (eq. 23), by dt during a dynamic phase ([`ClockMode::Paused`],
+    /// [`ClockMode::Event`]) or κ dt ([`ClockMode::Continuous`]).
     pub fn advance(&mut self, dt: f64) {
         match (self.phase, self.params.clock) {
             (Phase::Weathering, _) => {
                 self.t_real += self.params.time_scale * dt;
                 self.weathering_time += dt;
             }
-            (Phase::Dynamic, ClockMode::Paused) => self.t_real += dt,
+            (Phase::Dynamic, ClockMode::Paused | ClockMode::Event) => self.t_real += dt,
             (Phase::Dynamic, ClockMode::Continuous) => {
                 self.t_real += self.params.time_scale * dt;
             }
         }
+    }
+
+    /// Sets the real time to `t_real` (s), in a weathering phase: the event clock's
+    /// quasi-static states take the front to their depth without simulated time passing.
+    /// The real time never runs back: an earlier `t_real` is an error.
+    pub fn set_real_time(&mut self, t_real: f64) -> Result<(), PfemError> {
+        if !(t_real >= self.t_real && t_real.is_finite()) {
+            return Err(invalid(
+                "t_real",
+                format!(
+                    "the real time runs forwards: {t_real} s after {} s",
+                    self.t_real
+                ),
+            ));
+        }
+        self.t_real = t_real;
+        Ok(())
+    }
+
+    /// Starts a dynamic phase now, whatever the speeds: the event clock's onset, found by
+    /// its search rather than seen in the motion. Its end is seen as on the paused clock.
+    pub fn start_motion(&mut self) -> PhaseChange {
+        self.phase = Phase::Dynamic;
+        self.quiet_for = 0.0;
+        self.motions += 1;
+        PhaseChange::MotionStarted
     }
 
     /// Looks at the state after a step of simulated time `dt` whose fastest particle moves
@@ -525,6 +575,48 @@ mod tests {
         // Only the quasi-static step counts as weathering time.
         assert_eq!(c.weathering_time(), 0.01);
         assert_eq!(c.motions(), 1);
+    }
+
+    #[test]
+    fn the_event_clock_is_set_by_its_states_and_paused_in_motion() {
+        let front = WeatheringFront::new(1e-3, 2.0).unwrap();
+        let params = FrontParams {
+            front,
+            time_scale: 1.0,
+            motion: MotionThresholds::default(),
+            clock: ClockMode::Event,
+        };
+        let mut c = FrontClock::new(params).unwrap();
+        c.set_real_time(500.0).unwrap();
+        assert!((c.front_depth() - 0.5).abs() < 1e-15);
+        assert_eq!(c.phase(), Phase::Weathering);
+        assert!(
+            c.set_real_time(499.0)
+                .unwrap_err()
+                .to_string()
+                .contains("t_real")
+        );
+        assert_eq!(c.start_motion(), PhaseChange::MotionStarted);
+        assert_eq!((c.phase(), c.motions()), (Phase::Dynamic, 1));
+        c.advance(0.01);
+        assert_eq!(
+            c.real_time(),
+            500.01,
+            "Δt of real time in motion, as paused"
+        );
+        // The motion ends as on the paused clock: 0.2 s below the stop speed.
+        let ends = (0..20)
+            .filter_map(|_| c.observe(0.0, 0.01))
+            .collect::<Vec<_>>();
+        assert_eq!(ends, [PhaseChange::MotionEnded]);
+        // A κ other than 1 is refused by name.
+        let e = FrontParams {
+            time_scale: 1e10,
+            ..params
+        }
+        .validate("weathering")
+        .unwrap_err();
+        assert!(e.to_string().contains("weathering.time_scale"), "{e}");
     }
 
     #[test]

@@ -301,7 +301,7 @@ pub fn recession(
         end: match end {
             End::MaxFailures => RecessionEnd::MaxFailures,
             End::Stable => RecessionEnd::Stable,
-            End::Exhausted | End::Steps => RecessionEnd::Exhausted,
+            End::Exhausted | End::Steps | End::Level | End::Sink => RecessionEnd::Exhausted,
         },
         final_cohesion: s.level,
         states: s.total_states,

@@ -349,6 +349,21 @@ impl Simulation {
         Ok(report)
     }
 
+    /// One quasi-static state from the current one (equilibrium under the current loads and
+    /// strengths, no inertia, free particles held), the scene's inertia restored after it:
+    /// the particles are left at rest and the clock where it was, as a state between
+    /// dynamic phases takes no simulated time (the event clock of a weathering front).
+    pub fn quasi_static_state(&mut self) -> Result<StepReport, PfemError> {
+        let (inertia, time) = (self.effects.inertia, self.time);
+        self.effects.inertia = crate::effects::Inertia::QuasiStatic;
+        let report = self.step();
+        self.effects.inertia = inertia;
+        self.time = time;
+        let report = report?;
+        self.set_at_rest();
+        Ok(report)
+    }
+
     /// Sets every particle's velocity to zero: the state of a body at rest, e.g. after the
     /// quasi-static geostatic state that starts a dynamic run (the velocity that state's
     /// elastic settling leaves, Δu/Δt with a Δt that only labels the state, is not a motion).

@@ -216,6 +216,9 @@ pub struct Deposit {
     pub scree_top: f64,
     /// The exposed free face of the undisturbed zone above the scree, if there is one.
     pub face: Option<LineFit>,
+    /// The exposed free-face points between the scree top and the crest, before the trim
+    /// (0: no exposed undisturbed face is left, or there is no crest).
+    pub face_exposed_points: usize,
     /// The face of the undisturbed zone in the upper half of the cliff, exposed or under
     /// debris, if there is one.
     pub rock_face: Option<LineFit>,
@@ -476,6 +479,7 @@ pub fn analyse(
     let scree_top = y_high - input.base_level;
 
     // The free face: the leftmost exposed rock boundary in y-bins, scree top to crest.
+    let mut face_exposed_points = 0;
     let face = crest.and_then(|c| {
         let mut leftmost_face: BTreeMap<i64, usize> = BTreeMap::new();
         let mut leftmost_meshed: BTreeMap<i64, f64> = BTreeMap::new();
@@ -491,10 +495,14 @@ pub fn analyse(
             }
         }
         let trim = TRIM_FRACTION * (c[1] - y_high);
-        let points: Vec<Point> = leftmost_face
+        let exposed: Vec<Point> = leftmost_face
             .iter()
             .filter(|&(b, &i)| leftmost_meshed[b] >= pos[i][0] - h)
             .map(|(_, &i)| pos[i])
+            .collect();
+        face_exposed_points = exposed.len();
+        let points: Vec<Point> = exposed
+            .into_iter()
             .filter(|p| p[1] >= y_high + trim && p[1] <= c[1] - trim)
             .collect();
         fit_line(&points, h)
@@ -588,6 +596,7 @@ pub fn analyse(
         scree,
         scree_top,
         face,
+        face_exposed_points,
         rock_face,
         crest,
         crest_retreat,

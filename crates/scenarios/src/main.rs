@@ -273,9 +273,13 @@ fn describe(scene: &Scene, needs: &Resources, limits: Limits) -> String {
             let clock = match clock {
                 talus_scenarios::pfem::front::ClockMode::Paused => "paused while anything moves",
                 talus_scenarios::pfem::front::ClockMode::Continuous => "never paused",
+                talus_scenarios::pfem::front::ClockMode::Event => {
+                    "event-driven onsets, the limit κ → 0"
+                }
             };
+            let kappa = time_scale.map_or(String::new(), |k| format!(" with κ = {k:e}"));
             format!(
-                "weathering front with κ = {time_scale:e} ({clock}), debris kept, Δt = {} s for {} s",
+                "weathering front{kappa} ({clock}), debris kept, Δt = {} s for {} s at most",
                 scene.time.dt, scene.time.duration
             )
         }

@@ -11,6 +11,7 @@ use talus_pfem::{PfemError, Simulation};
 use crate::output::{FieldData, Frame, LinePlot, OutputError, Series, Style, write_svg};
 use crate::reference::SlidingBlockReference;
 
+mod evolution;
 mod front;
 mod output;
 mod plots;
@@ -19,9 +20,12 @@ mod recession;
 use output::RunOutput;
 
 use crate::scene::{Benchmark, Scene, SceneError};
+pub use evolution::{
+    DriftSummary, FACE_EXPOSED_RATIO, FaceJudgement, UNDISTURBED_DRIFT_BAR, UNEXPLAINED_DRIFT_BAR,
+};
 pub use front::{
-    BalanceSummary, CostSummary, DISPLACED_RATIO, FRONT_COLUMNS, FrontSummary, MotionSummary,
-    SNAPSHOT_TIMES, SnapshotSummary,
+    BalanceSummary, CostSummary, DEFAULT_ONSET_STEP, DEFAULT_ONSET_TOLERANCE, DISPLACED_RATIO,
+    FRONT_COLUMNS, FrontSummary, MotionSummary, OnsetSummary, SNAPSHOT_TIMES, SnapshotSummary,
 };
 pub use recession::{
     FailureSummary, RECESSION_COLUMNS, RecessionSummary, ReferenceComparison, outline,

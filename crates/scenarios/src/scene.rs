@@ -172,8 +172,10 @@ pub enum WeatheringSpec {
         /// The width W_D of the partially weathered zone (m), positive (paper: 2 m). Required.
         width: f64,
         /// The speed-up ratio κ = t_real / t_sim of the quasi-static phases (eq. 23), at least
-        /// 1 (paper: 0.5, 1.0 and 1.58 × 10¹⁰). Required.
-        time_scale: f64,
+        /// 1 (paper: 0.5, 1.0 and 1.58 × 10¹⁰). Required on the paused and continuous
+        /// clocks; refused on the event clock, which takes none (the limit κ → 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        time_scale: Option<f64>,
         /// The initially exposed surfaces that weather, each a polyline with the material on
         /// its right (e.g. up the face, then inland along the top). A particle's depth is its
         /// initial position's distance below the nearest one. Required, at least one.
@@ -196,10 +198,30 @@ pub enum WeatheringSpec {
         #[serde(default)]
         start_area: f64,
         /// `"paused"` (weathering stops while anything moves, as the paper's section 6
-        /// describes) or `"continuous"` (t_real = κ t_sim throughout, as the real times the
-        /// paper reports amount to). Default `"paused"`.
+        /// describes), `"continuous"` (t_real = κ t_sim throughout, as the real times the
+        /// paper reports amount to) or `"event"` (the limit κ → 0: quasi-static states
+        /// advance the front between landslides, each onset bracketed by bisection).
+        /// Default `"paused"`.
         #[serde(default, deserialize_with = "de_clock")]
         clock: talus_pfem::front::ClockMode,
+        /// The event clock's step in the front's depth between quasi-static states (m),
+        /// positive. Default 0.25 (W_D / 8 for the paper's front). Event clock only.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        onset_step: Option<f64>,
+        /// The event clock's bracket of an onset in the front's depth (m), positive. Default
+        /// 0.01. Event clock only.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        onset_tolerance: Option<f64>,
+        /// How far the run goes, in weathering progress: a WF/H to reach, or `"end"`, the end
+        /// of the cliff's evolution (the free face buried by its scree and the deposit at
+        /// rest), capped at `until_cap`. `[time] duration` then caps the simulated time.
+        /// Required on the event clock; without it the run lasts `[time] duration`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        until: Option<Until>,
+        /// The WF/H at which a run to `until = "end"` stops if its evolution has not ended by
+        /// then, positive. Required with `"end"`, refused otherwise.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        until_cap: Option<f64>,
     },
 }
 
@@ -222,6 +244,24 @@ impl WeatheringSpec {
         } = self
         else {
             return Ok(None);
+        };
+        let time_scale = match (clock, time_scale) {
+            (talus_pfem::front::ClockMode::Event, None) => 1.0,
+            (talus_pfem::front::ClockMode::Event, Some(k)) => {
+                return Err(SceneError::invalid(
+                    "weathering.time_scale",
+                    format!(
+                        "the event clock is the limit κ → 0 and takes no κ: remove it (got {k})"
+                    ),
+                ));
+            }
+            (_, Some(k)) => *k,
+            (_, None) => {
+                return Err(SceneError::invalid(
+                    "weathering.time_scale",
+                    "is required on the paused and continuous clocks (κ, at least 1)",
+                ));
+            }
         };
         let (speed, field) = match (front_speed, front_speed_per_year) {
             (Some(v), None) => (*v, "weathering.front_speed"),
@@ -246,7 +286,7 @@ impl WeatheringSpec {
         })?;
         let params = talus_pfem::front::FrontParams {
             front,
-            time_scale: *time_scale,
+            time_scale,
             motion: talus_pfem::front::MotionThresholds {
                 start_speed: *start_speed,
                 stop_speed: *stop_speed,
@@ -262,6 +302,56 @@ impl WeatheringSpec {
             other => SceneError::invalid("weathering", other.to_string()),
         })?;
         Ok(Some(params))
+    }
+}
+
+/// How far a front run goes (`[weathering] until`), in weathering progress.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Until {
+    /// Until the front's depth over the cliff height, WF/H, reaches this.
+    WfOverH(f64),
+    /// Until the end of the cliff's evolution: the free face buried by its scree (the
+    /// scree's top within one spacing of the crest's level, or no exposed undisturbed face
+    /// left) and the deposit at rest; capped at `until_cap`.
+    End,
+}
+
+impl Serialize for Until {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Until::WfOverH(x) => s.serialize_f64(*x),
+            Until::End => s.serialize_str("end"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Until {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Until;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a WF/H (a number) or \"end\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, x: f64) -> Result<Until, E> {
+                Ok(Until::WfOverH(x))
+            }
+            fn visit_i64<E: serde::de::Error>(self, x: i64) -> Result<Until, E> {
+                Ok(Until::WfOverH(x as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, x: u64) -> Result<Until, E> {
+                Ok(Until::WfOverH(x as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Until, E> {
+                match v {
+                    "end" => Ok(Until::End),
+                    _ => Err(E::custom(format_args!(
+                        "until must be a WF/H (a number) or \"end\", got {v:?}"
+                    ))),
+                }
+            }
+        }
+        d.deserialize_any(V)
     }
 }
 
@@ -1039,8 +1129,9 @@ fn de_clock<'de, D: Deserializer<'de>>(
     match v.as_str() {
         "paused" => Ok(talus_pfem::front::ClockMode::Paused),
         "continuous" => Ok(talus_pfem::front::ClockMode::Continuous),
+        "event" => Ok(talus_pfem::front::ClockMode::Event),
         _ => Err(serde::de::Error::custom(format_args!(
-            "clock must be \"paused\" or \"continuous\", got {v:?}"
+            "clock must be \"paused\", \"continuous\" or \"event\", got {v:?}"
         ))),
     }
 }

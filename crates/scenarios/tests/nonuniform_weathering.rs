@@ -1,7 +1,9 @@
 //! The paper's cliff under a weathering front (section 6) through the scene files and `run`:
-//! a coarse, short run checked for conservation, the time scaling and the penetration of the
-//! base, with an insta snapshot of its rounded summary. The fine-mesh runs of 16 s (about an
-//! hour each) are the bench suite's (`cargo xtask bench-suite`).
+//! coarse, short runs on the continuous and the paused clocks checked for conservation, the
+//! time scaling, the penetration of the base, the run length in weathering progress and the
+//! measurements at a landslide's end, with insta snapshots of their rounded summaries. The
+//! runs of the fixtures to the end of the cliff's evolution take hours and are the bench
+//! suite's (`cargo xtask bench-suite`).
 
 use std::path::PathBuf;
 
@@ -106,8 +108,8 @@ fn the_coarse_short_run_conserves_mass_keeps_the_clock_and_matches_its_snapshot(
     assert!((f.final_front_depth - f.front_speed * t_real).abs() <= 1e-9 * f.final_front_depth);
     assert!((f.front_speed * SECONDS_PER_YEAR - 0.01).abs() < 1e-15);
 
-    assert!(!f.motions.is_empty(), "no landslide in {t} s");
-    let m = &f.motions[0];
+    assert!(!f.landslides.is_empty(), "no landslide in {t} s");
+    let m = &f.landslides[0];
     assert!(m.max_speed > 0.5, "{m:?}");
 
     let rounded = format!(
@@ -151,7 +153,7 @@ fn with_the_paused_clock_a_landslide_stops_the_front() {
     assert!(f.dynamic_time > 0.0, "{f:?}");
     let t_real = f.time_scale * f.weathering_time + f.dynamic_time;
     assert!((f.final_real_time - t_real).abs() <= 1e-9 * t_real);
-    assert!(!f.motions.is_empty(), "no landslide in {t} s");
+    assert!(!f.landslides.is_empty(), "no landslide in {t} s");
     let wf = series.column("wf_over_h").unwrap();
     let phase = series.column("phase").unwrap();
     let first_dynamic = phase.iter().position(|&p| p == 1.0).unwrap();
@@ -177,11 +179,79 @@ fn before_the_first_landslide_the_cliff_is_at_rest() {
     let scene = Scene::from_toml_str(&text).unwrap();
     let (summary, series) = run_scene("at-rest", &scene);
     let f = front(&summary);
-    assert!(f.motions.is_empty(), "{:?}", f.motions);
+    assert!(f.landslides.is_empty(), "{:?}", f.landslides);
     let last = |c: &str| *series.column(c).unwrap().last().unwrap();
     assert_eq!(f.final_body_max_speed, last("body_max_speed"));
     assert!(f.final_body_max_speed < 0.05, "{f:?}");
     assert!(f.final_at_rest, "{f:?}");
     // No frame time after 0 within 0.3 s.
     assert!(f.snapshots.is_empty(), "{:?}", f.snapshots);
+}
+
+/// The paused clock to WF/H = 0.08, a run length in weathering progress: the first landslide
+/// runs out and comes to rest, its end is measured (deposit, free face, drift bars), and the
+/// run stops once the front has reached the WF/H, within one step of it.
+#[test]
+fn the_coarse_short_paused_run_ends_at_its_wf_and_matches_its_snapshot() {
+    let name = "nonuniform-weathering-coarse-short-paused";
+    let scene = Scene::from_file(fixture(name)).unwrap();
+    let (summary, series) = run_scene(name, &scene);
+    let f = front(&summary);
+    check_balance(f);
+    assert_eq!(f.end, "until", "{f:?}");
+    assert_eq!(f.until_wf_over_h, Some(0.08));
+    // One weathering step moves the front by κ v_front Δt.
+    let step = f.time_scale * f.front_speed * summary.dt / f.height;
+    assert!(
+        f.final_wf_over_h >= 0.08 && f.final_wf_over_h < 0.08 + step,
+        "{} (a step {step})",
+        f.final_wf_over_h
+    );
+    let wf = series.column("wf_over_h").unwrap();
+    assert!(wf[..wf.len() - 1].iter().all(|&w| w < 0.08 * (1.0 - 1e-12)));
+    // The first landslide ended at rest, and its end was measured.
+    let m = f.landslides.first().expect("a landslide");
+    let e = m.end_state.as_ref().expect("the first landslide ended");
+    assert_eq!(m.end, Some(e.time));
+    assert!(e.at_rest && !e.dynamic, "{e:?}");
+    assert_eq!(m.crest_retreat_after, e.crest_retreat_ratio);
+    // The drift bars: the undisturbed zone against its particles' m/ρ, and the body's change
+    // less the debris's bulking, which add up to the balance at the end.
+    let d = &f.final_state.drift;
+    let b = &f.balance;
+    assert!((d.area_change - (b.area[1] - b.area[0])).abs() < 1e-9 * b.area[0]);
+    assert!(d.undisturbed_nominal_area > 0.5 * b.area[0], "{d:?}");
+    assert!(f.final_state.at_rest, "{:?}", f.final_state);
+    // No WF/H of a snapshot (0.1, 0.2, …) was reached.
+    assert!(f.snapshots.is_empty(), "{:?}", f.snapshots);
+    let deposit = e.deposit.as_ref().map_or_else(
+        || format!("no deposit ({})", e.deposit_error.as_deref().unwrap_or("-")),
+        |d| {
+            format!(
+                "scree {:.1}° ({} points), top {:.1} m, bulking {:.3}",
+                d.scree_angle_deg, d.scree_points, d.scree_top, d.bulking
+            )
+        },
+    );
+    let rounded = format!(
+        "{} particles; end {}: t = {:.2} s, WF/H = {:.4}, CR/H = {}; {} landslide(s), the \
+         first from t = {:.2} s (WF/H = {:.4}) to {:.2} s, CR/H after {}; at its end: {deposit}, \
+         buried {}; undisturbed drift {:.4}, unexplained {:.4}",
+        b.particles[1],
+        f.end,
+        summary.simulated_time,
+        f.final_wf_over_h,
+        f.final_crest_retreat_ratio
+            .map_or("-".to_string(), |c| format!("{c:.3}")),
+        f.landslides.len(),
+        m.start,
+        m.wf_over_h,
+        e.time,
+        m.crest_retreat_after
+            .map_or("-".to_string(), |c| format!("{c:.3}")),
+        e.buried,
+        e.drift.undisturbed_drift,
+        e.drift.unexplained_drift,
+    );
+    insta::assert_snapshot!("coarse_short_paused", rounded);
 }

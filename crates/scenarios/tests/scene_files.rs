@@ -96,8 +96,9 @@ fn every_fixture_parses_and_builds() {
     let files = fixture_files();
     assert_eq!(
         files.len(),
-        16,
-        "six sliding blocks, three uniformly weathering cliffs, five under a weathering front, \
+        23,
+        "six sliding blocks, three uniformly weathering cliffs, twelve under a weathering front \
+         (six paused and event runs to the end, four on the paper's times, two short ones), \
          the block run-out and the default: {files:?}"
     );
     for path in files {
@@ -862,9 +863,10 @@ polygon = [[40.0, 40.0], [44.0, 40.0], [44.0, 44.0], [40.0, 44.0]]
 
 #[test]
 fn bad_front_weathering_values_are_refused_naming_the_field() {
-    let text =
-        std::fs::read_to_string(fixtures().join("nonuniform-weathering-coarse-k1.00e10.toml"))
-            .unwrap();
+    let text = std::fs::read_to_string(
+        fixtures().join("nonuniform-weathering-paper-times-coarse-k1.00e10.toml"),
+    )
+    .unwrap();
     let scene = Scene::from_toml_str(&text).unwrap();
     // The fixture's front reaches the run's parameters: 0.01 m/yr in m/s, W_D, κ and the
     // default motion thresholds.
@@ -1000,4 +1002,80 @@ fn bad_front_weathering_values_are_refused_naming_the_field() {
         let e = refused(&bad);
         assert!(e.contains(field), "{field}: {e}");
     }
+}
+
+#[test]
+fn the_event_clock_and_the_run_length_are_validated_naming_the_field() {
+    let text = std::fs::read_to_string(fixtures().join("nonuniform-weathering-coarse-event.toml"))
+        .unwrap();
+    let scene = Scene::from_toml_str(&text).unwrap();
+    let params = scene
+        .weathering
+        .as_ref()
+        .unwrap()
+        .front_params()
+        .unwrap()
+        .unwrap();
+    assert_eq!(params.clock, talus_scenarios::pfem::front::ClockMode::Event);
+    assert_eq!(params.time_scale, 1.0, "no κ on the event clock");
+    let Some(talus_scenarios::scene::WeatheringSpec::Front {
+        until, until_cap, ..
+    }) = &scene.weathering
+    else {
+        panic!("a front scene");
+    };
+    assert_eq!(*until, Some(talus_scenarios::scene::Until::End));
+    assert_eq!(*until_cap, Some(1.2));
+    let with = |from: &str, to: &str| {
+        assert!(text.contains(from), "the fixture has no {from:?}");
+        text.replacen(from, to, 1)
+    };
+    let paused = with(
+        "clock = \"event\"",
+        "clock = \"paused\"\ntime_scale = 1.0e10",
+    );
+    let cases = [
+        (
+            with(
+                "clock = \"event\"",
+                "clock = \"event\"\ntime_scale = 1.0e10",
+            ),
+            "weathering.time_scale",
+        ),
+        (
+            with("clock = \"event\"", "clock = \"paused\""),
+            "weathering.time_scale",
+        ),
+        (
+            paused.replacen("onset_step = 0.25", "", 1),
+            "weathering.onset_tolerance",
+        ),
+        (
+            with("onset_step = 0.25", "onset_step = 0.0"),
+            "weathering.onset_step",
+        ),
+        (
+            with("onset_tolerance = 0.01", "onset_tolerance = 0.5"),
+            "weathering.onset_tolerance",
+        ),
+        (with("until = \"end\"", ""), "weathering.until"),
+        (with("until = \"end\"", "until = \"ever\""), "until"),
+        (with("until = \"end\"", "until = -0.5"), "weathering.until"),
+        (with("until_cap = 1.2", ""), "weathering.until_cap"),
+        (
+            with("until_cap = 1.2", "until_cap = 0.0"),
+            "weathering.until_cap",
+        ),
+        (
+            with("until = \"end\"", "until = 0.4"),
+            "weathering.until_cap",
+        ),
+    ];
+    for (bad, field) in cases {
+        let e = refused(&bad);
+        assert!(e.contains(field), "{field}: {e}");
+    }
+    // A WF/H to reach, without a cap, is a run length of its own.
+    let to_wf = with("until = \"end\"", "until = 0.4").replacen("until_cap = 1.2", "", 1);
+    assert!(Scene::from_toml_str(&to_wf).is_ok());
 }

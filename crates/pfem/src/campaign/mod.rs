@@ -15,8 +15,10 @@
 //!
 //! Which states are solved is the [`Search`] strategy's choice: one time step after another
 //! ([`Search::Steps`], the dynamic runs and the front of paper section 6), one quasi-static
-//! state per strength decrement ([`Search::Stepping`], paper section 5), or a bisection of
-//! the strength between standing and failing ([`Search::Bisection`]).
+//! state per strength decrement ([`Search::Stepping`], paper section 5), a bisection of
+//! the strength between standing and failing ([`Search::Bisection`]), or the event clock of
+//! a weathering front, quasi-static states between landslides with each onset bracketed
+//! ([`Search::Event`]).
 //!
 //! The loop's own bookkeeping is the [`CampaignState`], plain data: the counters of the
 //! search under way, the failures so far, and the work done on trials the run dropped
@@ -34,6 +36,7 @@ mod weathering;
 pub(crate) use debris::uniform_spacing;
 pub use debris::{Debris, Keep, Remove, Resurface, reseeded};
 pub use failure::{CrestIndex, FailureDetector, Inadmissibility, Judgement};
+use search::EventSearch;
 pub use search::Search;
 pub use sink::{Failure, Onset, Sink, StateEvent};
 pub use weathering::{Front, NoWeathering, UniformWeathering, Weathering, yield_onset_cohesion};
@@ -57,6 +60,10 @@ pub enum End {
     Stable,
     /// Nothing is left to measure a failure on, or the failed mass would be the whole body.
     Exhausted,
+    /// The weathering reached the search's final level ([`Search::Event`]).
+    Level,
+    /// The sink ended the campaign: a goal it watches was reached ([`Sink::finished`]).
+    Sink,
 }
 
 /// An error that stopped a campaign: the simulation's, or the sink's.
@@ -213,6 +220,20 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
                 Search::Bisection { tolerance, floor } => {
                     self.next_bisection(sim, tolerance, floor, sink)?
                 }
+                Search::Event {
+                    increment,
+                    tolerance,
+                    until,
+                    count,
+                } => {
+                    let search = EventSearch {
+                        increment,
+                        tolerance,
+                        until,
+                        count,
+                    };
+                    self.next_event(sim, search, sink)?
+                }
             };
             // Phases 4-5: debris and events.
             match next {
@@ -237,6 +258,9 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
                         .map_err(CampaignError::Sink)?;
                     if let Some(end) = end {
                         return Ok(self.finish(end));
+                    }
+                    if sink.finished() {
+                        return Ok(self.finish(End::Sink));
                     }
                 }
                 Next::Failed(found) => {

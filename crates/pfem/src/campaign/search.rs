@@ -41,6 +41,27 @@ pub enum Search {
         /// The bottom of the first bracket (Pa): if the body stands there, the campaign ends.
         floor: f64,
     },
+    /// The event clock of a weathering front, the limit κ → 0 ([`crate::front::ClockMode::Event`]).
+    /// While the body stands, a weathering phase is a sequence of quasi-static states that
+    /// raise the level (the front's real time) by `increment`, taking no simulated time;
+    /// the first state of the phase re-equilibrates the body at the level it stands at.
+    /// The first state that fails (no admissible state, or the detector's index past its
+    /// threshold) is bracketed by bisection to `tolerance`, every trial one state from the
+    /// last kept state on a clone, as [`Search::Bisection`] brackets c. The motion then
+    /// starts from the highest level that stood (its state), the weathering written at the
+    /// top of the bracket, just past it: time steps of Δt until the weathering sees the
+    /// motion end, and a new weathering phase.
+    Event {
+        /// The rise of the level between quasi-static states, > 0 (s of real time for a
+        /// front: the step in its depth over v_front).
+        increment: f64,
+        /// The width of the final bracket of an onset, > 0 (same units).
+        tolerance: f64,
+        /// The campaign ends at this level ([`End::Level`]).
+        until: f64,
+        /// The campaign ends after this many time steps of motion ([`End::Steps`]).
+        count: u64,
+    },
 }
 
 /// A trial's verdict: the state stood (with the detector's index), or a failure.
@@ -395,6 +416,208 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
             }
         }
     }
+}
+
+impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
+    /// One quasi-static state at `level` from `sim` (on `sim` itself): weathers, solves and
+    /// judges.
+    fn quasi_static_trial(
+        &mut self,
+        sim: &mut Simulation,
+        level: f64,
+    ) -> Result<Verdict, crate::PfemError> {
+        self.weathering.weather_to(sim, level)?;
+        let result = sim.quasi_static_state();
+        self.judge(sim, result)
+    }
+
+    /// [`Search::Event`]: a time step of the motion under way, the first state of a
+    /// weathering phase, the next quasi-static state, or an onset bracketed.
+    pub(super) fn next_event<K: Sink<W>>(
+        &mut self,
+        sim: &mut Simulation,
+        search: EventSearch,
+        sink: &mut K,
+    ) -> Result<Next, CampaignError<K::Error>> {
+        if self.weathering.in_motion() {
+            return self.next_motion_step(sim, search.count);
+        }
+        let first = self.state.first;
+        self.state.first = false;
+        let level = if first {
+            self.weathering.level()
+        } else {
+            self.state.next_level.min(search.until)
+        };
+        let base_level = if first { level } else { self.state.level };
+        let before = sim.clone();
+        self.state.states += 1;
+        let verdict = self.quasi_static_trial(sim, level)?;
+        match verdict {
+            Verdict::Stood { report, index } => {
+                self.weathering.keep_level(level)?;
+                let next = level + search.increment;
+                if !(next > level) {
+                    return Err(crate::error::invalid(
+                        "search.increment",
+                        format!("{:e} does not raise the level {level:e}", search.increment),
+                    )
+                    .into());
+                }
+                let s = &mut self.state;
+                s.level = level;
+                s.next_level = next;
+                Ok(Next::Kept {
+                    report,
+                    failure_index: index,
+                    change: None,
+                    last: false,
+                    end: (level >= search.until).then_some(End::Level),
+                })
+            }
+            Verdict::Failed {
+                criterion,
+                index,
+                stood,
+            } => {
+                self.emit_dropped(sink, sim, index, true)?;
+                // The trial was made on the run's state: the bracket's trials start from the
+                // state before it. A failing state that stood is the candidate (its work is
+                // dropped with it); the work of one that left no state is dropped now.
+                let failing = stood.then(|| sim.clone());
+                if !stood {
+                    self.drop_work(sim, &before);
+                }
+                *sim = before;
+                let fail = Candidate {
+                    level,
+                    failing,
+                    criterion,
+                };
+                let found = self.bracket_onset(sim, base_level, fail, search.tolerance, sink)?;
+                Ok(Next::Failed(Box::new(found)))
+            }
+        }
+    }
+
+    /// A time step of the motion under way, the weathering advanced over it (by Δt of real
+    /// time, as on the paused clock); the search ends with the motion.
+    fn next_motion_step<E>(
+        &mut self,
+        sim: &mut Simulation,
+        count: u64,
+    ) -> Result<Next, CampaignError<E>> {
+        if self.state.steps >= count {
+            return Ok(Next::End(End::Steps));
+        }
+        let dt = sim.params().step.dt;
+        self.weathering.advance(sim, dt)?;
+        let report = sim.step()?;
+        self.state.steps += 1;
+        let change = self.weathering.observe(sim, dt);
+        if change == Some(crate::front::PhaseChange::MotionEnded) {
+            // A new weathering phase: the detector takes its reference afresh.
+            let s = &mut self.state;
+            s.searching = false;
+            s.total_states += s.states;
+            s.total_skipped += s.skipped;
+            s.states = 0;
+            s.skipped = 0;
+        }
+        let last = self.state.steps >= count;
+        Ok(Next::Kept {
+            report,
+            failure_index: None,
+            change,
+            last,
+            end: last.then_some(End::Steps),
+        })
+    }
+
+    /// Brackets an onset between `stand` (the level of `base`, which stood) and `fail.level`
+    /// to `tolerance`, every trial one quasi-static state from `base` on a clone. The onset
+    /// is the highest state that stood (`base` itself if no trial did), the weathering
+    /// written at the top of the bracket and a motion started there; its mechanism is the
+    /// failing state's displacement from `base`, or, where no state exists, the first
+    /// motion step's from the onset.
+    fn bracket_onset<K: Sink<W>>(
+        &mut self,
+        base: &Simulation,
+        mut stand: f64,
+        mut fail: Candidate,
+        tolerance: f64,
+        sink: &mut K,
+    ) -> Result<Found, CampaignError<K::Error>> {
+        let mut standing: Option<Simulation> = None;
+        while fail.level - stand > tolerance {
+            let Some(mid) = midpoint_between(stand, fail.level) else {
+                break;
+            };
+            let mut t = base.clone();
+            self.state.states += 1;
+            match self.quasi_static_trial(&mut t, mid)? {
+                Verdict::Stood { index, .. } => {
+                    self.emit_dropped(sink, &t, index, false)?;
+                    if let Some(old) = standing.replace(t) {
+                        self.drop_work(&old, base);
+                    }
+                    stand = mid;
+                }
+                Verdict::Failed {
+                    criterion,
+                    index,
+                    stood,
+                } => {
+                    self.emit_dropped(sink, &t, index, true)?;
+                    if let Some(old) = &fail.failing {
+                        self.drop_work(old, base);
+                    }
+                    if !stood {
+                        self.drop_work(&t, base);
+                    }
+                    fail = Candidate {
+                        level: mid,
+                        failing: stood.then_some(t),
+                        criterion,
+                    };
+                }
+            }
+        }
+        let mut onset = standing.unwrap_or_else(|| base.clone());
+        self.weathering.start_motion(&mut onset, fail.level)?;
+        let (mechanism, plastic_increment) = match fail.failing {
+            Some(f) => {
+                self.drop_work(&f, base);
+                let p = (f.particles(), base.particles());
+                let mechanism = p.0.position.iter().zip(&p.1.position);
+                let mechanism = mechanism.map(|(x, y)| [x[0] - y[0], x[1] - y[1]]).collect();
+                let plastic = p.0.plastic_strain.iter().zip(&p.1.plastic_strain);
+                (mechanism, plastic.map(|(a, b)| a - b).collect())
+            }
+            None => {
+                let (mechanism, work) = collapse_mechanism(&onset)?;
+                self.state.extra_work = self.state.extra_work.plus(&work);
+                let n = mechanism.len();
+                (mechanism, vec![0.0; n])
+            }
+        };
+        Ok(Found {
+            sim: onset,
+            level: fail.level,
+            criterion: fail.criterion,
+            mechanism,
+            plastic_increment,
+        })
+    }
+}
+
+/// The parameters of [`Search::Event`], for its strategy.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct EventSearch {
+    pub increment: f64,
+    pub tolerance: f64,
+    pub until: f64,
+    pub count: u64,
 }
 
 /// A bisection trial that stood: its state, report and index.

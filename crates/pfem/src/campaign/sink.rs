@@ -41,6 +41,13 @@ pub trait Sink<W: ?Sized> {
     fn removed(&mut self, _failure: &Failure, _sim: &Simulation) -> Result<(), Self::Error> {
         Ok(())
     }
+
+    /// Whether the campaign ends after the state the sink last took (a goal it watches:
+    /// a weathering progress, the end of a cliff's evolution). Asked after each state the
+    /// run keeps.
+    fn finished(&mut self) -> bool {
+        false
+    }
 }
 
 /// A sink that takes every event and keeps nothing.

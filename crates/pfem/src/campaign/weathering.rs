@@ -30,6 +30,33 @@ pub trait Weathering {
     fn elastic_above(&self, _sim: &Simulation) -> f64 {
         f64::NEG_INFINITY
     }
+
+    /// The level the weathering stands at (the event search starts each weathering phase
+    /// there). 0 for a part without a level of its own.
+    fn level(&self) -> f64 {
+        0.0
+    }
+
+    /// The state at `level` is one the run keeps: the part takes that level as its own
+    /// (the event search's quasi-static states). A part without a level ignores it.
+    fn keep_level(&mut self, _level: f64) -> Result<(), PfemError> {
+        Ok(())
+    }
+
+    /// Whether a motion is under way: the event search then takes time steps until the
+    /// part sees it end.
+    fn in_motion(&self) -> bool {
+        false
+    }
+
+    /// Writes the strengths at `level` onto `sim` and starts a motion there: the onset the
+    /// event search found. A part without motions refuses.
+    fn start_motion(&mut self, _sim: &mut Simulation, _level: f64) -> Result<(), PfemError> {
+        Err(crate::error::invalid(
+            "weathering",
+            "this weathering has no motions: the event search needs a front",
+        ))
+    }
 }
 
 /// No weathering: the strengths stay as they are.
@@ -152,5 +179,26 @@ impl Weathering for Front {
     fn weather_to(&mut self, sim: &mut Simulation, level: f64) -> Result<(), PfemError> {
         let front = self.clock.params().front;
         self.weathering.apply(sim, &front, level)
+    }
+
+    /// The clock's real time (s).
+    fn level(&self) -> f64 {
+        self.clock.real_time()
+    }
+
+    /// The clock moves on to the real time `level` (s).
+    fn keep_level(&mut self, level: f64) -> Result<(), PfemError> {
+        self.clock.set_real_time(level)
+    }
+
+    fn in_motion(&self) -> bool {
+        self.clock.phase() == Phase::Dynamic
+    }
+
+    /// The clock moves on to `level` and a dynamic phase begins there.
+    fn start_motion(&mut self, sim: &mut Simulation, level: f64) -> Result<(), PfemError> {
+        self.clock.set_real_time(level)?;
+        self.clock.start_motion();
+        self.weather_to(sim, level)
     }
 }

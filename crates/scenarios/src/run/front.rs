@@ -1,28 +1,40 @@
 //! Running a front-weathering scene: transport-limited cliff recession (paper section 6,
 //! figs. 11-14).
 //!
-//! The cliff starts from its geostatic state. Each step of Δt the [`FrontClock`] advances the
-//! real time (κ Δt while weathering; during a landslide Δt, or κ Δt with a continuous clock),
-//! the front damages the particles (eqs. 21-22), and one dynamic step is solved; the debris
-//! stays, flows and piles up at the toe. The series has one row per step. At the paper's
-//! snapshot times the deposit is measured (into the summary) and the profile and damage
-//! plotted; the summary holds the crest retreat against the front's depth, the landslides,
-//! the final deposit against the Fisher-Lehmann model, the mass and area balance and the
-//! run's cost.
+//! The cliff starts from its geostatic state. On the paused and continuous clocks, each step
+//! of Δt the [`FrontClock`] advances the real time (κ Δt while weathering; during a
+//! landslide Δt, or κ Δt with a continuous clock), the front damages the particles
+//! (eqs. 21-22), and one dynamic step is solved. On the event clock (the limit κ → 0,
+//! [`Search::Event`]) quasi-static states advance the front while the cliff stands, each
+//! onset is bracketed in the front's depth, and the landslides are stepped as on the paused
+//! clock. The debris stays, flows and piles up at the toe. The series has one row per state
+//! the run keeps.
+//!
+//! A run lasts `[time] duration`, or, with `[weathering] until`, until the front reaches a
+//! WF/H or the cliff's evolution ends (the free face buried, the deposit at rest;
+//! [`super::evolution`]), the duration then capping the simulated time. The deposit is
+//! measured at each landslide's end, at the paper's frame times (continuous clock) or at
+//! WF/H = 0.1, 0.2, … (paused and event clocks), and at the end; the summary holds the crest
+//! retreat against the front's depth, the landslides, the final deposit against the
+//! Fisher-Lehmann model, the drift bars, the mass and area balance and the run's cost.
 
 use std::path::Path;
 use std::time::Instant;
 
 use serde::Serialize;
-use talus_pfem::campaign::{Campaign, CampaignError, Front, Keep, Search, Sink, StateEvent};
-use talus_pfem::front::{FrontClock, FrontParams, FrontWeathering, Phase, PhaseChange};
+use talus_pfem::campaign::{
+    Campaign, CampaignError, CampaignState, CrestIndex, End, Failure, FailureDetector, Front,
+    Inadmissibility, Keep, Search, Sink, StateEvent,
+};
+use talus_pfem::front::{ClockMode, FrontClock, FrontParams, FrontWeathering, Phase, PhaseChange};
 use talus_pfem::geometry::Polyline;
-use talus_pfem::reduction::{crest, undisturbed_crest};
+use talus_pfem::reduction::{FailureCriterion, crest, undisturbed_crest};
 use talus_pfem::{PfemError, Simulation, StepReport};
 
+use super::evolution::{DriftSummary, FaceJudgement, buried, drift, free_face};
 use super::{RunError, RunOptions, RunOutput, Summary};
 use crate::output::{FieldPlot, LinePlot, Series, Style, write_field_svg, write_svg};
-use crate::scene::{Scene, WeatheringSpec};
+use crate::scene::{Scene, Until, WeatheringSpec};
 
 /// The simulated times (s) of the paper's figs. 12 and 13, at which a front run writes its
 /// profile and damage plots (those within the run's duration, and the final state).
@@ -72,6 +84,25 @@ pub struct MotionSummary {
     pub crest_retreat_after: Option<f64>,
     /// The fastest speed of a particle of the body (in some triangle) during it (m/s).
     pub max_speed: f64,
+    /// The onset the event clock found (absent on the other clocks, whose landslides start
+    /// when the body moves faster than the start speed).
+    pub onset: Option<OnsetSummary>,
+    /// The state and the deposit when the motion ended (absent if it had not).
+    pub end_state: Option<SnapshotSummary>,
+}
+
+/// The onset of a landslide on the event clock: what failed, and the search that found it.
+#[derive(Debug, Clone, Serialize)]
+pub struct OnsetSummary {
+    /// `"no-admissible-state"`, `"displacement"` (the crest index reached its threshold) or
+    /// `"mesh-inverted"`.
+    pub criterion: String,
+    /// The crest index reached, for the displacement criterion.
+    pub failure_index: Option<f64>,
+    /// Quasi-static states solved in the weathering phase before it, trials included.
+    pub states: u64,
+    /// Particles of the failed mass (those that move with the mechanism).
+    pub failed_particles: usize,
 }
 
 /// The mass and area balance of a front run.
@@ -127,12 +158,13 @@ pub struct CostSummary {
     pub solver_fallbacks: u64,
 }
 
-/// The state at one of the paper's frame times (figs. 12-14), measured as the final deposit
-/// is: the bars on the face and the scree can be read at the frames before the scree has
-/// buried the face, as well as at the end.
+/// A state measured as the final deposit is: at one of the paper's frame times or WF/H
+/// (figs. 12-14), at a landslide's end, or at the end of the run. The bars on the face and
+/// the scree can be read before the scree has buried the face, as well as at the end.
 #[derive(Debug, Clone, Serialize)]
 pub struct SnapshotSummary {
-    /// The simulated time (s): one of [`SNAPSHOT_TIMES`] after 0.
+    /// The simulated time (s): for a frame of the continuous clock, one of
+    /// [`SNAPSHOT_TIMES`] after 0.
     pub time: f64,
     /// Whether a landslide was running (`true`) or the front weathering (`false`).
     pub dynamic: bool,
@@ -149,6 +181,16 @@ pub struct SnapshotSummary {
     pub deposit: Option<crate::deposit::DepositSummary>,
     /// Why the deposit could not be analysed (before the first landslide: no debris).
     pub deposit_error: Option<String>,
+    /// The free face's exposed height, crest to scree top (m; absent without a deposit or a
+    /// crest).
+    pub exposed_face_height: Option<f64>,
+    /// The free face judged where exposed over 0.2 H (absent otherwise).
+    pub face: Option<FaceJudgement>,
+    /// Whether the free face is buried (the scree's top within one spacing of the crest's
+    /// level, or no exposed undisturbed face left).
+    pub buried: bool,
+    /// The two drift bars.
+    pub drift: DriftSummary,
 }
 
 /// The front part of `summary.json`.
@@ -183,8 +225,24 @@ pub struct FrontSummary {
     pub weathering_time: f64,
     /// Simulated time in dynamic phases (s).
     pub dynamic_time: f64,
-    /// The landslides.
-    pub motions: Vec<MotionSummary>,
+    /// The event clock's step in the front's depth between quasi-static states and its
+    /// onsets' bracket (m; absent on the other clocks).
+    pub onset_step: Option<f64>,
+    /// The event clock's bracket of an onset (m).
+    pub onset_tolerance: Option<f64>,
+    /// The WF/H the run was to reach (`until`, or `until_cap` for a run to the end).
+    pub until_wf_over_h: Option<f64>,
+    /// Whether the run was to go to the end of the evolution (`until = "end"`).
+    pub to_end: bool,
+    /// How the run ended: `"end-of-evolution"`, `"until"` (its WF/H reached), `"cap"` (a run
+    /// to the end reached its cap), `"duration"` (`[time] duration` reached), `"exhausted"`
+    /// (nothing left to measure a failure on) or `"stopped"` (a step failed).
+    pub end: String,
+    /// The landslides, each with its state at its end.
+    pub landslides: Vec<MotionSummary>,
+    /// Whether the free face was parallel to the original within 10° at every landslide end
+    /// where it was exposed over 0.2 H (absent if it never was).
+    pub face_parallel_at_every_end: Option<bool>,
     /// The largest speed of any particle at the end (m/s): whether the final deposit is at
     /// rest, which a scree angle measured on it assumes.
     pub final_max_speed: f64,
@@ -205,6 +263,9 @@ pub struct FrontSummary {
     pub deposit: Option<crate::deposit::DepositSummary>,
     /// Why the deposit could not be analysed.
     pub deposit_error: Option<String>,
+    /// The final state measured as a landslide's end is: the deposit, at rest or not, the
+    /// free face, whether it is buried, and the drift bars.
+    pub final_state: SnapshotSummary,
     /// Mass and area.
     pub balance: BalanceSummary,
     /// The cost.
@@ -222,6 +283,8 @@ struct Tracker {
     motions: Vec<MotionSummary>,
     snapshots: Vec<SnapshotSummary>,
     output_time: f64,
+    /// Trials solved and dropped by the event clock's search (no row of the series).
+    trials: u64,
 }
 
 /// The largest speed of a particle of the body (m/s): of the particles in some triangle of
@@ -291,14 +354,14 @@ struct FrontGeometry {
     hi: f64,
     /// The cliff height H (m).
     height: f64,
-    /// The smallest spacing of the scene's bodies (m).
-    spacing: f64,
     /// Particles within this distance (m) of the top level are on it.
     tolerance: f64,
     /// The initial crest (m).
     crest0: [f64; 2],
     /// The particles' mean spacing (m).
     mean_spacing: f64,
+    /// v_front (m/s of real time).
+    front_speed: f64,
 }
 
 impl FrontGeometry {
@@ -321,6 +384,79 @@ impl FrontGeometry {
     ) -> Result<crate::deposit::Deposit, crate::deposit::DepositError> {
         deposit_of(sim, self.height, self.lo, self.crest0[0], self.mean_spacing)
     }
+
+    /// The state of `sim` measured: its deposit, free face and drift bars, whether the face
+    /// is buried; `stop_speed` decides whether it is at rest, `area0` is the body's area at
+    /// the start.
+    fn measure(
+        &self,
+        sim: &Simulation,
+        clock: &FrontClock,
+        area0: f64,
+    ) -> (
+        SnapshotSummary,
+        Result<crate::deposit::Deposit, crate::deposit::DepositError>,
+    ) {
+        let vmax = body_max_speed(sim);
+        let deposit = self.deposit(sim);
+        let (exposed_face_height, face) = match &deposit {
+            Ok(d) => free_face(d, self.lo),
+            Err(_) => (None, None),
+        };
+        let state = SnapshotSummary {
+            time: sim.time(),
+            dynamic: clock.phase() == Phase::Dynamic,
+            wf_over_h: clock.front_depth() / self.height,
+            crest_retreat_ratio: self.crest_ratio(sim),
+            body_max_speed: vmax,
+            at_rest: vmax < clock.params().motion.stop_speed,
+            deposit: deposit.as_ref().ok().map(|d| d.summary()),
+            deposit_error: deposit.as_ref().err().map(|e| e.to_string()),
+            exposed_face_height,
+            face,
+            buried: buried(&deposit, self.lo, self.mean_spacing),
+            drift: drift(sim, DISPLACED_RATIO * self.height, area0),
+        };
+        (state, deposit)
+    }
+}
+
+/// When a front run ends, besides `[time] duration`: a WF/H, and whether at the end of the
+/// evolution.
+#[derive(Debug, Clone, Copy)]
+struct Goal {
+    /// The WF/H to reach (`until`, or the cap of a run to the end).
+    until: Option<f64>,
+    /// Whether the run ends with the evolution (`until = "end"`).
+    to_end: bool,
+}
+
+impl Goal {
+    /// The goal of a front scene's `[weathering]`.
+    fn of(scene: &Scene) -> Self {
+        match &scene.weathering {
+            Some(WeatheringSpec::Front {
+                until, until_cap, ..
+            }) => match until {
+                Some(Until::WfOverH(x)) => Goal {
+                    until: Some(*x),
+                    to_end: false,
+                },
+                Some(Until::End) => Goal {
+                    until: *until_cap,
+                    to_end: true,
+                },
+                None => Goal {
+                    until: None,
+                    to_end: false,
+                },
+            },
+            _ => Goal {
+                until: None,
+                to_end: false,
+            },
+        }
+    }
 }
 
 /// The outputs of a front run as its campaign goes: the series, frames, snapshots, progress
@@ -332,12 +468,24 @@ struct FrontSink<'a> {
     output: RunOutput,
     row: Vec<f64>,
     eps: f64,
+    /// The continuous clock's frame times (s), or, on the other clocks, empty: their
+    /// snapshots are at WF/H = 0.1, 0.2, ….
     snapshots: Vec<f64>,
     next_snapshot: usize,
+    /// Whether the snapshots are at WF/H = 0.1, 0.2, … (paused and event clocks).
+    by_wf: bool,
+    /// The next WF/H of a snapshot.
+    next_wf_snapshot: f64,
     step: u64,
     max_speed_in_motion: f64,
     tracker: Tracker,
+    goal: Goal,
+    /// Why the sink ends the run, once it does.
+    finished: Option<&'static str>,
 }
+
+/// The WF/H between two snapshots on the paused and event clocks.
+const WF_SNAPSHOT_STEP: f64 = 0.1;
 
 impl FrontSink<'_> {
     /// One row of the series.
@@ -383,7 +531,9 @@ impl FrontSink<'_> {
         Ok(())
     }
 
-    /// The landslides: a phase change after a step whose body's fastest speed is `vmax`.
+    /// The landslides: a phase change after a step whose body's fastest speed is `vmax`. At
+    /// a landslide's end the state is measured, and a run to the end stops once the free
+    /// face is buried.
     fn track_motion(
         &mut self,
         sim: &Simulation,
@@ -391,30 +541,36 @@ impl FrontSink<'_> {
         change: Option<PhaseChange>,
         vmax: f64,
     ) {
-        let motions = &mut self.tracker.motions;
         match change {
             Some(PhaseChange::MotionStarted) => {
                 self.max_speed_in_motion = vmax;
-                motions.push(MotionSummary {
+                self.tracker.motions.push(MotionSummary {
                     start: sim.time(),
                     end: None,
                     wf_over_h: clock.front_depth() / self.geometry.height,
                     crest_retreat_before: self.geometry.crest_ratio(sim),
                     crest_retreat_after: None,
                     max_speed: vmax,
+                    onset: None,
+                    end_state: None,
                 });
             }
             Some(PhaseChange::MotionEnded) => {
-                if let Some(m) = motions.last_mut() {
+                let (state, _) = self.geometry.measure(sim, clock, self.tracker.area0);
+                if self.goal.to_end && state.buried && state.at_rest {
+                    self.finished = Some("end-of-evolution");
+                }
+                if let Some(m) = self.tracker.motions.last_mut() {
                     m.end = Some(sim.time());
                     m.crest_retreat_after = self.geometry.crest_ratio(sim);
                     m.max_speed = self.max_speed_in_motion;
+                    m.end_state = Some(state);
                 }
             }
             None => {
                 if clock.phase() == Phase::Dynamic {
                     self.max_speed_in_motion = self.max_speed_in_motion.max(vmax);
-                    if let Some(m) = motions.last_mut() {
+                    if let Some(m) = self.tracker.motions.last_mut() {
                         m.max_speed = self.max_speed_in_motion;
                     }
                 }
@@ -427,45 +583,45 @@ impl FrontSink<'_> {
         &mut self,
         sim: &Simulation,
         clock: &FrontClock,
-        vmax: f64,
         last: bool,
     ) -> Result<(), RunError> {
         let t = sim.time();
         let eps = self.eps;
         self.output.scheduled_frame(sim, last)?;
         let g = &self.geometry;
+        // The snapshots due: their file label and, on the continuous clock, their time.
+        let mut due: Vec<(String, Option<f64>)> = Vec::new();
         while self.next_snapshot < self.snapshots.len()
             && t + eps >= self.snapshots[self.next_snapshot]
         {
             let time = self.snapshots[self.next_snapshot];
-            let (deposit, deposit_error) = match g.deposit(sim) {
-                Ok(d) => (Some(d.summary()), None),
-                Err(e) => (None, Some(e.to_string())),
-            };
-            self.tracker.snapshots.push(SnapshotSummary {
-                time,
-                dynamic: clock.phase() == Phase::Dynamic,
-                wf_over_h: clock.front_depth() / g.height,
-                crest_retreat_ratio: g.crest_ratio(sim),
-                body_max_speed: vmax,
-                at_rest: vmax < clock.params().motion.stop_speed,
-                deposit,
-                deposit_error,
-            });
-            if self.options.plots {
-                write_snapshot(&self.options.out_dir, sim, time, g.height, g.spacing)?;
-            }
+            due.push((snapshot_label(time), Some(time)));
             self.next_snapshot += 1;
+        }
+        let wf = clock.front_depth() / g.height;
+        if self.by_wf && clock.phase() == Phase::Weathering {
+            while wf + 1e-9 >= self.next_wf_snapshot {
+                due.push((format!("wf{:04.2}", self.next_wf_snapshot), None));
+                self.next_wf_snapshot += WF_SNAPSHOT_STEP;
+            }
+        }
+        for (label, time) in due {
+            let (mut state, _) = g.measure(sim, clock, self.tracker.area0);
+            if let Some(time) = time {
+                state.time = time;
+            }
+            self.tracker.snapshots.push(state);
+            if self.options.plots {
+                write_snapshot(&self.options.out_dir, sim, &label, g.height)?;
+            }
         }
         if self.options.plots && last && self.snapshots.last().is_none_or(|&s| (s - t).abs() > eps)
         {
-            write_snapshot(&self.options.out_dir, sim, t, g.height, g.spacing)?;
+            write_snapshot(&self.options.out_dir, sim, &snapshot_label(t), g.height)?;
         }
         Ok(())
     }
-}
 
-impl FrontSink<'_> {
     /// The row and the snapshot of the geostatic state, output since `t_out` counted.
     fn first_state(
         &mut self,
@@ -477,7 +633,7 @@ impl FrontSink<'_> {
         self.write_row(sim, clock, None, pen0)?;
         if self.options.plots {
             let g = &self.geometry;
-            write_snapshot(&self.options.out_dir, sim, 0.0, g.height, g.spacing)?;
+            write_snapshot(&self.options.out_dir, sim, &snapshot_label(0.0), g.height)?;
         }
         self.tracker.output_time += t_out.elapsed().as_secs_f64();
         Ok(())
@@ -488,6 +644,10 @@ impl Sink<Front> for FrontSink<'_> {
     type Error = RunError;
 
     fn state(&mut self, e: &StateEvent<'_>, front: &Front) -> Result<(), RunError> {
+        if !e.kept {
+            self.tracker.trials += 1;
+            return Ok(());
+        }
         let sim = e.sim;
         let clock = &front.clock;
         let vmax = body_max_speed(sim);
@@ -500,8 +660,16 @@ impl Sink<Front> for FrontSink<'_> {
 
         let t_out = Instant::now();
         self.write_row(sim, clock, e.report, pen)?;
-        self.write_outputs(sim, clock, vmax, e.last)?;
+        self.write_outputs(sim, clock, e.last)?;
         self.tracker.output_time += t_out.elapsed().as_secs_f64();
+        let wf = clock.front_depth() / self.geometry.height;
+        if let Some(until) = self.goal.until
+            && clock.phase() == Phase::Weathering
+            && wf >= until * (1.0 - 1e-12)
+            && self.finished.is_none()
+        {
+            self.finished = Some(if self.goal.to_end { "cap" } else { "until" });
+        }
         self.step += 1;
         if let Some(bar) = self.output.progress() {
             bar.set_position(self.step);
@@ -510,17 +678,56 @@ impl Sink<Front> for FrontSink<'_> {
                 .crest_ratio(sim)
                 .map_or("-".to_string(), |c| format!("{c:.3}"));
             bar.set_message(format!(
-                "t = {:.2} s, {}, WF/H = {:.3}, CR/H = {cr}",
+                "t = {:.2} s, {}, WF/H = {wf:.3}, CR/H = {cr}",
                 sim.time(),
                 match clock.phase() {
                     Phase::Weathering => "weathering",
                     Phase::Dynamic => "landslide",
                 },
-                clock.front_depth() / self.geometry.height
             ));
         }
         Ok(())
     }
+
+    /// The event clock's onset: a landslide begins at the onset's front.
+    fn onset(&mut self, failure: &Failure, sim: &Simulation) -> Result<(), RunError> {
+        let g = &self.geometry;
+        let (criterion, failure_index) = match failure.criterion {
+            FailureCriterion::Displacement { index } => ("displacement", Some(index)),
+            FailureCriterion::NoAdmissibleState { .. } => ("no-admissible-state", None),
+            FailureCriterion::MeshInverted { .. } => ("mesh-inverted", None),
+        };
+        self.max_speed_in_motion = 0.0;
+        self.tracker.motions.push(MotionSummary {
+            start: sim.time(),
+            end: None,
+            wf_over_h: g.front_speed * failure.cohesion / g.height,
+            crest_retreat_before: g.crest_ratio(sim),
+            crest_retreat_after: None,
+            max_speed: 0.0,
+            onset: Some(OnsetSummary {
+                criterion: criterion.into(),
+                failure_index,
+                states: failure.states,
+                failed_particles: failure.failed_particles,
+            }),
+            end_state: None,
+        });
+        Ok(())
+    }
+
+    fn finished(&mut self) -> bool {
+        self.finished.is_some()
+    }
+}
+
+/// How a front run ended, and what it was to reach.
+struct Ending {
+    /// See [`FrontSummary::end`].
+    end: &'static str,
+    goal: Goal,
+    /// The event clock's onset step and tolerance (m).
+    onset: Option<(f64, f64)>,
 }
 
 /// The front part of the summary at the end of the run.
@@ -531,12 +738,19 @@ fn front_summary(
     tracker: Tracker,
     stats: &talus_pfem::RunStats,
     (deposit, deposit_error): (Option<crate::deposit::DepositSummary>, Option<String>),
+    ending: Ending,
 ) -> FrontSummary {
     let clock = &front_part.clock;
     let front = clock.params().front;
     let height = geometry.height;
     let area1 = sim.area();
     let final_body_speed = body_max_speed(sim);
+    let (final_state, _) = geometry.measure(sim, clock, tracker.area0);
+    let judged: Vec<bool> = tracker
+        .motions
+        .iter()
+        .filter_map(|m| m.end_state.as_ref()?.face.as_ref().map(|f| f.parallel))
+        .collect();
     FrontSummary {
         time_scale: clock.params().time_scale,
         clock: clock.params().clock,
@@ -552,7 +766,13 @@ fn front_summary(
         final_real_time_years: clock.real_time() / talus_pfem::material::SECONDS_PER_YEAR,
         weathering_time: clock.weathering_time(),
         dynamic_time: front_part.dynamic_time,
-        motions: tracker.motions,
+        onset_step: ending.onset.map(|o| o.0),
+        onset_tolerance: ending.onset.map(|o| o.1),
+        until_wf_over_h: ending.goal.until,
+        to_end: ending.goal.to_end,
+        end: ending.end.into(),
+        landslides: tracker.motions,
+        face_parallel_at_every_end: (!judged.is_empty()).then(|| judged.iter().all(|&p| p)),
         final_max_speed: sim.particles().max_speed(),
         final_body_max_speed: final_body_speed,
         final_kinetic_energy: sim.particles().kinetic_energy(),
@@ -560,6 +780,7 @@ fn front_summary(
         snapshots: tracker.snapshots,
         deposit,
         deposit_error,
+        final_state,
         balance: BalanceSummary {
             particles: [tracker.particles0, sim.particles().len()],
             mass: [tracker.mass0, sim.particles().total_mass()],
@@ -618,12 +839,13 @@ impl<'a> FrontSink<'a> {
     fn new(
         options: &'a RunOptions,
         geometry: FrontGeometry,
-        wall: Instant,
-        output: RunOutput,
+        (wall, output): (Instant, RunOutput),
         scene: &Scene,
         sim: &Simulation,
+        clock: ClockMode,
     ) -> Self {
         let dt = scene.time.dt;
+        let by_wf = clock != ClockMode::Continuous;
         FrontSink {
             options,
             geometry,
@@ -634,9 +856,11 @@ impl<'a> FrontSink<'a> {
             snapshots: SNAPSHOT_TIMES
                 .iter()
                 .copied()
-                .filter(|&t| t <= scene.time.duration + 1e-9 * dt)
+                .filter(|&t| !by_wf && t <= scene.time.duration + 1e-9 * dt)
                 .collect(),
             next_snapshot: 1,
+            by_wf,
+            next_wf_snapshot: WF_SNAPSHOT_STEP,
             step: 0,
             max_speed_in_motion: 0.0,
             tracker: Tracker {
@@ -648,7 +872,10 @@ impl<'a> FrontSink<'a> {
                 motions: Vec::new(),
                 snapshots: Vec::new(),
                 output_time: 0.0,
+                trials: 0,
             },
+            goal: Goal::of(scene),
+            finished: None,
         }
     }
 }
@@ -683,8 +910,101 @@ fn close_cost(summary: &mut Summary, wall_time: f64, output_time: f64) {
     }
 }
 
-/// Runs a front-weathering scene (see [`super::run`]): a campaign of time steps with the
-/// front's weathering, no failure detection and the debris kept.
+/// The campaign of a front run: its search and detector by the clock, run on `sim` into
+/// `sink`. Gives how it ended (a step's error, if one stopped it), the front part and the
+/// campaign's state.
+fn run_campaign(
+    scene: &Scene,
+    front: Front,
+    sim: &mut Simulation,
+    sink: &mut FrontSink<'_>,
+) -> Result<(Result<End, PfemError>, Front, CampaignState), RunError> {
+    fn go<F: FailureDetector>(
+        mut campaign: Campaign<Front, F, Keep>,
+        sim: &mut Simulation,
+        sink: &mut FrontSink<'_>,
+    ) -> Result<(Result<End, PfemError>, Front, CampaignState), RunError> {
+        let end = match campaign.run(sim, sink) {
+            Ok(end) => Ok(end),
+            Err(CampaignError::Pfem(e)) => Err(e),
+            Err(CampaignError::Sink(e)) => return Err(e),
+        };
+        Ok((end, campaign.weathering, campaign.state))
+    }
+    let count = scene.time.steps();
+    let g = &sink.geometry;
+    match event_search(scene, g) {
+        Some(search) => {
+            let crest = CrestIndex::new(DISPLACED_RATIO, g.height, g.hi, g.tolerance);
+            let detector = (Inadmissibility, crest);
+            go(Campaign::new(front, detector, Keep, search, 0.0), sim, sink)
+        }
+        None => {
+            let search = Search::Steps { count };
+            go(Campaign::new(front, (), Keep, search, 0.0), sim, sink)
+        }
+    }
+}
+
+/// The event clock's onset step and tolerance of a scene (m), with their defaults; `None`
+/// on the other clocks.
+fn onset_parameters(scene: &Scene) -> Option<(f64, f64)> {
+    match &scene.weathering {
+        Some(WeatheringSpec::Front {
+            clock: ClockMode::Event,
+            onset_step,
+            onset_tolerance,
+            ..
+        }) => Some((
+            onset_step.unwrap_or(DEFAULT_ONSET_STEP),
+            onset_tolerance.unwrap_or(DEFAULT_ONSET_TOLERANCE),
+        )),
+        _ => None,
+    }
+}
+
+/// The event clock's search of a scene, its levels in real time (s); `None` on the other
+/// clocks.
+fn event_search(scene: &Scene, g: &FrontGeometry) -> Option<Search> {
+    let (step, tolerance) = onset_parameters(scene)?;
+    let v = g.front_speed;
+    let until = Goal::of(scene)
+        .until
+        .map_or(f64::INFINITY, |x| x * g.height / v);
+    Some(Search::Event {
+        increment: step / v,
+        tolerance: tolerance / v,
+        until,
+        count: scene.time.steps(),
+    })
+}
+
+/// The event clock's default step in the front's depth between quasi-static states (m).
+pub const DEFAULT_ONSET_STEP: f64 = 0.25;
+
+/// The event clock's default bracket of an onset (m).
+pub const DEFAULT_ONSET_TOLERANCE: f64 = 0.01;
+
+/// What ended a front campaign, in the summary's words (see [`FrontSummary::end`]).
+fn end_reason(end: &Result<End, PfemError>, sink: &FrontSink<'_>) -> &'static str {
+    match end {
+        Err(_) => "stopped",
+        Ok(End::Sink) => sink.finished.unwrap_or("until"),
+        Ok(End::Level) => {
+            if sink.goal.to_end {
+                "cap"
+            } else {
+                "until"
+            }
+        }
+        Ok(End::Exhausted) => "exhausted",
+        Ok(_) => "duration",
+    }
+}
+
+/// Runs a front-weathering scene (see [`super::run`]): a campaign with the front's
+/// weathering and the debris kept, time steps on the paused and continuous clocks, the
+/// event search on the event clock.
 pub(super) fn run_front(
     scene: &Scene,
     options: &RunOptions,
@@ -732,44 +1052,42 @@ pub(super) fn run_front(
         lo,
         hi,
         height,
-        spacing,
         tolerance,
         crest0,
         mean_spacing,
+        front_speed: params.front.front_speed(),
     };
-    let mut sink = FrontSink::new(options, geometry, wall, output, scene, &sim);
+    let mut sink = FrontSink::new(options, geometry, (wall, output), scene, &sim, params.clock);
     sink.first_state(&sim, &clock, t_out)?;
     sink.output
         .step_progress(options, n_steps, &scene.info.name, "{msg}");
 
-    let mut campaign = Campaign::new(
-        Front::new(weathering, clock),
-        (),
-        Keep,
-        Search::Steps { count: n_steps },
-        0.0,
-    );
-    let failure = match campaign.run(&mut sim, &mut sink) {
-        Ok(_) => None,
-        Err(CampaignError::Pfem(e)) => Some(e),
-        Err(CampaignError::Sink(e)) => return Err(e),
-    };
+    let (end, front_part, state) =
+        run_campaign(scene, Front::new(weathering, clock), &mut sim, &mut sink)?;
     sink.output.finish_progress();
+    let ending = Ending {
+        end: end_reason(&end, &sink),
+        goal: sink.goal,
+        onset: onset_parameters(scene),
+    };
+    let failure = end.err();
     let FrontSink {
         mut output,
         tracker,
         geometry,
         ..
     } = sink;
-    let front_part = campaign.weathering;
     let t_out = Instant::now();
-    if failure.is_some() {
+    if failure.is_some() || ending.end != "duration" {
         output.last_good_state(&sim, sim.time())?;
+        if options.plots && failure.is_none() {
+            write_snapshot(&options.out_dir, &sim, "final", height)?;
+        }
     }
 
     let deposit = final_deposit(&sim, &geometry, options, scene)?;
 
-    let stats = campaign.state.work(&sim);
+    let stats = state.work(&sim);
     let mut summary = Summary::of_run(
         scene,
         &sim,
@@ -786,6 +1104,7 @@ pub(super) fn run_front(
         tracker,
         &stats,
         deposit,
+        ending,
     ));
     if options.plots {
         write_front_plots(&output, &summary)?;
@@ -807,24 +1126,19 @@ fn snapshot_label(t: f64) -> String {
     format!("t{t:05.2}")
 }
 
-/// The paper's figs. 12 and 13 at simulated time `t`: the profile coloured by accumulated
-/// horizontal displacement with the displaced particles (debris) dotted, and the damage.
-fn write_snapshot(
-    out: &Path,
-    sim: &Simulation,
-    t: f64,
-    height: f64,
-    _spacing: f64,
-) -> Result<(), RunError> {
+/// The paper's figs. 12 and 13 for the state labelled `label` (`t01.50` at 1.5 s, `wf0.20` at
+/// WF/H = 0.2, `final`): the profile coloured by accumulated horizontal displacement with
+/// the displaced particles (debris) dotted, and the damage.
+fn write_snapshot(out: &Path, sim: &Simulation, label: &str, height: f64) -> Result<(), RunError> {
     let p = sim.particles();
     let ux: Vec<f64> = p.displacement.iter().map(|d| d[0]).collect();
     let threshold = DISPLACED_RATIO * height;
     let debris: Vec<usize> = (0..p.len())
         .filter(|&k| p.displacement[k][0].hypot(p.displacement[k][1]) > threshold)
         .collect();
-    let label = snapshot_label(t);
+    let t = sim.time();
     let plot = FieldPlot::new(
-        format!("profile at t = {t:.1} s (dots: displaced more than {threshold:.2} m)"),
+        format!("profile {label}, t = {t:.1} s (dots: displaced more than {threshold:.2} m)"),
         &p.position,
         sim.triangles(),
         &ux,
@@ -834,7 +1148,7 @@ fn write_snapshot(
     .with_marked(&debris);
     write_field_svg(out.join(format!("profile-{label}.svg")), &plot)?;
     let plot = FieldPlot::new(
-        format!("damage at t = {t:.1} s"),
+        format!("damage {label}, t = {t:.1} s"),
         &p.position,
         sim.triangles(),
         &p.damage,

@@ -311,7 +311,7 @@ pub(super) fn run_recession(
         end: match end {
             Some(End::MaxFailures) => "max-failures",
             Some(End::Stable) => "stable",
-            Some(End::Exhausted | End::Steps) => "exhausted",
+            Some(End::Exhausted | End::Steps | End::Level | End::Sink) => "exhausted",
             None => "stopped",
         }
         .into(),

@@ -10,7 +10,8 @@ use talus_pfem::recession::{MIN_RELATIVE_RESOLUTION, Resurface};
 use talus_pfem::{Inertia, PfemError, Remeshing};
 
 use super::{
-    Benchmark, DebrisHandling, Fix, MaterialSpec, Scene, SceneError, SolverParams, WeatheringSpec,
+    Benchmark, DebrisHandling, Fix, MaterialSpec, Scene, SceneError, SolverParams, Until,
+    WeatheringSpec,
 };
 use talus_pfem::ContactLaw;
 
@@ -628,6 +629,7 @@ fn front_problems(scene: &Scene, spec: &WeatheringSpec, p: &mut Problems) {
     else {
         return;
     };
+    run_length_problems(spec, p);
     match (front_speed, front_speed_per_year) {
         (Some(v), None) => p.positive("weathering.front_speed", *v),
         (None, Some(v)) => p.positive("weathering.front_speed_per_year", *v),
@@ -702,7 +704,8 @@ fn front_problems(scene: &Scene, spec: &WeatheringSpec, p: &mut Problems) {
     if scene.failure.is_some() {
         p.push(
             "failure",
-            "a front-weathering run has no failure count: it runs for [time] duration",
+            "a front-weathering run has no failure count: it runs to [weathering] until, or \
+             for [time] duration",
         );
     }
     if scene.debris.unwrap_or_default().handling != DebrisHandling::Keep {
@@ -1343,6 +1346,59 @@ fn plane_law_problems(scene: &Scene, i: usize, friction_deg: f64, cohesion: f64,
                 num(c)
             ),
         );
+    }
+}
+
+/// The problems of a front's run length (`until`, `until_cap`) and of the event clock's
+/// onset search (`onset_step`, `onset_tolerance`).
+fn run_length_problems(spec: &WeatheringSpec, p: &mut Problems) {
+    let WeatheringSpec::Front {
+        clock,
+        onset_step,
+        onset_tolerance,
+        until,
+        until_cap,
+        ..
+    } = spec
+    else {
+        return;
+    };
+    let event = *clock == talus_pfem::front::ClockMode::Event;
+    for (name, value) in [
+        ("weathering.onset_step", onset_step),
+        ("weathering.onset_tolerance", onset_tolerance),
+    ] {
+        match value {
+            Some(_) if !event => p.push(name, "applies to clock = \"event\" only"),
+            Some(v) => p.positive(name, *v),
+            None => {}
+        }
+    }
+    if let (Some(step), Some(tol)) = (onset_step, onset_tolerance)
+        && *tol > *step
+    {
+        p.push(
+            "weathering.onset_tolerance",
+            format!("must not exceed onset_step = {step} m, got {tol} m"),
+        );
+    }
+    match until {
+        None if event => p.push(
+            "weathering.until",
+            "the event clock's run is measured in weathering progress: give a WF/H or \"end\"",
+        ),
+        Some(Until::WfOverH(x)) => p.positive("weathering.until", *x),
+        _ => {}
+    }
+    match (until, until_cap) {
+        (Some(Until::End), None) => p.push(
+            "weathering.until_cap",
+            "is required with until = \"end\": the WF/H at which the run stops if the \
+             evolution has not ended by then",
+        ),
+        (Some(Until::End), Some(c)) => p.positive("weathering.until_cap", *c),
+        (_, Some(_)) => p.push("weathering.until_cap", "applies to until = \"end\" only"),
+        _ => {}
     }
 }
 
