@@ -1043,7 +1043,9 @@ fn the_event_clock_and_the_run_length_are_validated_naming_the_field() {
             "weathering.time_scale",
         ),
         (
-            with("clock = \"event\"", "clock = \"paused\""),
+            with("clock = \"event\"", "clock = \"paused\"")
+                .replacen("onset_step = 0.25", "", 1)
+                .replacen("onset_tolerance = 0.01", "", 1),
             "weathering.time_scale",
         ),
         (
@@ -1058,16 +1060,19 @@ fn the_event_clock_and_the_run_length_are_validated_naming_the_field() {
             with("onset_tolerance = 0.01", "onset_tolerance = 0.5"),
             "weathering.onset_tolerance",
         ),
-        (with("until = \"end\"", ""), "weathering.until"),
-        (with("until = \"end\"", "until = \"ever\""), "until"),
-        (with("until = \"end\"", "until = -0.5"), "weathering.until"),
-        (with("until_cap = 1.2", ""), "weathering.until_cap"),
+        (with("\nuntil = \"end\"", "\n"), "weathering.until"),
+        (with("\nuntil = \"end\"", "\nuntil = \"ever\""), "until"),
         (
-            with("until_cap = 1.2", "until_cap = 0.0"),
+            with("\nuntil = \"end\"", "\nuntil = -0.5"),
+            "weathering.until",
+        ),
+        (with("\nuntil_cap = 1.2", "\n"), "weathering.until_cap"),
+        (
+            with("\nuntil_cap = 1.2", "\nuntil_cap = 0.0"),
             "weathering.until_cap",
         ),
         (
-            with("until = \"end\"", "until = 0.4"),
+            with("\nuntil = \"end\"", "\nuntil = 0.4"),
             "weathering.until_cap",
         ),
     ];
@@ -1076,6 +1081,6 @@ fn the_event_clock_and_the_run_length_are_validated_naming_the_field() {
         assert!(e.contains(field), "{field}: {e}");
     }
     // A WF/H to reach, without a cap, is a run length of its own.
-    let to_wf = with("until = \"end\"", "until = 0.4").replacen("until_cap = 1.2", "", 1);
+    let to_wf = with("\nuntil = \"end\"", "\nuntil = 0.4").replacen("\nuntil_cap = 1.2", "\n", 1);
     assert!(Scene::from_toml_str(&to_wf).is_ok());
 }
