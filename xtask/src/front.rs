@@ -1,13 +1,14 @@
 //! The transport-limited cliff of the paper's section 6 in the bench suite: a weathering
 //! front, the debris staying at the toe, for three speed-up ratios κ.
 //!
-//! The cases are the fine fixtures `nonuniform-weathering-k{0.50,1.00,1.58}e10` (16 s
-//! simulated, about an hour each), or with `--quick` the coarse fixture
-//! `nonuniform-weathering-coarse-k1.00e10` at the same three κ and 4 s simulated. They run one
-//! after another, once each, into `front/<case>/` (no frames). The fine κ = 1.0 × 10¹⁰ case,
-//! whose wall time is held against the goal, runs `--front-cost-runs N` times in all
-//! (default 1): the repeats come after every case, one at a time, into
-//! `front/<case>-run<k>/`; its cost is the median of the runs' wall times, and each repeat
+//! The cases are the fine fixtures of the continuous clock,
+//! `nonuniform-weathering-paper-times-k{0.50,1.00,1.58}e10` (16 s simulated, about an hour
+//! each), or with `--quick` the coarse fixture
+//! `nonuniform-weathering-paper-times-coarse-k1.00e10` at the same three κ and 4 s
+//! simulated. They run one after another, once each, into `front/<case>/` (no frames).
+//! The fine κ = 1.0 × 10¹⁰ case, whose wall time is held against the goal, runs
+//! `--front-cost-runs N` times in all (default 1): the repeats come after every case, one
+//! at a time, into `front/<case>-run<k>/`; its cost is the median of the runs' wall times, and each repeat
 //! must give the first run's numbers bit for bit (every column of `series.csv` but the wall
 //! time), which the report checks.
 //!
@@ -31,13 +32,13 @@ const KAPPAS: [f64; 3] = [0.5e10, 1.0e10, 1.58e10];
 
 /// The fine fixtures, one per κ of [`KAPPAS`].
 const FINE_FIXTURES: [&str; 3] = [
-    "nonuniform-weathering-k0.50e10",
-    "nonuniform-weathering-k1.00e10",
-    "nonuniform-weathering-k1.58e10",
+    "nonuniform-weathering-paper-times-k0.50e10",
+    "nonuniform-weathering-paper-times-k1.00e10",
+    "nonuniform-weathering-paper-times-k1.58e10",
 ];
 
 /// The coarse fixture the `--quick` cases start from.
-const COARSE_FIXTURE: &str = "nonuniform-weathering-coarse-k1.00e10";
+const COARSE_FIXTURE: &str = "nonuniform-weathering-paper-times-coarse-k1.00e10";
 
 /// The simulated time of the `--quick` cases (s).
 const QUICK_DURATION: f64 = 4.0;
