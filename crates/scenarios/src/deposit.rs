@@ -216,6 +216,9 @@ pub struct Deposit {
     pub scree_top: f64,
     /// The exposed free face of the undisturbed zone above the scree, if there is one.
     pub face: Option<LineFit>,
+    /// The exposed free-face points between the scree top and the crest, before the trim
+    /// (0: no exposed undisturbed face is left, or there is no crest).
+    pub face_exposed_points: usize,
     /// The face of the undisturbed zone in the upper half of the cliff, exposed or under
     /// debris, if there is one.
     pub rock_face: Option<LineFit>,
@@ -410,7 +413,8 @@ pub fn analyse(
 
     let (scree, y_high) = classes.scree(crest)?;
     let scree_top = y_high - input.base_level;
-    let face = crest.and_then(|crest| classes.free_face(crest, y_high));
+    let (face, face_exposed_points) =
+        crest.map_or((None, 0), |crest| classes.free_face(crest, y_high));
     let rock_face = classes.rock_face(crest.map_or(top, |c| c[1]));
     let core = classes.core(y_high);
     let areas = classes.areas(cot_original);
@@ -440,6 +444,7 @@ pub fn analyse(
         scree,
         scree_top,
         face,
+        face_exposed_points,
         rock_face,
         crest,
         crest_retreat,
@@ -569,8 +574,8 @@ impl<'a> Classes<'a> {
 
     /// The free face: the leftmost exposed rock boundary in y-bins (its bin's leftmost
     /// meshed particle within h), from the scree top `y_high` to the crest, trimmed and
-    /// fitted.
-    fn free_face(&self, crest: Point, y_high: f64) -> Option<LineFit> {
+    /// fitted; with the number of exposed points before the trim.
+    fn free_face(&self, crest: Point, y_high: f64) -> (Option<LineFit>, usize) {
         let (pos, h) = (self.pos(), self.input.spacing);
         let between = || {
             (0..pos.len()).filter(|&i| self.meshed[i] && pos[i][1] > y_high && pos[i][1] < crest[1])
@@ -584,13 +589,17 @@ impl<'a> Classes<'a> {
             further_left,
         );
         let trim = TRIM_FRACTION * (crest[1] - y_high);
-        let points: Vec<Point> = leftmost_face
+        let exposed: Vec<Point> = leftmost_face
             .iter()
             .filter(|&(b, &i)| pos[leftmost_meshed[b]][0] >= pos[i][0] - h)
             .map(|(_, &i)| pos[i])
+            .collect();
+        let points: Vec<Point> = exposed
+            .iter()
+            .copied()
             .filter(|p| p[1] >= y_high + trim && p[1] <= crest[1] - trim)
             .collect();
-        fit_line(&points, h)
+        (fit_line(&points, h), exposed.len())
     }
 
     /// The rock face: the leftmost meshed rock in y-bins over the upper half of the cliff,

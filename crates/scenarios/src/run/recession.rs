@@ -350,7 +350,7 @@ fn recession_summary(
         end: match end {
             Some(End::MaxFailures) => "max-failures",
             Some(End::Stable) => "stable",
-            Some(End::Exhausted | End::Steps) => "exhausted",
+            Some(End::Exhausted | End::Steps | End::Level | End::Sink) => "exhausted",
             None => "stopped",
         }
         .into(),
