@@ -771,46 +771,8 @@ impl Simulation {
             }
             // The friction fixed point: compare each frictional contact's slip with its
             // estimate.
-            let mut worst = 0.0f64;
-            let mut converged = true;
-            for (i, c) in contacts.iter_mut().enumerate() {
-                let mu = self.boundaries[c.boundary].law().friction_coefficient();
-                if mu == 0.0 {
-                    continue;
-                }
-                let du = result.delta_u[c.particle];
-                let t = c.tangent();
-                let slip = (t[0] * du[0] + t[1] * du[1]).abs();
-                let error = slip - c.slip_estimate;
-                let tolerance = self.params.slip_tolerance * self.particles.spacing[c.particle];
-                // A contact that the step leaves open is at its fixed point whatever its
-                // estimate. The gap after the step is g = g0 + nᵀΔu = z_p + μ(slip − ŝ)
-                // (step.rs, module docs): where g − μ(slip − ŝ) > 0 the contact carries
-                // no force (p = 0, by complementarity with z_p or with the friction cone's
-                // multiplier), and the same solution then solves the program with ŝ = slip
-                // as long as g ≥ 0, since ŝ enters it only as the cost μŝ p of a p that is
-                // zero. A particle of the debris in flight near the base is such a contact:
-                // its slip, the tangential motion of a particle that touches nothing, is no
-                // reason to re-solve (on the 1.38 m cliff, 33 of the 38 steps re-solved in
-                // its first 3 s, the first landslide's, were of this kind).
-                let gap = c.gap + c.normal[0] * du[0] + c.normal[1] * du[1];
-                if gap >= 0.0 && gap - mu * error > tolerance {
-                    previous[i] = Some((c.slip_estimate, slip));
-                    c.slip_estimate = slip;
-                    continue;
-                }
-                let mismatch = mu * error.abs();
-                worst = worst.max(mismatch);
-                if mismatch > tolerance {
-                    converged = false;
-                }
-                // The secant step: with the slope σ = Δslip/Δŝ of the last two solves, the
-                // fixed point of the linear model is ŝ + (slip − ŝ)/(1 − σ). The factor is kept
-                // within [0.1, 20], and the estimate non-negative (it is a slip magnitude).
-                let factor = secant_factor(previous[i], c.slip_estimate, slip);
-                previous[i] = Some((c.slip_estimate, slip));
-                c.slip_estimate = (c.slip_estimate + factor * error).max(0.0);
-            }
+            let (mut converged, worst) =
+                self.friction_update(&mut contacts, &mut previous, &result.delta_u);
             let friction_converged = converged;
             // The mean-stress fixed point: substitute the solved mean stresses.
             let mut pressure_worst = 0.0f64;
@@ -851,6 +813,59 @@ impl Simulation {
                 return Ok((result, Some(failure)));
             }
         }
+    }
+
+    /// One update of the friction fixed point after a solve with displacements `delta_u`:
+    /// each frictional contact's slip estimate moves towards its solved slip (by a secant
+    /// step on `previous`, its last (estimate, slip) pair). Whether every contact was within
+    /// the slip tolerance, and the largest mismatch μ|slip − ŝ| (m).
+    fn friction_update(
+        &self,
+        contacts: &mut [Contact],
+        previous: &mut [Option<(f64, f64)>],
+        delta_u: &[[f64; 2]],
+    ) -> (bool, f64) {
+        let mut worst = 0.0f64;
+        let mut converged = true;
+        for (i, c) in contacts.iter_mut().enumerate() {
+            let mu = self.boundaries[c.boundary].law().friction_coefficient();
+            if mu == 0.0 {
+                continue;
+            }
+            let du = delta_u[c.particle];
+            let t = c.tangent();
+            let slip = (t[0] * du[0] + t[1] * du[1]).abs();
+            let error = slip - c.slip_estimate;
+            let tolerance = self.params.slip_tolerance * self.particles.spacing[c.particle];
+            // A contact that the step leaves open is at its fixed point whatever its
+            // estimate. The gap after the step is g = g0 + nᵀΔu = z_p + μ(slip − ŝ)
+            // (step.rs, module docs): where g − μ(slip − ŝ) > 0 the contact carries
+            // no force (p = 0, by complementarity with z_p or with the friction cone's
+            // multiplier), and the same solution then solves the program with ŝ = slip
+            // as long as g ≥ 0, since ŝ enters it only as the cost μŝ p of a p that is
+            // zero. A particle of the debris in flight near the base is such a contact:
+            // its slip, the tangential motion of a particle that touches nothing, is no
+            // reason to re-solve (on the 1.38 m cliff, 33 of the 38 steps re-solved in
+            // its first 3 s, the first landslide's, were of this kind).
+            let gap = c.gap + c.normal[0] * du[0] + c.normal[1] * du[1];
+            if gap >= 0.0 && gap - mu * error > tolerance {
+                previous[i] = Some((c.slip_estimate, slip));
+                c.slip_estimate = slip;
+                continue;
+            }
+            let mismatch = mu * error.abs();
+            worst = worst.max(mismatch);
+            if mismatch > tolerance {
+                converged = false;
+            }
+            // The secant step: with the slope σ = Δslip/Δŝ of the last two solves, the
+            // fixed point of the linear model is ŝ + (slip − ŝ)/(1 − σ). The factor is kept
+            // within [0.1, 20], and the estimate non-negative (it is a slip magnitude).
+            let factor = secant_factor(previous[i], c.slip_estimate, slip);
+            previous[i] = Some((c.slip_estimate, slip));
+            c.slip_estimate = (c.slip_estimate + factor * error).max(0.0);
+        }
+        (converged, worst)
     }
 
     /// What the active region reads of the current state.
