@@ -165,14 +165,16 @@ pub struct FrontParams {
 impl FrontParams {
     /// Checks κ ≥ 1 (finite) and the thresholds; the error names the field under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<(), PfemError> {
-        if !(self.time_scale >= 1.0 && self.time_scale.is_finite()) {
-            let name = if prefix.is_empty() {
+        let time_scale = || {
+            if prefix.is_empty() {
                 "time_scale".to_string()
             } else {
                 format!("{prefix}.time_scale")
-            };
+            }
+        };
+        if !(self.time_scale >= 1.0 && self.time_scale.is_finite()) {
             return Err(invalid(
-                name,
+                time_scale(),
                 format!(
                     "the speed-up ratio κ must be at least 1 and finite, got {}",
                     self.time_scale
@@ -180,13 +182,8 @@ impl FrontParams {
             ));
         }
         if self.clock == ClockMode::Event && self.time_scale != 1.0 {
-            let name = if prefix.is_empty() {
-                "time_scale".to_string()
-            } else {
-                format!("{prefix}.time_scale")
-            };
             return Err(invalid(
-                name,
+                time_scale(),
                 format!(
                     "the event clock is the limit κ → 0 and takes no κ, got {}",
                     self.time_scale
