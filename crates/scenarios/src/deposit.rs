@@ -29,7 +29,11 @@
 //!   meshed particle of the bin (debris or rock) lies more than h above it (so a bin whose
 //!   highest boundary particle is on the underside of the pile, or a bin under the exposed
 //!   face, is left out) and when it lies left of the crest (debris left on the top is not
-//!   scree). The lowest and highest kept points span the scree's height; the top one is
+//!   scree). The kept points are cut into runs where the envelope breaks (a gap of more
+//!   than [`RUN_BIN_GAP`] bins, or a step between neighbours steeper than any scree:
+//!   [`RUN_RISE_SPACINGS`], [`RUN_RISE_SLOPE`]), and the run with the most points is the
+//!   scree, so that debris left on the lip of the face is not taken for the scree's top.
+//!   The lowest and highest points of that run span the scree's height; the top one is
 //!   the **scree top**, where the debris meets the face. The end [`TRIM_FRACTION`] of that
 //!   height is dropped at both ends (the toe rounds off, the top bends into the face), and a
 //!   straight line is fitted to the rest ([`LineFit`]: orthogonal least squares, then one
@@ -77,6 +81,18 @@ pub const TRIM_FRACTION: f64 = 0.15;
 
 /// The fewest points a line is fitted to.
 pub const MIN_FIT_POINTS: usize = 3;
+
+/// The scree's envelope is cut where the next x-bin with a point lies more than this many
+/// bins further on (one empty bin is a gap in the pile's surface, not its end).
+pub const RUN_BIN_GAP: i64 = 2;
+
+/// The scree's envelope is cut where two neighbouring points differ in height by more than
+/// this many spacings plus [`RUN_RISE_SLOPE`] times their horizontal distance.
+pub const RUN_RISE_SPACINGS: f64 = 2.0;
+
+/// The slope (rise over run) beyond the allowance of [`RUN_RISE_SPACINGS`] at which the
+/// scree's envelope is cut: 2, about 63°, steeper than any debris rests.
+pub const RUN_RISE_SLOPE: f64 = 2.0;
 
 /// The largest difference (degrees) between the free face's angle and the original face's
 /// for the face to count as parallel to it (the paper's observation, section 6).
@@ -212,7 +228,8 @@ pub struct Deposit {
     pub free_debris: usize,
     /// The scree's free surface.
     pub scree: LineFit,
-    /// The height of the scree top above the base (m): the highest point of its envelope.
+    /// The height of the scree top above the base (m): the highest point of the envelope's
+    /// run that is the scree.
     pub scree_top: f64,
     /// The exposed free face of the undisturbed zone above the scree, if there is one.
     pub face: Option<LineFit>,
@@ -333,6 +350,20 @@ impl Deposit {
     /// The scree angle over the horizontal (degrees).
     pub fn scree_angle_deg(&self) -> f64 {
         self.scree.angle_deg
+    }
+
+    /// Whether the scree buries the free face (the first half of the end of a cliff's
+    /// evolution): the scree's top within `spacing` (m) of the crest's level, `base_level`
+    /// (m) the base's y, or no exposed undisturbed face left (no crest, or no exposed face
+    /// point). The scree's top counts only when its fit rises towards the face, at an angle
+    /// in (0°, 90°): a fit of a few points that lies flat or falls is not a scree.
+    pub fn face_buried(&self, base_level: f64, spacing: f64) -> bool {
+        let Some(crest) = self.crest else {
+            return true;
+        };
+        let rises = self.scree.angle_deg > 0.0 && self.scree.angle_deg < 90.0;
+        (rises && base_level + self.scree_top >= crest[1] - spacing)
+            || self.face_exposed_points == 0
     }
 
     /// The free face's angle over the horizontal (degrees), if exposed.
@@ -546,11 +577,12 @@ impl<'a> Classes<'a> {
             x_bin,
             higher,
         );
-        let envelope: Vec<Point> = highest_boundary_debris
+        let candidates: Vec<(i64, Point)> = highest_boundary_debris
             .iter()
             .filter(|&(b, &i)| pos[highest_meshed[b]][1] <= pos[i][1] + h)
-            .map(|(_, &i)| pos[i])
+            .map(|(&b, &i)| (b, pos[i]))
             .collect();
+        let envelope = connected_run(&candidates, h);
         let Some((y_low, y_high)) = y_range(&envelope) else {
             return Err(DepositError::TooFewPoints {
                 what: "scree",
@@ -672,6 +704,32 @@ impl<'a> Classes<'a> {
         }
         a
     }
+}
+
+/// The scree's part of an upper envelope given as `(x-bin, point)` in bin order: the run
+/// with the most points once the envelope is cut where it breaks, that is where the next
+/// point lies more than [`RUN_BIN_GAP`] bins further on or rises or falls by more than
+/// `RUN_RISE_SPACINGS · h + RUN_RISE_SLOPE · |Δx|` (steeper than any scree stands: debris
+/// left on the lip above a vertical face is cut off from the scree below it); the first of
+/// equal runs.
+fn connected_run(envelope: &[(i64, Point)], h: f64) -> Vec<Point> {
+    let mut best: &[(i64, Point)] = &[];
+    let mut start = 0;
+    for k in 1..=envelope.len() {
+        let breaks = k == envelope.len() || {
+            let ((b0, p0), (b1, p1)) = (envelope[k - 1], envelope[k]);
+            b1 - b0 > RUN_BIN_GAP
+                || (p1[1] - p0[1]).abs()
+                    > RUN_RISE_SPACINGS * h + RUN_RISE_SLOPE * (p1[0] - p0[0]).abs()
+        };
+        if breaks {
+            if k - start > best.len() {
+                best = &envelope[start..k];
+            }
+            start = k;
+        }
+    }
+    best.iter().map(|&(_, p)| p).collect()
 }
 
 /// In each bin of `indices`, the index that beats the others (`better(i, e)`: `i` replaces

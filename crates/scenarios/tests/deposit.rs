@@ -422,6 +422,69 @@ fn a_scree_up_to_the_crest_leaves_no_face() {
     assert!(deposit.core_distance_mean_over_h.unwrap() < 0.02);
 }
 
+/// Debris left on the lip of the face, 3 m deep behind the old crest, is not the scree's
+/// top: above a vertical face its bins neighbour the scree's top bin, above a leaning one
+/// the face's bins lie between; in both the scree keeps its top, angle and fit, and the face
+/// is not buried.
+#[test]
+fn debris_on_the_lip_is_not_the_scree_top() {
+    for face_deg in [90.0, 80.0] {
+        let shape = Shape {
+            face_deg,
+            ..PAPER_LIKE
+        };
+        let reference = Fixture::new(shape).analyse();
+        let mut fixture = Fixture::new(shape);
+        let lip = 3.0;
+        let mut on_lip = 0;
+        for i in 0..fixture.position.len() {
+            let p = fixture.position[i];
+            if p[1] >= H - lip && p[0] < fixture.crest[0] + lip {
+                fixture.debris[i] = true;
+                fixture.displacement[i] = [-0.5, -0.2];
+                on_lip += 1;
+            }
+        }
+        assert!(on_lip >= 9, "{face_deg}°: {on_lip} particles on the lip");
+        let deposit = fixture.analyse();
+        let what = format!("{face_deg}° face");
+        near(deposit.scree_top, reference.scree_top, 1e-9, &what);
+        near(deposit.scree_top, shape.scree_top, SPACING, &what);
+        assert_eq!(deposit.scree, reference.scree, "{what}");
+        near(deposit.scree_angle_deg(), 30.0, 1.0, &what);
+        assert!(deposit.face_exposed_points > 0, "{what}: {deposit:?}");
+        assert!(!deposit.face_buried(0.0, SPACING), "{what}: buried");
+        assert!(
+            !reference.face_buried(0.0, SPACING),
+            "{what}: reference buried"
+        );
+    }
+}
+
+/// A scree up to the crest buries the face; one that stops short of it does not.
+#[test]
+fn only_a_scree_up_to_the_crest_buries_the_face() {
+    let full = Fixture::new(Shape {
+        scree_top: H,
+        ..PAPER_LIKE
+    })
+    .analyse();
+    assert!(full.face_buried(0.0, SPACING));
+    let short = Fixture::new(PAPER_LIKE).analyse();
+    assert!(!short.face_buried(0.0, SPACING));
+    // Five spacings short of the crest is not buried.
+    let near_top = Fixture::new(Shape {
+        scree_top: H - 5.0 * SPACING,
+        ..PAPER_LIKE
+    })
+    .analyse();
+    assert!(
+        !near_top.face_buried(0.0, SPACING),
+        "{}",
+        near_top.scree_top
+    );
+}
+
 #[test]
 fn stray_and_free_debris_leave_the_scree_alone() {
     let clean = Fixture::new(PAPER_LIKE);

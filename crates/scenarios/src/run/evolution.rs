@@ -118,15 +118,11 @@ pub fn free_face(d: &Deposit, base_level: f64) -> (Option<f64>, Option<FaceJudge
     (Some(exposed), judged)
 }
 
-/// Whether the free face is buried, the first half of the end of the evolution: the
-/// scree's top within `spacing` of the crest's level, or no exposed undisturbed face left
-/// (no crest, no exposed face point, or no undisturbed particle at all).
+/// Whether the free face is buried, the first half of the end of the evolution:
+/// [`Deposit::face_buried`], or no undisturbed particle at all.
 pub fn buried(deposit: &Result<Deposit, DepositError>, base_level: f64, spacing: f64) -> bool {
     match deposit {
-        Ok(d) => match d.crest {
-            None => true,
-            Some(c) => base_level + d.scree_top >= c[1] - spacing || d.face_exposed_points == 0,
-        },
+        Ok(d) => d.face_buried(base_level, spacing),
         Err(DepositError::NoUndisturbed { .. }) => true,
         Err(_) => false,
     }
