@@ -121,6 +121,10 @@ pub struct Options {
     /// The structured backend's ordering of its reduced system.
     #[arg(long, value_enum, default_value_t = OrderingArg::Amd)]
     ordering: OrderingArg,
+    /// Threads of both backends' factorisations (`Settings::threads`: 1 sequential, 0 all
+    /// cores); the scenes' own setting when not given.
+    #[arg(long)]
+    threads: Option<u32>,
     /// Also writes the plot as PNG.
     #[arg(long)]
     png: bool,
@@ -154,12 +158,15 @@ enum OrderingArg {
 /// Runs the solver comparison.
 pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
     let mut rows = Vec::new();
-    for (name, particles, problem, settings) in &sources(root, options)? {
+    for (name, particles, problem, mut settings) in sources(root, options)? {
+        if let Some(threads) = options.threads {
+            settings.threads = threads;
+        }
         rows.push(measure(
-            name,
-            *particles,
-            problem,
-            settings,
+            &name,
+            particles,
+            &problem,
+            &settings,
             options.repeats as usize,
         )?);
     }

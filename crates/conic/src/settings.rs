@@ -119,9 +119,12 @@ pub struct Settings {
     /// The KKT factorisation. Default [`KktSolver::DEFAULT`]: `Faer` with the `faer-sparse`
     /// feature (the crate's default), `Qdldl` without it.
     pub kkt_solver: KktSolver,
-    /// Threads for the faer factorisation: `1` sequential, `0` lets faer choose (all
-    /// cores), `k` uses `k`. Default `1`: two threads did not speed up one talus step on two
-    /// cores, and parallelism is better spent across independent cases. QDLDL ignores it.
+    /// Threads for the faer factorisation (Clarabel's KKT system, or the structured
+    /// backend's Cholesky of its reduced system and the solves with it): `1` sequential, `0`
+    /// all of rayon's threads, `k` uses `k`. Default `1`: two threads did not speed up one
+    /// talus step on two cores (docs/solver.md), and parallelism is better spent across
+    /// independent cases. QDLDL ignores it. A result depends on it only through the order of
+    /// the parallel kernels' sums, and is the same for the same value.
     pub threads: u32,
     /// Clarabel's Ruiz equilibration of the data before solving. Default `true`.
     pub equilibrate: bool,

@@ -220,3 +220,28 @@ fn a_program_without_the_structure_falls_back_to_clarabel() {
     assert_eq!(s.status, c.status);
     assert_eq!(s.x, c.x);
 }
+
+/// `Settings::threads` reaches the structured backend's Cholesky factorisation and solves:
+/// a solve on two threads repeats itself bit for bit, and agrees with the sequential one to
+/// the solver's precision (the parallel kernels sum in another order).
+#[test]
+fn a_parallel_factorisation_is_deterministic_and_agrees_with_the_sequential_one() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let problem = step_like(&mut rng, 1500, 4, true);
+    let with = |threads: u32| Settings {
+        threads,
+        ..settings(Backend::Structured)
+    };
+    let seq = solve(&problem, &with(1)).unwrap();
+    let par = solve(&problem, &with(2)).unwrap();
+    let again = solve(&problem, &with(2)).unwrap();
+    for s in [&seq, &par, &again] {
+        assert_eq!(s.status, SolveStatus::Solved);
+        assert_eq!(s.backend, Backend::Structured, "{:?}", s.structured_status);
+    }
+    assert_eq!(par.x, again.x, "two-thread solves differ");
+    assert_eq!(par.z, again.z, "two-thread solves differ");
+    assert_eq!(par.iterations, again.iterations);
+    assert!(rel(&par.x, &seq.x) < 1e-6, "x {}", rel(&par.x, &seq.x));
+    assert!(rel(&par.z, &seq.z) < 1e-6, "z {}", rel(&par.z, &seq.z));
+}

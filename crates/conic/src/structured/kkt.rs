@@ -63,6 +63,19 @@ pub(crate) struct Kkt {
     pub refinements: u32,
     /// How far solves are refined.
     pub refinement: Refinement,
+    /// The parallelism of the Cholesky factorisation of `S` and of the solves with its
+    /// factors ([`Settings::threads`](crate::Settings::threads)).
+    pub par: Par,
+}
+
+/// faer's parallelism for `threads` ([`Settings::threads`](crate::Settings::threads)): `1`
+/// sequential, `0` rayon's current pool, `k` k threads of it.
+pub(crate) fn parallelism(threads: u32) -> Par {
+    match threads {
+        1 => Par::Seq,
+        0 => Par::rayon(0),
+        k => Par::rayon(k as usize),
+    }
 }
 
 /// The matrices of the (equilibrated) program, by reference.
@@ -218,15 +231,13 @@ const PARALLEL_BLOCKS: usize = 1024;
 const MAX_LOCAL: usize = 2 * MAX_BLOCK;
 
 impl Kkt {
-    /// Buffers for `analysis`.
-    pub fn new(an: &Analysis) -> Self {
+    /// Buffers for `analysis`, factored and solved with the parallelism `par`.
+    pub fn new(an: &Analysis, par: Par) -> Self {
         let ne = an.eq_rows.len();
         let req = an
             .symbolic
-            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
-            .or(an
-                .symbolic
-                .solve_in_place_scratch::<f64>(MAX_COLUMNS, Par::Seq));
+            .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+            .or(an.symbolic.solve_in_place_scratch::<f64>(MAX_COLUMNS, par));
         let local = |b: &Block| -> usize {
             b.vars.len() + b.cones.iter().map(|&c| an.cones[c].cone.dim).sum::<usize>()
         };
@@ -255,6 +266,7 @@ impl Kkt {
             dz: vec![0.0; an.m],
             refinements: 0,
             refinement: Refinement::SAFETY_NET,
+            par,
         }
     }
 
@@ -334,7 +346,7 @@ impl Kkt {
                 s,
                 Side::Lower,
                 LltRegularization::default(),
-                Par::Seq,
+                self.par,
                 MemStack::new(&mut self.mem),
                 Default::default(),
             )
@@ -492,7 +504,7 @@ impl Kkt {
             llt.solve_in_place_with_conj(
                 Conj::No,
                 MatMut::from_column_major_slice_mut(y, ne, k),
-                Par::Seq,
+                self.par,
                 MemStack::new(&mut self.mem),
             );
         }

@@ -35,6 +35,8 @@ pub(crate) struct Prepared {
     analysis: Analysis,
     kkt: Kkt,
     ordering: SolveOrdering,
+    /// The threads the numeric buffers were sized for.
+    threads: u32,
 }
 
 impl Prepared {
@@ -46,17 +48,20 @@ impl Prepared {
         };
         let coords = problem.eq_coordinates();
         let analysis = Analysis::new(problem, ordering, coords.as_deref())?;
-        let kkt = Kkt::new(&analysis);
+        let kkt = Kkt::new(&analysis, kkt::parallelism(settings.threads));
         Ok(Prepared {
             analysis,
             kkt,
             ordering: settings.ordering,
+            threads: settings.threads,
         })
     }
 
     /// Whether this analysis serves `problem` under `settings`.
     pub fn fits(&self, problem: &Problem, settings: &Settings) -> bool {
-        self.ordering == settings.ordering && self.analysis.fingerprint.matches(problem)
+        self.ordering == settings.ordering
+            && self.threads == settings.threads
+            && self.analysis.fingerprint.matches(problem)
     }
 
     /// Runs the method on `problem` (which must fit).
