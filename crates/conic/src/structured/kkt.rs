@@ -177,24 +177,44 @@ fn dense_lu(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
     true
 }
 
-/// `x ← A⁻¹ x` with the factors of [`dense_lu`].
+/// `x ← A⁻¹ x` with the factors of [`dense_lu`]. The sizes of talus's blocks run through a
+/// copy compiled for their size (the same arithmetic in the same order).
 fn lu_solve(lu: &[f64], piv: &[usize], n: usize, x: &mut [f64]) {
-    for k in 0..n {
-        x.swap(k, piv[k]);
+    match n {
+        1 => lu_solve_n(lu, piv, 1, x),
+        2 => lu_solve_n(lu, piv, 2, x),
+        3 => lu_solve_n(lu, piv, 3, x),
+        4 => lu_solve_n(lu, piv, 4, x),
+        5 => lu_solve_n(lu, piv, 5, x),
+        6 => lu_solve_n(lu, piv, 6, x),
+        7 => lu_solve_n(lu, piv, 7, x),
+        8 => lu_solve_n(lu, piv, 8, x),
+        _ => lu_solve_n(lu, piv, n, x),
     }
-    for i in 0..n {
-        let mut v = x[i];
-        for k in 0..i {
-            v -= lu[i * n + k] * x[k];
+}
+
+/// [`lu_solve`]'s body, inlined into each call with a constant `n`.
+#[inline(always)]
+fn lu_solve_n(lu: &[f64], piv: &[usize], n: usize, x: &mut [f64]) {
+    let (lu, piv, x) = (&lu[..n * n], &piv[..n], &mut x[..n]);
+    for (k, &p) in piv.iter().enumerate() {
+        x.swap(k, p);
+    }
+    for i in 1..n {
+        let (done, rest) = x.split_at_mut(i);
+        let mut v = rest[0];
+        for (a, xk) in lu[i * n..i * n + i].iter().zip(done.iter()) {
+            v -= a * xk;
         }
-        x[i] = v;
+        rest[0] = v;
     }
     for i in (0..n).rev() {
-        let mut v = x[i];
-        for k in i + 1..n {
-            v -= lu[i * n + k] * x[k];
+        let (head, later) = x.split_at_mut(i + 1);
+        let mut v = head[i];
+        for (a, xk) in lu[i * n + i + 1..(i + 1) * n].iter().zip(later.iter()) {
+            v -= a * xk;
         }
-        x[i] = v / lu[i * n + i];
+        head[i] = v / lu[i * n + i];
     }
 }
 
@@ -299,25 +319,27 @@ impl Kkt {
 
         // K_b, its LU and E_b H_b⁻¹ E_bᵀ per block.
         let cone_hs = &self.cone_hs;
-        let work = |((lu_piv, sb), b): BlockWork<'_>| -> bool {
-            factor_block(an, b, cone_hs, p, a, eps, lu_piv, sb)
+        let work = |scratch: &mut Vec<f64>, ((lu_piv, sb), b): BlockWork<'_>| -> bool {
+            factor_block(an, b, cone_hs, p, a, eps, lu_piv, sb, scratch)
         };
         // Small programs stay on this thread: handing their blocks to the pool costs more
         // than the work.
         let ok = if an.blocks.len() < PARALLEL_BLOCKS {
+            let mut scratch = Vec::new();
             self.block_lu
                 .iter_mut()
                 .zip(self.block_piv.iter_mut())
                 .zip(self.block_s.iter_mut())
                 .zip(an.blocks.iter())
-                .all(work)
+                .all(|item| work(&mut scratch, item))
         } else {
             self.block_lu
                 .par_iter_mut()
                 .zip(self.block_piv.par_iter_mut())
                 .zip(self.block_s.par_iter_mut())
                 .zip(an.blocks.par_iter())
-                .all(work)
+                .map_init(Vec::new, work)
+                .all(|ok| ok)
         };
         if !ok {
             return false;
@@ -597,7 +619,8 @@ impl Kkt {
 }
 
 /// Forms block `b`'s local system `K_b = [P_b + εI, G_bᵀ; G_b, −W_b²]` into `lu`, factors it,
-/// and writes the lower triangle of `E_b H_b⁻¹ E_bᵀ` into `sb`. `false` if `K_b` is singular.
+/// and writes the lower triangle of `E_b H_b⁻¹ E_bᵀ` into `sb`, with `scratch` for `H_b⁻¹`,
+/// `E_b` and `E_b H_b⁻¹`. `false` if `K_b` is singular.
 #[allow(clippy::too_many_arguments)]
 fn factor_block(
     an: &Analysis,
@@ -608,6 +631,7 @@ fn factor_block(
     eps: f64,
     (lu, piv): LuBuffers<'_>,
     sb: &mut [f64],
+    scratch: &mut Vec<f64>,
 ) -> bool {
     let bs = b.vars.len();
     let nl = piv.len();
@@ -644,7 +668,13 @@ fn factor_block(
     }
     // H_b⁻¹, the leading block of K_b⁻¹, a column at a time; then
     // S_b = E_b H_b⁻¹ E_bᵀ through T = E_b H_b⁻¹.
-    let mut hinv = [0.0; MAX_BLOCK * MAX_BLOCK];
+    let nr = b.rows.len();
+    let need = bs * bs + 2 * nr * bs;
+    if scratch.len() < need {
+        scratch.resize(need, 0.0);
+    }
+    let (hinv, et) = scratch[..need].split_at_mut(bs * bs);
+    let (e, t) = et.split_at_mut(nr * bs);
     let mut col = [0.0; MAX_LOCAL];
     for j in 0..bs {
         col[..nl].fill(0.0);
@@ -654,13 +684,8 @@ fn factor_block(
             hinv[i * bs + j] = col[i];
         }
     }
-    let nr = b.rows.len();
-    let mut e = vec![0.0; 2 * nr * bs];
-    let (e, t) = e.split_at_mut(nr * bs);
     for (v, &k) in e.iter_mut().zip(&b.e_idx) {
-        if k != NONE {
-            *v = a[k];
-        }
+        *v = if k != NONE { a[k] } else { 0.0 };
     }
     for r in 0..nr {
         let er = &e[r * bs..(r + 1) * bs];
