@@ -68,8 +68,12 @@ pub(crate) struct Analysis {
     pub m: usize,
     /// The global row of each equality row.
     pub eq_rows: Vec<usize>,
-    /// Per global row, its index among the equalities, or [`NONE`].
-    pub eq_of_row: Vec<usize>,
+    /// `E`, the equality rows of `A`, by column: column `j`'s entries are
+    /// `e_entries[e_colptr[j]..e_colptr[j + 1]]`, each its equality and its index in `A`'s
+    /// values, in `A`'s order.
+    pub e_colptr: Vec<usize>,
+    /// See [`Analysis::e_colptr`].
+    pub e_entries: Vec<(usize, usize)>,
     /// The other cones, in row order.
     pub cones: Vec<ConeBlock>,
     /// The blocks.
@@ -170,11 +174,25 @@ impl Analysis {
         let cones = index_entries(problem, &rows, &mut blocks, &block_of, &first_var_of_cone);
         let (s_colptr, s_rowidx, s_diag) = s_pattern(rows.eq_rows.len(), &mut blocks);
         let symbolic = symbolic_factor(&s_colptr, &s_rowidx, ordering, coords)?;
+        let a = &problem.a;
+        let mut e_colptr = Vec::with_capacity(a.colptr.len());
+        let mut e_entries = Vec::new();
+        e_colptr.push(0);
+        for j in 0..problem.c.len() {
+            for k in a.colptr[j]..a.colptr[j + 1] {
+                let e = rows.eq_of_row[a.rowval[k]];
+                if e != NONE {
+                    e_entries.push((e, k));
+                }
+            }
+            e_colptr.push(e_entries.len());
+        }
         Ok(Analysis {
             n: problem.c.len(),
             m: problem.b.len(),
             eq_rows: rows.eq_rows,
-            eq_of_row: rows.eq_of_row,
+            e_colptr,
+            e_entries,
             cones,
             blocks,
             s_colptr,

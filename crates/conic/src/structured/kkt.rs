@@ -499,7 +499,7 @@ impl Kkt {
     /// refinement. Each column's arithmetic is that of a solve of its own but for the
     /// Cholesky solve, which takes the columns together.
     fn solve_once(&mut self, an: &Analysis, mats: Mats<'_>, cols: &mut [Column<'_>]) -> bool {
-        let (a_colptr, a_rowval, a) = (mats.a_colptr, mats.a_rowval, mats.a);
+        let a = mats.a;
         let (n, ne, k) = (an.n, an.eq_rows.len(), cols.len());
         assert!(k <= MAX_COLUMNS, "at most {MAX_COLUMNS} columns a solve");
         // t_b, the x-part of K_b⁻¹ (r_x,b, r_z,b) (x holds it for now).
@@ -513,11 +513,8 @@ impl Kkt {
                 y[e] = -c.rz[row];
             }
             for j in 0..n {
-                for p in a_colptr[j]..a_colptr[j + 1] {
-                    let e = an.eq_of_row[a_rowval[p]];
-                    if e != NONE {
-                        y[e] += a[p] * c.x[j];
-                    }
+                for &(e, p) in &an.e_entries[an.e_colptr[j]..an.e_colptr[j + 1]] {
+                    y[e] += a[p] * c.x[j];
                 }
             }
         }
@@ -536,11 +533,8 @@ impl Kkt {
             let y = &self.work_y[ci * ne..(ci + 1) * ne];
             for j in 0..n {
                 let mut acc = c.rx[j];
-                for p in a_colptr[j]..a_colptr[j + 1] {
-                    let e = an.eq_of_row[a_rowval[p]];
-                    if e != NONE {
-                        acc -= a[p] * y[e];
-                    }
+                for &(e, p) in &an.e_entries[an.e_colptr[j]..an.e_colptr[j + 1]] {
+                    acc -= a[p] * y[e];
                 }
                 rt[j] = acc;
             }
