@@ -5,7 +5,6 @@
 //! ε = C σ and σ = D ε with σ = (σxx, σyy, τxy) and ε = (εxx, εyy, γxy). Tension is
 //! positive.
 
-use serde::{Deserialize, Serialize};
 
 use crate::error::{MaterialError, require};
 
@@ -24,16 +23,18 @@ pub type Mat3 = [[f64; 3]; 3];
 /// young = 1.0e8   # Pa
 /// poisson = 0.3
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "ElasticParamsRaw", into = "ElasticParamsRaw")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "ElasticParamsRaw", into = "ElasticParamsRaw"))]
 pub struct ElasticParams {
     young: f64,
     poisson: f64,
 }
 
 /// The file form of [`ElasticParams`], before validation.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 struct ElasticParamsRaw {
     young: f64,
     poisson: f64,

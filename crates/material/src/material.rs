@@ -1,6 +1,5 @@
 //! The composite material of a scene: density, elasticity and optional strength.
 
-use serde::{Deserialize, Serialize};
 
 use crate::elastic::ElasticParams;
 use crate::error::{MaterialError, require};
@@ -25,8 +24,9 @@ use crate::mohr_coulomb::MohrCoulombParams;
 /// friction_deg = 34.0
 /// dilation_deg = 0.0
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "MaterialParamsRaw", into = "MaterialParamsRaw")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "MaterialParamsRaw", into = "MaterialParamsRaw"))]
 pub struct MaterialParams {
     density: f64,
     elastic: ElasticParams,
@@ -34,12 +34,13 @@ pub struct MaterialParams {
 }
 
 /// The file form of [`MaterialParams`], before validation of the density.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 struct MaterialParamsRaw {
     density: f64,
     elastic: ElasticParams,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
     mohr_coulomb: Option<MohrCoulombParams>,
 }
 

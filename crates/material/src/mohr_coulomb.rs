@@ -17,7 +17,6 @@
 //!
 //! so that F(σ) = ‖(s₂, s₃)‖ − s₁ identically.
 
-use serde::{Deserialize, Serialize};
 
 use crate::elastic::Mat3;
 use crate::error::{MaterialError, require};
@@ -35,8 +34,9 @@ use crate::error::{MaterialError, require};
 /// friction_deg = 34.0
 /// dilation_deg = 0.0
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "MohrCoulombParamsRaw", into = "MohrCoulombParamsRaw")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "MohrCoulombParamsRaw", into = "MohrCoulombParamsRaw"))]
 pub struct MohrCoulombParams {
     cohesion: f64,
     friction_deg: f64,
@@ -48,8 +48,9 @@ pub struct MohrCoulombParams {
 }
 
 /// The file form of [`MohrCoulombParams`], before validation.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 struct MohrCoulombParamsRaw {
     cohesion: f64,
     friction_deg: f64,

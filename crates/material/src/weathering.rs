@@ -8,7 +8,6 @@
 //! Note: the paper numbers two equations (21): the sliding-block displacement of section 4
 //! and c(t) = c (1 − D) of section 6. Here "eq. 21" always means the latter.
 
-use serde::{Deserialize, Serialize};
 
 use crate::error::{MaterialError, require};
 
@@ -22,15 +21,17 @@ pub const SECONDS_PER_YEAR: f64 = 365.25 * 86_400.0;
 /// Invariant: `0 < decrement < ∞` (Pa). The paper uses Δc = 0.5 kPa.
 ///
 /// In files: `decrement = 500.0   # Pa`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "UniformWeatheringRaw", into = "UniformWeatheringRaw")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "UniformWeatheringRaw", into = "UniformWeatheringRaw"))]
 pub struct UniformWeathering {
     decrement: f64,
 }
 
 /// The file form of [`UniformWeathering`], before validation.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 struct UniformWeatheringRaw {
     decrement: f64,
 }
@@ -105,21 +106,23 @@ impl UniformWeathering {
 /// front_speed = 3.168808781e-10   # m/s (0.01 m/yr)
 /// width = 2.0                     # m
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "WeatheringFrontRaw", into = "WeatheringFrontRaw")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "WeatheringFrontRaw", into = "WeatheringFrontRaw"))]
 pub struct WeatheringFront {
     front_speed: f64,
     width: f64,
 }
 
 /// The file form of [`WeatheringFront`], before validation.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 struct WeatheringFrontRaw {
     front_speed: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
     width: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
     damage_rate: Option<f64>,
 }
 
@@ -287,8 +290,9 @@ fn check_len(expected: usize, got: usize, name: &'static str) -> Result<(), Mate
 /// ```
 ///
 /// A scene without weathering omits the table.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "model", rename_all = "snake_case"))]
 pub enum WeatheringParams {
     /// Uniform cohesion decrease between quasi-static states (paper section 5).
     Uniform(UniformWeathering),

@@ -1,6 +1,5 @@
 //! Rigid boundaries and contact detection (paper eqs. 18-20).
 
-use serde::{Deserialize, Serialize};
 use talus_geometry::closest_point_on_polyline;
 use talus_smoothing::SmoothingCells;
 
@@ -13,8 +12,9 @@ use crate::error::{PfemError, invalid};
 pub const ROUGH_FRICTION: f64 = 10.0;
 
 /// The shear strength of a contact interface (paper eq. 20).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "law", rename_all = "kebab-case", deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "law", rename_all = "kebab-case", deny_unknown_fields))]
 pub enum ContactLaw {
     /// No shear: |q| = 0.
     Frictionless,

@@ -1,11 +1,11 @@
 //! Effects: the physical units a scene switches on (DESIGN.md §4). The step loop builds and
 //! runs only those; a scene pays nothing for an effect it leaves off.
 
-use serde::{Deserialize, Serialize};
 
 /// How inertia enters the step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Inertia {
     /// Dynamic: inertial forces R_k = m_k Δu_k / (θ1 θ2 Δt²) (paper eqs. 3-4), one pair of
     /// variables per particle.
@@ -17,8 +17,9 @@ pub enum Inertia {
 }
 
 /// When the mesh is rebuilt from the particles (Delaunay + alpha shape).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Remeshing {
     /// Never: the initial triangles are kept and only their nodes move (a small-deformation
     /// or sliding scene).
@@ -38,8 +39,9 @@ pub enum Remeshing {
 ///
 /// Elasticity is always on: it is the body's constitutive law. Each other effect can be left
 /// off; the assembled program then has none of its variables or cones.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Effects {
     /// Gravity body forces m_k g.
     pub gravity: bool,

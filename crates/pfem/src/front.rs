@@ -22,7 +22,6 @@
 //! [`FrontWeathering`] holds each particle's depth and intact cohesion and writes D and c
 //! onto the particles for a given real time.
 
-use serde::{Deserialize, Serialize};
 use talus_geometry::Polyline;
 use talus_material::WeatheringFront;
 
@@ -30,8 +29,9 @@ use crate::error::{PfemError, invalid};
 use crate::simulation::Simulation;
 
 /// When the cliff counts as moving dynamically, and when as at rest again.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct MotionThresholds {
     /// A dynamic phase starts when some particle is faster than this (m/s). Default 0.5 m/s:
     /// a free fall reaches it in 0.05 s at g = 10 m/s², while the creep of a weathered face
@@ -116,8 +116,9 @@ impl MotionThresholds {
 }
 
 /// The phase of a run under time scaling.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Phase {
     /// Quasi-static: the front advances, t_real = κ t_sim.
     Weathering,
@@ -126,8 +127,9 @@ pub enum Phase {
 }
 
 /// How real time runs during a dynamic phase.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum ClockMode {
     /// As the paper's section 6 describes it: while anything moves, weathering stops and
     /// t_real advances with t_sim (κ = 1); κ is restored when the motion has ended.

@@ -28,7 +28,6 @@
 //! step counts the particles the region would have held that were out of balance
 //! ([`RegionStats::unbalanced_at_checks`]).
 
-use serde::{Deserialize, Serialize};
 use talus_material::MaterialParams;
 use talus_smoothing::SmoothingCells;
 
@@ -38,8 +37,9 @@ use crate::particles::Particles;
 use crate::step::{StepParams, carries_stress};
 
 /// The parameters of the active region, each with its default.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct RegionParams {
     /// A particle moves when its speed exceeds this (m/s). Default 10⁻⁴ m/s: a held
     /// particle's row lacks m v/Δt, 10⁻³ of its weight at Δt = 0.01 s and g = 10 m/s².
@@ -140,7 +140,8 @@ pub struct RegionContext<'a> {
 
 /// The region's memory between steps: how long ago each particle moved and the strength
 /// it was last solved with.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RegionState {
     /// Steps since each particle last moved (saturating).
     pub since_moved: Vec<u32>,
@@ -209,7 +210,8 @@ pub struct Region {
 
 /// How many particles each criterion of [`select`] seeds the region with (a particle may
 /// meet several), summed over selections in [`RegionStats::seeds`].
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SeedCounts {
     /// Faster than [`RegionParams::speed`], or so within the last `linger` steps.
     pub moving: u64,
@@ -497,7 +499,8 @@ pub fn out_of_balance(
 }
 
 /// The counters of the active region over a run.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RegionStats {
     /// Dynamic sub-steps solved with a region (re-solves not counted again).
     pub region_steps: u64,
@@ -567,7 +570,8 @@ impl RegionStats {
 }
 
 /// What the region did in one step.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RegionReport {
     /// The region's free degrees of freedom in the step's last sub-step (all of them in a
     /// whole sub-step).

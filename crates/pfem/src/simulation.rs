@@ -3,7 +3,6 @@
 
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
 use talus_conic::SolveStatus;
 use talus_geometry::{
     AlphaShapeParams, Spacing, TriMesh, alpha_shape, alpha_shape_with, nearest_points,
@@ -64,8 +63,9 @@ pub struct SimulationParams {
 }
 
 /// How a step represents a non-associated Mohr-Coulomb material (ψ < φ) in its cone program.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum NonAssociated {
     /// The Davis reduced strength (c* = βc, tan φ* = β tan φ,
     /// β = cos ψ cos φ / (1 − sin ψ sin φ)), associated on φ*: one solve, but the flow dilates
@@ -105,7 +105,8 @@ impl SimulationParams {
 }
 
 /// Counters and timers of a run.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RunStats {
     /// Steps taken (each of the scene's Δt counts once, however many sub-steps it took).
     pub steps: u64,

@@ -34,8 +34,9 @@ impl Debris for Keep {
 }
 
 /// What becomes of the particles a removal leaves along the new face.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Resurface {
     /// They stay as the failure left them (the paper's method): the surface is the cut
     /// through the shear band, rough at the scale of a particle spacing, and the particles

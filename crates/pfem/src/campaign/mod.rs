@@ -41,7 +41,6 @@ pub use search::Search;
 pub use sink::{Failure, Onset, Sink, StateEvent};
 pub use weathering::{Front, NoWeathering, UniformWeathering, Weathering, yield_onset_cohesion};
 
-use serde::{Deserialize, Serialize};
 
 use crate::error::PfemError;
 use crate::front::PhaseChange;
@@ -49,8 +48,9 @@ use crate::reduction::failed_mass;
 use crate::simulation::{RunStats, Simulation, StepReport};
 
 /// How a campaign ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum End {
     /// The time steps of [`Search::Steps`] were all taken.
     Steps,
@@ -84,7 +84,8 @@ pub enum CampaignError<E> {
 
 /// The loop's bookkeeping between states: plain data, so that a campaign can be resumed from
 /// it with the simulation it belongs to.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CampaignState {
     /// Time steps taken ([`Search::Steps`]).
     pub steps: u64,

@@ -1,6 +1,5 @@
 //! The search part: which states a campaign solves, one strategy each.
 
-use serde::{Deserialize, Serialize};
 
 use super::{Campaign, CampaignError, Debris, End, FailureDetector, Found, Next, Sink};
 use super::{StateEvent, Weathering};
@@ -8,8 +7,9 @@ use crate::reduction::{FailureCriterion, collapse_mechanism};
 use crate::simulation::{RunStats, Simulation};
 
 /// How a campaign chooses its states.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Search {
     /// `count` time steps of the simulation's Δt, the weathering advanced over each.
     Steps {
