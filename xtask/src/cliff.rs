@@ -23,8 +23,8 @@ use talus_scenarios::limit_analysis::{Profile, SearchOptions, failure_sequence};
 use talus_scenarios::output::{
     BLACK, LinePlot, PALETTE, Series, Style, read_csv, staircase, write_figure,
 };
-use talus_scenarios::pfem::recession::Resurface;
 use talus_scenarios::run::{Existing, RunError, RunOptions, Summary, run};
+use talus_scenarios::scene::Resurface;
 use talus_scenarios::scene::{Benchmark, DebrisParams, Scene, SearchMethod, WeatheringSpec};
 
 /// How many failures each case runs to.

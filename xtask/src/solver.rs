@@ -17,10 +17,8 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, write_figure};
 use talus_scenarios::pfem::conic::capture::ProgramFile;
-use talus_scenarios::pfem::conic::{
-    Backend, Problem, Settings, Solution, SolveOrdering, SolveStatus, solve,
-};
-use talus_scenarios::scene::Scene;
+use talus_scenarios::pfem::conic::{Backend, Problem, Settings, Solution, SolveStatus, solve};
+use talus_scenarios::scene::{Scene, SolveOrdering};
 
 use crate::bench::Bar;
 

@@ -5,7 +5,6 @@
 //! ε = C σ and σ = D ε with σ = (σxx, σyy, τxy) and ε = (εxx, εyy, γxy). Tension is
 //! positive.
 
-
 use crate::error::{MaterialError, require};
 
 /// A 3×3 matrix in Voigt order (xx, yy, xy), row-major: `m[row][column]`.
@@ -25,7 +24,10 @@ pub type Mat3 = [[f64; 3]; 3];
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(try_from = "ElasticParamsRaw", into = "ElasticParamsRaw"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "ElasticParamsRaw", into = "ElasticParamsRaw")
+)]
 pub struct ElasticParams {
     young: f64,
     poisson: f64,

@@ -1,6 +1,5 @@
 //! The composite material of a scene: density, elasticity and optional strength.
 
-
 use crate::elastic::ElasticParams;
 use crate::error::{MaterialError, require};
 use crate::mohr_coulomb::MohrCoulombParams;
@@ -26,7 +25,10 @@ use crate::mohr_coulomb::MohrCoulombParams;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(try_from = "MaterialParamsRaw", into = "MaterialParamsRaw"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "MaterialParamsRaw", into = "MaterialParamsRaw")
+)]
 pub struct MaterialParams {
     density: f64,
     elastic: ElasticParams,
@@ -40,7 +42,10 @@ pub struct MaterialParams {
 struct MaterialParamsRaw {
     density: f64,
     elastic: ElasticParams,
-    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     mohr_coulomb: Option<MohrCoulombParams>,
 }
 

@@ -17,7 +17,6 @@
 //!
 //! so that F(σ) = ‖(s₂, s₃)‖ − s₁ identically.
 
-
 use crate::elastic::Mat3;
 use crate::error::{MaterialError, require};
 
@@ -36,7 +35,10 @@ use crate::error::{MaterialError, require};
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(try_from = "MohrCoulombParamsRaw", into = "MohrCoulombParamsRaw"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "MohrCoulombParamsRaw", into = "MohrCoulombParamsRaw")
+)]
 pub struct MohrCoulombParams {
     cohesion: f64,
     friction_deg: f64,

@@ -8,7 +8,6 @@
 //! Note: the paper numbers two equations (21): the sliding-block displacement of section 4
 //! and c(t) = c (1 − D) of section 6. Here "eq. 21" always means the latter.
 
-
 use crate::error::{MaterialError, require};
 
 /// Seconds in one Julian year (365.25 days of 86 400 s), to convert rates given per year,
@@ -23,7 +22,10 @@ pub const SECONDS_PER_YEAR: f64 = 365.25 * 86_400.0;
 /// In files: `decrement = 500.0   # Pa`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(try_from = "UniformWeatheringRaw", into = "UniformWeatheringRaw"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "UniformWeatheringRaw", into = "UniformWeatheringRaw")
+)]
 pub struct UniformWeathering {
     decrement: f64,
 }
@@ -108,7 +110,10 @@ impl UniformWeathering {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(try_from = "WeatheringFrontRaw", into = "WeatheringFrontRaw"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "WeatheringFrontRaw", into = "WeatheringFrontRaw")
+)]
 pub struct WeatheringFront {
     front_speed: f64,
     width: f64,
@@ -120,9 +125,15 @@ pub struct WeatheringFront {
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 struct WeatheringFrontRaw {
     front_speed: f64,
-    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     width: Option<f64>,
-    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     damage_rate: Option<f64>,
 }
 

@@ -14,7 +14,10 @@ pub const ROUGH_FRICTION: f64 = 10.0;
 /// The shear strength of a contact interface (paper eq. 20).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(tag = "law", rename_all = "kebab-case", deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(tag = "law", rename_all = "kebab-case", deny_unknown_fields)
+)]
 pub enum ContactLaw {
     /// No shear: |q| = 0.
     Frictionless,

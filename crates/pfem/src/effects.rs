@@ -1,7 +1,6 @@
 //! Effects: the physical units a scene switches on (DESIGN.md §4). The step loop builds and
 //! runs only those; a scene pays nothing for an effect it leaves off.
 
-
 /// How inertia enters the step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

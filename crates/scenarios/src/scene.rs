@@ -59,6 +59,7 @@
 
 mod build;
 mod error;
+mod file_types;
 mod locate;
 mod resources;
 mod validate;
@@ -66,12 +67,16 @@ mod validate;
 use std::path::Path;
 
 use serde::{Deserialize, Deserializer, Serialize};
-use talus_pfem::conic::{Backend, KktSolver, Settings, SolveOrdering};
+use talus_pfem::conic::Settings;
 use talus_pfem::material::MaterialParams;
-use talus_pfem::recession::{RecessionParams, Resurface, Search};
-use talus_pfem::{ContactLaw, Effects, Inertia, Remeshing, Scaling, SimulationParams, StepParams};
+use talus_pfem::recession::{RecessionParams, Search};
+use talus_pfem::{Effects, Scaling, SimulationParams, StepParams};
 
 pub use error::{Location, SceneError};
+pub use file_types::{
+    Backend, ContactLaw, Inertia, KktSolver, NonAssociated, RegionParams, Remeshing, Resurface,
+    SolveOrdering,
+};
 pub use resources::{
     BASE_MEMORY, BYTES_PER_PARTICLE, MAX_STEPS, ResourceLimits, Resources, format_bytes,
     machine_memory,
@@ -519,7 +524,7 @@ pub struct EffectsParams {
     /// The `[effects.region]` table: the active region's parameters (talus_pfem's
     /// `RegionParams`, each with its default). Only with `active_region = true`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub region: Option<talus_pfem::RegionParams>,
+    pub region: Option<RegionParams>,
 }
 
 impl Default for EffectsParams {
@@ -718,7 +723,7 @@ pub struct SolverParams {
     /// `"lagged-pressure"` (the same cones at the mean stress of the step's start, one solve
     /// per step). Default `"davis"`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub non_associated: Option<talus_pfem::NonAssociated>,
+    pub non_associated: Option<NonAssociated>,
     /// The mean-stress fixed point's tolerance, a fraction of the yield radius, in (0, 1).
     /// Default 10⁻².
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -931,12 +936,12 @@ impl Scene {
         let e = &self.effects;
         Effects {
             gravity: e.gravity,
-            inertia: e.inertia,
+            inertia: e.inertia.into(),
             plasticity: e
                 .plasticity
                 .unwrap_or_else(|| self.materials.iter().any(|m| m.mohr_coulomb.is_some())),
             contact: e.contact.unwrap_or(!self.boundaries.is_empty()),
-            remeshing: e.remeshing,
+            remeshing: e.remeshing.into(),
         }
     }
 
@@ -951,7 +956,10 @@ impl Scene {
                     .materials
                     .iter()
                     .filter_map(|m| m.mohr_coulomb.map(|mc| mc.cohesion));
-                let contact_cohesion = self.boundaries.iter().map(|b| b.contact.cohesion());
+                let contact_cohesion = self
+                    .boundaries
+                    .iter()
+                    .map(|b| talus_pfem::ContactLaw::from(b.contact).cohesion());
                 let cohesion = material_cohesion
                     .chain(contact_cohesion)
                     .fold(0.0, f64::max);
@@ -1051,7 +1059,7 @@ impl Scene {
             start_cohesion,
             min_cohesion,
             max_failures: failure.max_failures,
-            resurface: self.debris.unwrap_or_default().resurface,
+            resurface: self.debris.unwrap_or_default().resurface.into(),
         }))
     }
 
@@ -1080,13 +1088,13 @@ impl Scene {
             params.slip_tolerance = t;
         }
         if let Some(m) = self.solver.non_associated {
-            params.non_associated = m;
+            params.non_associated = m.into();
         }
         if let Some(t) = self.solver.pressure_tolerance {
             params.pressure_tolerance = t;
         }
         if self.effects.active_region {
-            params.region = Some(self.effects.region.unwrap_or_default());
+            params.region = Some(self.effects.region.unwrap_or_default().into());
         }
         params.midpoint_configuration = self.time.configuration == Configuration::Midpoint;
         Ok(params)

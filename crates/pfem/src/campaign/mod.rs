@@ -41,7 +41,6 @@ pub use search::Search;
 pub use sink::{Failure, Onset, Sink, StateEvent};
 pub use weathering::{Front, NoWeathering, UniformWeathering, Weathering, yield_onset_cohesion};
 
-
 use crate::error::PfemError;
 use crate::front::PhaseChange;
 use crate::reduction::failed_mass;

@@ -1,6 +1,5 @@
 //! The search part: which states a campaign solves, one strategy each.
 
-
 use super::{Campaign, CampaignError, Debris, End, FailureDetector, Found, Next, Sink};
 use super::{StateEvent, Weathering};
 use crate::reduction::{FailureCriterion, collapse_mechanism};

@@ -34,7 +34,7 @@ pub(super) fn build(scene: &Scene) -> Result<Simulation, SceneError> {
     let boundaries = scene
         .boundaries
         .iter()
-        .map(|b| RigidBoundary::new(&b.name, b.vertices.clone(), b.contact))
+        .map(|b| RigidBoundary::new(&b.name, b.vertices.clone(), b.contact.into()))
         .collect::<Result<Vec<_>, _>>()
         .map_err(SceneError::from_pfem_input)?;
 

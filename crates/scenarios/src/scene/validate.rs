@@ -1,5 +1,6 @@
 //! Validation of a scene: every value checked, every problem named by its field's path.
 
+use talus_pfem::PfemError;
 use talus_pfem::conic::{ConicError, Settings};
 use talus_pfem::geometry::primitives::{
     closest_point_on_segment, distance, distance_between_segments, orient2d, segments_intersect,
@@ -8,14 +9,12 @@ use talus_pfem::geometry::{
     GeometryError, MAX_COORDINATE, MAX_FILL_PARTICLES, Polygon, closest_point_on_polyline,
 };
 use talus_pfem::material::{ElasticParams, MaterialError, MaterialParams, MohrCoulombParams};
-use talus_pfem::recession::{MIN_RELATIVE_RESOLUTION, Resurface};
-use talus_pfem::{Inertia, PfemError, Remeshing};
+use talus_pfem::recession::MIN_RELATIVE_RESOLUTION;
 
 use super::{
-    Benchmark, DebrisHandling, Fix, MaterialSpec, Scene, SceneError, SolverParams, Until,
-    WeatheringSpec,
+    Benchmark, ContactLaw, DebrisHandling, Fix, Inertia, MaterialSpec, Remeshing, Resurface, Scene,
+    SceneError, SolverParams, Until, WeatheringSpec,
 };
-use talus_pfem::ContactLaw;
 
 /// The most halvings of a step: 2²⁰ sub-steps of one step is already far past useful.
 const MAX_HALVINGS: u32 = 20;
@@ -218,7 +217,7 @@ fn general_problems(scene: &Scene, p: &mut Problems) {
     if e.region.is_some() && !e.active_region {
         p.push("effects.region", "is set, but active_region is false");
     }
-    for problem in e.region.unwrap_or_default().problems() {
+    for problem in talus_pfem::RegionParams::from(e.region.unwrap_or_default()).problems() {
         if let talus_pfem::PfemError::InvalidInput { field, reason } = problem {
             p.push(field, reason);
         }
@@ -352,7 +351,7 @@ fn boundaries_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Prob
             }
         }
         if let Err(PfemError::InvalidInput { field, reason }) =
-            b.contact.validate(&format!("{field}.contact"))
+            talus_pfem::ContactLaw::from(b.contact).validate(&format!("{field}.contact"))
         {
             p.push(field, reason);
         }
@@ -931,16 +930,16 @@ pub(super) fn solver_settings(s: &SolverParams) -> Result<Settings, SceneError> 
         builder = builder.max_iter(n);
     }
     if let Some(kkt) = s.kkt {
-        builder = builder.kkt_solver(kkt);
+        builder = builder.kkt_solver(kkt.into());
     }
     if let Some(on) = s.iterative_refinement {
         builder = builder.iterative_refinement(on);
     }
     if let Some(backend) = s.backend {
-        builder = builder.backend(backend);
+        builder = builder.backend(backend.into());
     }
     if let Some(ordering) = s.ordering {
-        builder = builder.ordering(ordering);
+        builder = builder.ordering(ordering.into());
     }
     builder.build().map_err(|e| match e {
         ConicError::BadSetting { name, reason } => {
