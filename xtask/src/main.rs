@@ -16,6 +16,13 @@
 //!   [--evolution-reuse] [--evolution-backend B] [--png]`: the section-6 cliff to the end of
 //!   its evolution on the paused and event clocks, with its bars and what accuracy costs;
 //!   writes `target/bench-suite/evolution.md`, `evolution.json` and plots.
+//! - `column-bench [--aspects A,…] [--resolutions N,…] [--until S]
+//!   [--non-associated lagged_pressure|davis|fixed_pressure] [--base rough|smooth|DEG]
+//!   [--alpha A] [--dt DT] [--dt-with-spacing] [--midpoint] [--name NAME] [--reuse]`: the
+//!   granular-column convergence study (a cohesionless column of height 4 m and aspect
+//!   ratios h0/d0 collapsing against a smooth wall on a rough base, at spacings h0/N); writes
+//!   `target/bench-suite/column.md` and `column.json` and exits non-zero when the run-out or
+//!   the height at the wall changes by 5% or more between the two finest spacings.
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
 //! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
 //!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]
@@ -34,6 +41,7 @@ use clap::Parser;
 mod bars;
 mod bench;
 mod cliff;
+mod column;
 mod evolution;
 mod front;
 mod fuzz;
@@ -60,6 +68,8 @@ enum Cli {
     RegionBench(region::Options),
     /// The section-6 cliff to the end of its evolution on the paused and event clocks.
     EvolutionBench(evolution::BenchOptions),
+    /// The granular-column convergence study: run-out and height against the spacing.
+    ColumnBench(column::Options),
 }
 
 fn main() -> Result<()> {
@@ -71,6 +81,7 @@ fn main() -> Result<()> {
         Cli::SolverBench(options) => solver::solver_bench(&root, &options),
         Cli::RegionBench(options) => region::region_bench(&root, &options),
         Cli::EvolutionBench(options) => evolution::evolution_bench(&root, &options),
+        Cli::ColumnBench(options) => column::column_bench(&root, &options),
         Cli::Layers => {
             layers::check(&root)?;
             println!("layering holds");
