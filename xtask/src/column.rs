@@ -49,6 +49,8 @@ const PHI_PSI: (f64, f64) = (30.0, 0.0);
 const REST_SPEED: f64 = 0.05;
 /// How long (s) every particle must stay below [`REST_SPEED`] for the run to stop.
 const REST_HOLD: f64 = 0.2;
+/// The sampling interval (m) of the deposit's profile.
+const PROFILE_STEP: f64 = 0.1;
 /// The bar: the largest relative change between the two finest resolutions.
 const BAR_CHANGE: f64 = 0.05;
 
@@ -84,6 +86,10 @@ pub struct Options {
     /// Solve each dynamic step on the cells of the predicted midpoint configuration.
     #[arg(long)]
     pub midpoint: bool,
+    /// The most solves of the friction fixed point in a sub-step (the library's default is
+    /// 10; the rough base at h0/40 once left a mismatch 1% above the tolerance after 10).
+    #[arg(long, default_value_t = 20)]
+    pub friction_iterations: u32,
     /// The report's file stem under target/bench-suite.
     #[arg(long, default_value = "column")]
     pub name: String,
@@ -129,6 +135,14 @@ pub struct CaseSettings {
     pub until: f64,
     /// Whether the steps solve on the midpoint configuration.
     pub midpoint: bool,
+    /// The most solves of the friction fixed point in a sub-step.
+    #[serde(default = "default_friction_iterations")]
+    pub friction_iterations: u32,
+}
+
+/// The friction fixed point's default limit (`SimulationParams::new`'s).
+fn default_friction_iterations() -> u32 {
+    10
 }
 
 /// One column at one spacing.
@@ -164,6 +178,14 @@ pub struct ColumnCase {
     pub area: [f64; 2],
     /// Particles in no triangle at the end.
     pub unmeshed: usize,
+    /// The accumulated plastic shear strain over the particles: the mass-weighted mean, and
+    /// the 50th, 90th and 99th percentiles (localisation into bands a cell wide shows as
+    /// upper percentiles that grow as the spacing shrinks).
+    #[serde(default)]
+    pub plastic_strain: [f64; 4],
+    /// The deposit's profile: the mesh's thickness (m) every [`PROFILE_STEP`] from the wall.
+    #[serde(default)]
+    pub profile: Vec<f64>,
     /// Steps.
     pub steps: u64,
     /// Solves.
@@ -217,6 +239,7 @@ fn column(aspect: f64, n: u32, settings: &CaseSettings) -> Result<Simulation> {
     params.alpha = settings.alpha;
     params.non_associated = settings.non_associated;
     params.midpoint_configuration = settings.midpoint;
+    params.friction_iterations = settings.friction_iterations;
     Ok(Simulation::with_known_boundary(
         particles,
         vec![material],
@@ -321,11 +344,25 @@ fn measure(
         height_at_wall,
         area: [area0, sim.area()],
         unmeshed: meshed.iter().filter(|m| !**m).count(),
+        plastic_strain: plastic_strain_stats(p),
+        profile: (0..=(farthest / PROFILE_STEP).ceil() as usize)
+            .map(|i| thickness(&p.position, tris, i as f64 * PROFILE_STEP))
+            .collect(),
         steps: s.steps,
         solves: s.solves,
         retried_steps: s.retried_steps,
         wall_time: start.elapsed().as_secs_f64(),
     }
+}
+
+/// The mass-weighted mean of the accumulated plastic strain and its 50th, 90th and 99th
+/// percentiles over the particles.
+fn plastic_strain_stats(p: &Particles) -> [f64; 4] {
+    let mut e = p.plastic_strain.clone();
+    let mean = e.iter().zip(&p.mass).map(|(e, m)| e * m).sum::<f64>() / p.total_mass();
+    e.sort_by(f64::total_cmp);
+    let at = |q: f64| e[((q * (e.len() - 1) as f64).round() as usize).min(e.len() - 1)];
+    [mean, at(0.5), at(0.9), at(0.99)]
 }
 
 /// The mesh's thickness along the vertical line at `x`: the summed lengths of its
@@ -454,6 +491,35 @@ fn bars(cases: &[ColumnCase], conv: &[Convergence]) -> Vec<Bar> {
     out
 }
 
+/// The settings of the cases at resolution `n` (`coarsest` the grid's coarsest).
+fn settings_for(options: &Options, coarsest: u32, n: u32) -> CaseSettings {
+    let dt = if options.dt_with_spacing {
+        options.dt * f64::from(coarsest) / f64::from(n)
+    } else {
+        options.dt
+    };
+    CaseSettings {
+        non_associated: options.non_associated,
+        base: options.base,
+        alpha: options.alpha,
+        dt,
+        until: options.until,
+        midpoint: options.midpoint,
+        friction_iterations: options.friction_iterations,
+    }
+}
+
+/// The cases by aspect ratio, then resolution.
+fn cases_sorted(cases: &[ColumnCase]) -> Vec<ColumnCase> {
+    let mut c = cases.to_vec();
+    c.sort_by(|a, b| {
+        a.aspect
+            .total_cmp(&b.aspect)
+            .then(a.resolution.cmp(&b.resolution))
+    });
+    c
+}
+
 /// Runs the study and writes its report; fails naming each missed bar.
 pub fn column_bench(root: &Path, options: &Options) -> Result<()> {
     let out = root.join("target/bench-suite");
@@ -467,22 +533,19 @@ pub fn column_bench(root: &Path, options: &Options) -> Result<()> {
     } else {
         Vec::new()
     };
-    let mut cases: Vec<ColumnCase> = Vec::new();
+    // The earlier cases outside this run's grid, with the settings it would give them, stay
+    // in the report.
+    let in_grid = |c: &ColumnCase| {
+        options.aspects.contains(&c.aspect) && options.resolutions.contains(&c.resolution)
+    };
+    let mut cases: Vec<ColumnCase> = earlier
+        .iter()
+        .filter(|c| !in_grid(c) && c.settings == settings_for(options, coarsest, c.resolution))
+        .cloned()
+        .collect();
     for &aspect in &options.aspects {
         for &n in &options.resolutions {
-            let dt = if options.dt_with_spacing {
-                options.dt * f64::from(coarsest) / f64::from(n)
-            } else {
-                options.dt
-            };
-            let settings = CaseSettings {
-                non_associated: options.non_associated,
-                base: options.base,
-                alpha: options.alpha,
-                dt,
-                until: options.until,
-                midpoint: options.midpoint,
-            };
+            let settings = settings_for(options, coarsest, n);
             let found = earlier
                 .iter()
                 .find(|c| c.aspect == aspect && c.resolution == n && c.settings == settings);
@@ -492,10 +555,11 @@ pub fn column_bench(root: &Path, options: &Options) -> Result<()> {
             };
             print_case(&case);
             cases.push(case);
-            write_report(&out, options, &cases)?;
+            write_report(&out, &cases_sorted(&cases), options)?;
         }
     }
-    let b = write_report(&out, options, &cases)?;
+    let cases = cases_sorted(&cases);
+    let b = write_report(&out, &cases, options)?;
     println!(
         "wrote {}",
         out.join(format!("{}.md", options.name)).display()
@@ -506,7 +570,8 @@ pub fn column_bench(root: &Path, options: &Options) -> Result<()> {
 fn print_case(c: &ColumnCase) {
     println!(
         "a = {}, h0/{}: {}; toe {:.3} m, farthest {:.3} m, height at wall {:.3} m, rest {:?} s, \
-         area {:.3} → {:.3} m², {} steps, {} solves, wall {:.0} s",
+         area {:.3} → {:.3} m², {} unmeshed, plastic strain mean/p50/p90/p99 {:.2?}, {} steps, \
+         {} solves, wall {:.0} s",
         c.aspect,
         c.resolution,
         c.status,
@@ -516,6 +581,8 @@ fn print_case(c: &ColumnCase) {
         c.rest_time,
         c.area[0],
         c.area[1],
+        c.unmeshed,
+        c.plastic_strain,
         c.steps,
         c.solves,
         c.wall_time
@@ -534,8 +601,11 @@ fn read_cases(path: &Path) -> Result<Vec<ColumnCase>> {
 }
 
 /// Writes `<name>.md` and `<name>.json`; gives the bars.
-fn write_report(out: &Path, options: &Options, cases: &[ColumnCase]) -> Result<Vec<Bar>> {
-    let conv = convergence(cases, &options.aspects);
+fn write_report(out: &Path, cases: &[ColumnCase], options: &Options) -> Result<Vec<Bar>> {
+    let mut aspects: Vec<f64> = cases.iter().map(|c| c.aspect).collect();
+    aspects.sort_by(f64::total_cmp);
+    aspects.dedup();
+    let conv = convergence(cases, &aspects);
     let b = bars(cases, &conv);
     let json = serde_json::json!({
         "height": H0,
@@ -563,7 +633,8 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
     let mut md = format!(
         "# Granular column convergence\n\nA cohesionless column (φ = 30°, ψ = 0, c = 0, \
          ρ = 2000 kg/m³, E = 10 MPa, ν = 0.3), h0 = {H0} m, width d0 = h0/a, on a {:?} base \
-         against a smooth wall at x = 0; {:?} cones, α = {}, Δt = {} s{}, remeshed every step; \
+         against a smooth wall at x = 0; {:?} cones, α = {}, Δt = {} s{}, at most {} solves of the \
+         friction fixed point, remeshed every step; \
          run until every particle is slower than {REST_SPEED} m/s for {REST_HOLD} s or to \
          t = {} s. Toe: the farthest x where the mesh is at least one spacing thick; \
          farthest: the farthest meshed particle; height: the highest meshed particle within \
@@ -577,18 +648,20 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
         } else {
             ""
         },
+        options.friction_iterations,
         options.until
     );
     md.push_str(
         "| a | h0/N | particles | toe (m) | farthest (m) | height at wall (m) | rest (s) | \
-         area start → end (m²) | steps | solves | retried | wall (s) | status |\n",
+         area start → end (m²) | εᵖ mean, p99 | steps | solves | retried | wall (s) | status |\n",
     );
     md.push_str(
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
     for c in cases {
         md.push_str(&format!(
-            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {} | {:.3} → {:.3} | {} | {} | {} | {:.0} | {} |\n",
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {} | {:.3} → {:.3} | {:.2}, {:.2} | {} | {} | {} \
+             | {:.0} | {} |\n",
             c.aspect,
             c.resolution,
             c.particles,
@@ -598,6 +671,8 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
             c.rest_time.map_or("–".into(), |t| format!("{t:.2}")),
             c.area[0],
             c.area[1],
+            c.plastic_strain[0],
+            c.plastic_strain[3],
             c.steps,
             c.solves,
             c.retried_steps,
