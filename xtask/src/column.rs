@@ -10,9 +10,13 @@
 //!
 //! Measured per case: the run-out, as the toe of the deposit (the farthest x at which the
 //! mesh is at least one spacing thick, measured along vertical lines) and as the farthest
-//! meshed particle's x (both from the wall); the final height at the wall (the highest
-//! meshed particle within one spacing of it); the rest time; the mesh area at the start and
-//! at the end (the deposit's bulking); particles, steps, solves and wall time. Between
+//! meshed particle's x (both from the wall), and at the fixed thicknesses 0.05 h0 and 0.1 h0
+//! (from the deposit's profile, sampled every 0.1 m); the final height at the wall (the
+//! highest meshed particle within one spacing of it); the rest time; the mesh area at the
+//! start and at the end (the deposit's bulking); percentiles of the accumulated plastic
+//! strain; particles, steps, solves and wall time. The friction fixed point may take 20
+//! solves a sub-step (the library's default is 10: at h0/40 the rough base once stopped a
+//! run with a mismatch 1% above the tolerance after 10 solves at Δt/16). Between
 //! successive resolutions it gives the relative change of the toe run-out and of the height,
 //! and over three the observed order p = log2(|f_h − f_{h/2}| / |f_{h/2} − f_{h/4}|). The bar
 //! (the granular-flow item of the section-6 issue): between the two finest resolutions both
@@ -51,6 +55,9 @@ const REST_SPEED: f64 = 0.05;
 const REST_HOLD: f64 = 0.2;
 /// The sampling interval (m) of the deposit's profile.
 const PROFILE_STEP: f64 = 0.1;
+/// The fixed thicknesses, as fractions of h0, at which the run-out is also measured (from the
+/// profile, to within [`PROFILE_STEP`]): resolution independent, unlike the toe at one spacing.
+const FIXED_THICKNESS: [f64; 2] = [0.05, 0.1];
 /// The bar: the largest relative change between the two finest resolutions.
 const BAR_CHANGE: f64 = 0.05;
 
@@ -90,6 +97,10 @@ pub struct Options {
     /// 10; the rough base at h0/40 once left a mismatch 1% above the tolerance after 10).
     #[arg(long, default_value_t = 20)]
     pub friction_iterations: u32,
+    /// The floor of the yield cones' radius at zero mean stress, as a fraction of ρ g h0
+    /// (`[solver] yield_radius_floor` of a scene; its default 10⁻⁶).
+    #[arg(long, default_value_t = 1e-6)]
+    pub yield_floor: f64,
     /// The report's file stem under target/bench-suite.
     #[arg(long, default_value = "column")]
     pub name: String,
@@ -138,6 +149,14 @@ pub struct CaseSettings {
     /// The most solves of the friction fixed point in a sub-step.
     #[serde(default = "default_friction_iterations")]
     pub friction_iterations: u32,
+    /// The yield radius floor as a fraction of ρ g h0.
+    #[serde(default = "default_yield_floor")]
+    pub yield_floor: f64,
+}
+
+/// A scene's default yield radius floor, as a fraction of ρ g H.
+fn default_yield_floor() -> f64 {
+    1e-6
 }
 
 /// The friction fixed point's default limit (`SimulationParams::new`'s).
@@ -196,6 +215,17 @@ pub struct ColumnCase {
     pub wall_time: f64,
 }
 
+impl ColumnCase {
+    /// The run-out at thickness `t` (m): the farthest sample of the profile at least `t`
+    /// thick (0 if none).
+    pub fn toe_at(&self, t: f64) -> f64 {
+        self.profile
+            .iter()
+            .rposition(|&v| v >= t)
+            .map_or(0.0, |i| i as f64 * PROFILE_STEP)
+    }
+}
+
 /// The column of `aspect` at resolution `n`, set up as `settings` say.
 fn column(aspect: f64, n: u32, settings: &CaseSettings) -> Result<Simulation> {
     let (h, d0) = (H0 / f64::from(n), H0 / aspect);
@@ -234,7 +264,7 @@ fn column(aspect: f64, n: u32, settings: &CaseSettings) -> Result<Simulation> {
         gravity: [0.0, -G],
         scaling,
         solver: Settings::default(),
-        yield_radius_floor: 1e-6 * scaling.stress(),
+        yield_radius_floor: settings.yield_floor * scaling.stress(),
     });
     params.alpha = settings.alpha;
     params.non_associated = settings.non_associated;
@@ -411,6 +441,9 @@ pub struct Convergence {
     pub toe_change: Vec<f64>,
     /// The farthest particle's relative change.
     pub farthest_change: Vec<f64>,
+    /// The relative change of the run-out at a fixed thickness, for each of
+    /// [`FIXED_THICKNESS`] (from the profiles).
+    pub fixed_toe_change: Vec<Vec<f64>>,
     /// The height at the wall's relative change.
     pub height_change: Vec<f64>,
     /// The observed order of the toe run-out over successive triples.
@@ -442,11 +475,16 @@ fn convergence(cases: &[ColumnCase], aspects: &[f64]) -> Vec<Convergence> {
             let toe: Vec<f64> = of.iter().map(|c| c.runout_toe).collect();
             let far: Vec<f64> = of.iter().map(|c| c.runout_farthest).collect();
             let height: Vec<f64> = of.iter().map(|c| c.height_at_wall).collect();
+            let fixed_toe_change = FIXED_THICKNESS
+                .iter()
+                .map(|&t| changes(&of.iter().map(|c| c.toe_at(t * H0)).collect::<Vec<_>>()))
+                .collect();
             Convergence {
                 aspect: a,
                 resolutions: of.iter().map(|c| c.resolution).collect(),
                 toe_change: changes(&toe),
                 farthest_change: changes(&far),
+                fixed_toe_change,
                 height_change: changes(&height),
                 toe_order: orders(&toe),
                 height_order: orders(&height),
@@ -506,6 +544,7 @@ fn settings_for(options: &Options, coarsest: u32, n: u32) -> CaseSettings {
         until: options.until,
         midpoint: options.midpoint,
         friction_iterations: options.friction_iterations,
+        yield_floor: options.yield_floor,
     }
 }
 
@@ -638,7 +677,8 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
          run until every particle is slower than {REST_SPEED} m/s for {REST_HOLD} s or to \
          t = {} s. Toe: the farthest x where the mesh is at least one spacing thick; \
          farthest: the farthest meshed particle; height: the highest meshed particle within \
-         one spacing of the wall.\n\n",
+         one spacing of the wall; at 0.05 h0 and 0.1 h0: the farthest x where the deposit is \
+         that thick (sampled every {PROFILE_STEP} m). Yield radius floor {:e} ρ g h0.\n\n",
         options.base,
         options.non_associated,
         options.alpha,
@@ -649,24 +689,37 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
             ""
         },
         options.friction_iterations,
-        options.until
+        options.until,
+        options.yield_floor
     );
+    md.push_str(&cases_table(cases));
+    md.push_str(&changes_table(conv));
+    md.push_str(&crate::bars::report_section(b));
+    md
+}
+
+/// The table of the cases.
+fn cases_table(cases: &[ColumnCase]) -> String {
+    let mut md = String::new();
     md.push_str(
-        "| a | h0/N | particles | toe (m) | farthest (m) | height at wall (m) | rest (s) | \
+        "| a | h0/N | particles | toe (m) | farthest (m) | at 0.05 h0, 0.1 h0 (m) | \
+         height at wall (m) | rest (s) | \
          area start → end (m²) | εᵖ mean, p99 | steps | solves | retried | wall (s) | status |\n",
     );
     md.push_str(
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
     for c in cases {
         md.push_str(&format!(
-            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {} | {:.3} → {:.3} | {:.2}, {:.2} | {} | {} | {} \
+            "| {} | {} | {} | {:.3} | {:.3} | {:.1}, {:.1} | {:.3} | {} | {:.3} → {:.3} | {:.2}, {:.2} | {} | {} | {} \
              | {:.0} | {} |\n",
             c.aspect,
             c.resolution,
             c.particles,
             c.runout_toe,
             c.runout_farthest,
+            c.toe_at(FIXED_THICKNESS[0] * H0),
+            c.toe_at(FIXED_THICKNESS[1] * H0),
             c.height_at_wall,
             c.rest_time.map_or("–".into(), |t| format!("{t:.2}")),
             c.area[0],
@@ -680,20 +733,27 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
             c.status
         ));
     }
-    md.push_str(
+    md
+}
+
+/// The table of the changes between successive resolutions and the orders.
+fn changes_table(conv: &[Convergence]) -> String {
+    let mut md = String::from(
         "\n## Changes between successive resolutions\n\n| a | resolutions | toe change | \
-         farthest change | height change | toe order p | height order p |\n\
-         | --- | --- | --- | --- | --- | --- | --- |\n",
+         farthest change | at 0.05 h0, 0.1 h0 change | height change | toe order p | \
+         height order p |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
     for c in conv {
         for i in 0..c.toe_change.len() {
             md.push_str(&format!(
-                "| {} | h0/{} → h0/{} | {} | {} | {} | {} | {} |\n",
+                "| {} | h0/{} → h0/{} | {} | {} | {}, {} | {} | {} | {} |\n",
                 c.aspect,
                 c.resolutions[i],
                 c.resolutions[i + 1],
                 pct(c.toe_change.get(i)),
                 pct(c.farthest_change.get(i)),
+                pct(c.fixed_toe_change[0].get(i)),
+                pct(c.fixed_toe_change[1].get(i)),
                 pct(c.height_change.get(i)),
                 c.toe_order
                     .get(i.wrapping_sub(1))
@@ -704,7 +764,6 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
             ));
         }
     }
-    md.push_str(&crate::bars::report_section(b));
     md
 }
 
