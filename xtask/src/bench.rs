@@ -43,6 +43,7 @@ use talus_scenarios::run::{BenchmarkSummary, Existing, RunOptions, Summary, run}
 use talus_scenarios::scene::Scene;
 
 use crate::cliff::{self, CliffOptions, CliffResults};
+use crate::column;
 use crate::evolution;
 use crate::front::{self, FrontOptions, FrontResults};
 use crate::reliability;
@@ -134,6 +135,12 @@ pub struct Options {
     /// Leaves out the section-6 cliff run to the end of its evolution.
     #[arg(long)]
     skip_evolution: bool,
+    /// Leaves out the granular-column convergence study (`column-bench`).
+    #[arg(long)]
+    skip_column: bool,
+    /// The column study's resolutions h0/N (`column-bench --resolutions`; h0/80 takes hours).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![20, 40])]
+    column_resolutions: Vec<u32>,
     /// The cases of the section-6 cliff to the end of its evolution; with `--quick`, the
     /// 2.5 m mesh to WF/H = 0.1 unless `--evolution-until` says otherwise.
     #[command(flatten)]
@@ -333,6 +340,8 @@ struct Measured {
     cliff: Option<CliffResults>,
     front: Option<FrontResults>,
     evolution: Option<evolution::Results>,
+    /// The granular-column study's bars.
+    column: Option<Vec<Bar>>,
     /// The ignored tests' output and whether they all passed.
     ignored: Option<(String, bool)>,
 }
@@ -350,6 +359,7 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
     // 8. Reliability (the bad-input tests, a short fuzz run), and every bar checked.
     let earlier: Vec<Bar> = (m.solver.iter().flat_map(|s| s.1.iter()))
         .chain(m.evolution.iter().flat_map(|e| e.bars.iter()))
+        .chain(m.column.iter().flatten())
         .cloned()
         .collect();
     let bars = reliability_and_bars(
@@ -431,6 +441,21 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         },
     )?;
 
+    // 6b. The granular column collapse at several spacings (the scree rests on such flow).
+    let column = unless_skipped(
+        options.skip_column,
+        "the granular-column convergence study",
+        "--skip-column",
+        || {
+            let resolutions = if options.quick {
+                vec![10, 20]
+            } else {
+                options.column_resolutions.clone()
+            };
+            column::run_study(root, &column::Options::at_resolutions(resolutions)?)
+        },
+    )?;
+
     // 7. The long tests kept out of the default suite (`#[ignore]`), in release.
     let ignored = unless_skipped(
         options.skip_ignored,
@@ -446,6 +471,7 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         cliff,
         front,
         evolution,
+        column,
         ignored,
     })
 }
@@ -481,6 +507,13 @@ fn write_sections(out: &Path, results: &[CaseResult], m: &Measured, repeat: usiz
             "\n## Section 6 to the end of the evolution\n\nNot run (`--skip-evolution`).\n",
         )?,
     }
+    match &m.column {
+        Some(bars) => append(out, &column_section(bars))?,
+        None => append(
+            out,
+            "\n## Granular column convergence\n\nNot run (`--skip-column`).\n",
+        )?,
+    }
     match &m.ignored {
         Some((text, ok)) => append_ignored(out, text, *ok),
         None => append(
@@ -488,6 +521,20 @@ fn write_sections(out: &Path, results: &[CaseResult], m: &Measured, repeat: usiz
             "\n## Long tests (`#[ignore]`, release)\n\nNot run (`--skip-ignored`).\n",
         ),
     }
+}
+
+/// The report's section of the granular-column study: its bars, the tables in `column.md`.
+fn column_section(bars: &[Bar]) -> String {
+    let mut md = String::from(
+        "\n## Granular column convergence\n\nA cohesionless column against a smooth wall on a \
+         rough base, collapsed at several spacings (`cargo xtask column-bench`; the runs, the \
+         changes and the observed order are in `column.md`).\n\n| bar | measured | |\n|---|---|---|\n",
+    );
+    for b in bars {
+        let mark = if b.pass { "holds" } else { "**missed**" };
+        md.push_str(&format!("| {} | {} | {mark} |\n", b.name, b.measured));
+    }
+    md
 }
 
 /// Every part's plots (SVG, and PNG too if `png`).

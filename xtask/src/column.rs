@@ -561,6 +561,24 @@ fn cases_sorted(cases: &[ColumnCase]) -> Vec<ColumnCase> {
 
 /// Runs the study and writes its report; fails naming each missed bar.
 pub fn column_bench(root: &Path, options: &Options) -> Result<()> {
+    verdict(&run_study(root, options)?)
+}
+
+impl Options {
+    /// The defaults of `column-bench`, at the resolutions `resolutions`.
+    pub fn at_resolutions(resolutions: Vec<u32>) -> Result<Options> {
+        use clap::{Args, FromArgMatches};
+        let matches = Options::augment_args(clap::Command::new("column-bench"))
+            .try_get_matches_from(["column-bench"])?;
+        let mut options = Options::from_arg_matches(&matches)?;
+        options.resolutions = resolutions;
+        Ok(options)
+    }
+}
+
+/// Runs the study, writes `column.md` and `column.json` (under `options.name`) and gives its
+/// bars.
+pub fn run_study(root: &Path, options: &Options) -> Result<Vec<Bar>> {
     let out = root.join("target/bench-suite");
     std::fs::create_dir_all(&out)?;
     if options.resolutions.is_empty() || options.aspects.is_empty() {
@@ -603,7 +621,7 @@ pub fn column_bench(root: &Path, options: &Options) -> Result<()> {
         "wrote {}",
         out.join(format!("{}.md", options.name)).display()
     );
-    verdict(&b)
+    Ok(b)
 }
 
 fn print_case(c: &ColumnCase) {
@@ -770,6 +788,16 @@ fn changes_table(conv: &[Convergence]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_bench_suite_gets_the_command_line_defaults_at_its_resolutions() {
+        let o = Options::at_resolutions(vec![20, 40]).unwrap();
+        assert_eq!(o.resolutions, vec![20, 40]);
+        assert_eq!(o.aspects, vec![1.0, 2.0]);
+        assert_eq!(o.friction_iterations, 20);
+        assert_eq!(o.name, "column");
+        assert!(!o.reuse);
+    }
 
     #[test]
     fn the_thickness_of_a_unit_square_mesh_is_one_inside_and_the_toe_is_its_edge() {

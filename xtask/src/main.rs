@@ -26,7 +26,8 @@
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
 //! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
 //!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]
-//!   [--skip-evolution] [--evolution-…] [--fuzz-time S] [--skip-bad-inputs] [--png]`: every
+//!   [--skip-evolution] [--evolution-…] [--skip-column] [--column-resolutions N,…]
+//!   [--fuzz-time S] [--skip-bad-inputs] [--png]`: every
 //!   benchmark at several accuracy levels, the uniformly weathering cliff and
 //!   the weathering front included; writes `target/bench-suite/report.md`, `results.json` and
 //!   plots of error against wall time (SVG, and PNG too with `--png`), with a reliability
