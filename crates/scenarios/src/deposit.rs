@@ -31,8 +31,10 @@
 //!   face, is left out) and when it lies left of the crest (debris left on the top is not
 //!   scree). The kept points are cut into runs where the envelope breaks (a gap of more
 //!   than [`RUN_BIN_GAP`] bins, or a step between neighbours steeper than any scree:
-//!   [`RUN_RISE_SPACINGS`], [`RUN_RISE_SLOPE`]), and the run with the most points is the
-//!   scree, so that debris left on the lip of the face is not taken for the scree's top.
+//!   [`RUN_RISE_SPACINGS`], [`RUN_RISE_SLOPE`]), and the run with the most points among
+//!   those that reach the base (within [`RUN_BASE_SPACINGS`] spacings) is the scree, so
+//!   that debris left on the lip or lying on the face is not taken for the scree; without
+//!   such a run there is no scree.
 //!   The lowest and highest points of that run span the scree's height; the top one is
 //!   the **scree top**, where the debris meets the face. The end [`TRIM_FRACTION`] of that
 //!   height is dropped at both ends (the toe rounds off, the top bends into the face), and a
@@ -89,6 +91,10 @@ pub const RUN_BIN_GAP: i64 = 2;
 /// The scree's envelope is cut where two neighbouring points differ in height by more than
 /// this many spacings plus [`RUN_RISE_SLOPE`] times their horizontal distance.
 pub const RUN_RISE_SPACINGS: f64 = 2.0;
+
+/// A run of the scree's envelope reaches the base when its lowest point lies within this
+/// many spacings of the base's level.
+pub const RUN_BASE_SPACINGS: f64 = 2.0;
 
 /// The slope (rise over run) beyond the allowance of [`RUN_RISE_SPACINGS`] at which the
 /// scree's envelope is cut: 2, about 63°, steeper than any debris rests.
@@ -231,6 +237,9 @@ pub struct Deposit {
     /// The height of the scree top above the base (m): the highest point of the envelope's
     /// run that is the scree.
     pub scree_top: f64,
+    /// The height of that run's lowest point above the base (m): a scree rests on the base,
+    /// within [`RUN_BASE_SPACINGS`] spacings of it.
+    pub scree_bottom: f64,
     /// The exposed free face of the undisturbed zone above the scree, if there is one.
     pub face: Option<LineFit>,
     /// The exposed free-face points between the scree top and the crest, before the trim
@@ -442,8 +451,9 @@ pub fn analyse(
     .map(|i| pos[i]);
     let crest_retreat = crest.map(|c| c[0] - (input.toe_x + input.height * cot_original));
 
-    let (scree, y_high) = classes.scree(crest)?;
+    let (scree, y_low, y_high) = classes.scree(crest)?;
     let scree_top = y_high - input.base_level;
+    let scree_bottom = y_low - input.base_level;
     let (face, face_exposed_points) =
         crest.map_or((None, 0), |crest| classes.free_face(crest, y_high));
     let rock_face = classes.rock_face(crest.map_or(top, |c| c[1]));
@@ -474,6 +484,7 @@ pub fn analyse(
         free_debris: areas.free_debris,
         scree,
         scree_top,
+        scree_bottom,
         face,
         face_exposed_points,
         rock_face,
@@ -564,7 +575,7 @@ impl<'a> Classes<'a> {
     /// The scree: the upper envelope of the meshed debris in x-bins (left of the crest, its
     /// bin's highest meshed particle within h), trimmed at both ends and fitted; with the
     /// envelope's highest y.
-    fn scree(&self, crest: Option<Point>) -> Result<(LineFit, f64), DepositError> {
+    fn scree(&self, crest: Option<Point>) -> Result<(LineFit, f64, f64), DepositError> {
         let (input, pos, h) = (self.input, self.pos(), self.input.spacing);
         let x_bin = |i: usize| ((pos[i][0] - input.toe_x) / h).floor() as i64;
         let higher = |i: usize, e: usize| pos[i][1] > pos[e][1];
@@ -582,7 +593,7 @@ impl<'a> Classes<'a> {
             .filter(|&(b, &i)| pos[highest_meshed[b]][1] <= pos[i][1] + h)
             .map(|(&b, &i)| (b, pos[i]))
             .collect();
-        let envelope = connected_run(&candidates, h);
+        let envelope = connected_run(&candidates, h, input.base_level);
         let Some((y_low, y_high)) = y_range(&envelope) else {
             return Err(DepositError::TooFewPoints {
                 what: "scree",
@@ -601,7 +612,7 @@ impl<'a> Classes<'a> {
             found: scree_points.len(),
             needed: MIN_FIT_POINTS,
         })?;
-        Ok((scree, y_high))
+        Ok((scree, y_low, y_high))
     }
 
     /// The free face: the leftmost exposed rock boundary in y-bins (its bin's leftmost
@@ -706,13 +717,19 @@ impl<'a> Classes<'a> {
     }
 }
 
-/// The scree's part of an upper envelope given as `(x-bin, point)` in bin order: the run
-/// with the most points once the envelope is cut where it breaks, that is where the next
+/// The scree's part of an upper envelope given as `(x-bin, point)` in bin order: of the runs
+/// the envelope is cut into, the one with the most points among those that reach down to
+/// within [`RUN_BASE_SPACINGS`] spacings of the base (`base_level`); empty when none does.
+/// The envelope is cut where it breaks, that is where the next
 /// point lies more than [`RUN_BIN_GAP`] bins further on or rises or falls by more than
 /// `RUN_RISE_SPACINGS · h + RUN_RISE_SLOPE · |Δx|` (steeper than any scree stands: debris
 /// left on the lip above a vertical face is cut off from the scree below it); the first of
 /// equal runs.
-fn connected_run(envelope: &[(i64, Point)], h: f64) -> Vec<Point> {
+fn connected_run(envelope: &[(i64, Point)], h: f64, base_level: f64) -> Vec<Point> {
+    let on_base = |run: &[(i64, Point)]| {
+        let low = run.iter().map(|&(_, p)| p[1]).fold(f64::INFINITY, f64::min);
+        low - base_level <= RUN_BASE_SPACINGS * h
+    };
     let mut best: &[(i64, Point)] = &[];
     let mut start = 0;
     for k in 1..=envelope.len() {
@@ -723,8 +740,9 @@ fn connected_run(envelope: &[(i64, Point)], h: f64) -> Vec<Point> {
                     > RUN_RISE_SPACINGS * h + RUN_RISE_SLOPE * (p1[0] - p0[0]).abs()
         };
         if breaks {
-            if k - start > best.len() {
-                best = &envelope[start..k];
+            let run = &envelope[start..k];
+            if on_base(run) && run.len() > best.len() {
+                best = run;
             }
             start = k;
         }

@@ -461,6 +461,38 @@ fn debris_on_the_lip_is_not_the_scree_top() {
     }
 }
 
+/// Debris lying on a 45° face above 25 m, with no scree below it at the base, is not a
+/// scree: it does not rest on the base, so it neither sets a scree top nor buries the face.
+#[test]
+fn debris_on_the_face_above_the_base_is_not_a_scree() {
+    let shape = Shape {
+        scree_top: 1.0,
+        face_deg: 45.0,
+        ..PAPER_LIKE
+    };
+    let mut fixture = Fixture::new(shape);
+    let j = fixture.junction;
+    let face_x = |y: f64| j[0] + (y - j[1]) * cot(shape.face_deg);
+    let mut on_face = 0;
+    for i in 0..fixture.position.len() {
+        let p = fixture.position[i];
+        if p[1] > 25.0 && p[0] < face_x(p[1]) + 2.0 {
+            fixture.debris[i] = true;
+            fixture.displacement[i] = [-0.5, -0.5];
+            on_face += 1;
+        }
+    }
+    assert!(on_face >= 20, "{on_face} particles on the face");
+    match analyse(&fixture.input(), THRESHOLD) {
+        Err(DepositError::TooFewPoints { what, .. }) => assert_eq!(what, "scree"),
+        Ok(d) => {
+            assert!(d.scree_top < 25.0, "a scree top at {} m", d.scree_top);
+            assert!(!d.face_buried(0.0, SPACING), "buried: {d:?}");
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
 /// A scree up to the crest buries the face; one that stops short of it does not.
 #[test]
 fn only_a_scree_up_to_the_crest_buries_the_face() {
