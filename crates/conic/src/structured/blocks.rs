@@ -10,8 +10,10 @@
 use faer24::Side;
 use faer24::perm::Perm;
 use faer24::sparse::SymbolicSparseColMatRef;
+use faer24::sparse::linalg::SupernodalThreshold;
 use faer24::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+    CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky,
 };
 
 use super::cones::{Cone, MAX_DIM};
@@ -169,11 +171,41 @@ impl Analysis {
         ordering: Ordering,
         coords: Option<&[[f64; 2]]>,
     ) -> Result<Analysis, NotStructured> {
-        let rows = Rows::of(problem)?;
+        Analysis::with_factor_order(problem, ordering, coords, true)
+    }
+
+    /// [`Analysis::new`]; with `factor_order`, a supernodal S is numbered in its factor's
+    /// order (below), and otherwise faer permutes it at every factorisation.
+    fn with_factor_order(
+        problem: &Problem,
+        ordering: Ordering,
+        coords: Option<&[[f64; 2]]>,
+        factor_order: bool,
+    ) -> Result<Analysis, NotStructured> {
+        let mut rows = Rows::of(problem)?;
         let (mut blocks, block_of, first_var_of_cone) = find_blocks(problem, &rows)?;
         let cones = index_entries(problem, &rows, &mut blocks, &block_of, &first_var_of_cone);
         let (s_colptr, s_rowidx, s_diag) = s_pattern(rows.eq_rows.len(), &mut blocks);
-        let symbolic = symbolic_factor(&s_colptr, &s_rowidx, ordering, coords)?;
+        let ordered = symbolic_factor(&s_colptr, &s_rowidx, ordering, coords)?;
+        let supernodal = matches!(ordered.raw(), SymbolicCholeskyRaw::Supernodal(_));
+        let (s_colptr, s_rowidx, s_diag, symbolic) = match ordered.perm() {
+            Some(perm) if supernodal && factor_order => {
+                // The equalities renumbered in the factor's order: S is then assembled as
+                // faer's supernodal factorisation takes it, which saves permuting S at every
+                // factorisation, and the factor is the same bit for bit. (The simplicial
+                // factorisation's sums run in the order of S's entries, so small programs keep
+                // faer's permutation and its numbers.)
+                let new = perm.arrays().1;
+                rows.renumber(new);
+                for b in &mut blocks {
+                    b.rows.iter_mut().for_each(|e| *e = new[*e]);
+                }
+                let (colptr, rowidx, diag) = s_pattern(rows.eq_rows.len(), &mut blocks);
+                let symbolic = supernodal_symbolic(&colptr, &rowidx)?;
+                (colptr, rowidx, diag, symbolic)
+            }
+            _ => (s_colptr, s_rowidx, s_diag, ordered),
+        };
         let a = &problem.a;
         let mut e_colptr = Vec::with_capacity(a.colptr.len());
         let mut e_entries = Vec::new();
@@ -272,6 +304,16 @@ impl Rows {
             cones,
             cone_of_row,
         })
+    }
+
+    /// Renumbers the equalities: equality `e` becomes `new[e]`.
+    fn renumber(&mut self, new: &[usize]) {
+        let mut eq_rows = vec![0; self.eq_rows.len()];
+        for (e, &row) in self.eq_rows.iter().enumerate() {
+            eq_rows[new[e]] = row;
+            self.eq_of_row[row] = new[e];
+        }
+        self.eq_rows = eq_rows;
     }
 }
 
@@ -437,14 +479,14 @@ fn index_entries(
 }
 
 /// S's lower pattern (column pointers, rows, the diagonal's positions): the union of rows²
-/// over blocks, and the diagonal; fills each block's `s_pos`.
+/// over blocks, and the diagonal; fills each block's `s_pos`. A block's rows need not be
+/// ascending: its pair (r, q) is the entry (max, min) of the lower triangle.
 fn s_pattern(ne: usize, blocks: &mut [Block]) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
     let mut cols: Vec<Vec<usize>> = (0..ne).map(|i| vec![i]).collect();
     for b in blocks.iter() {
         for (ri, &r) in b.rows.iter().enumerate() {
             for &q in &b.rows[..=ri] {
-                // Lower triangle: row r ≥ column q.
-                cols[q].push(r);
+                cols[r.min(q)].push(r.max(q));
             }
         }
     }
@@ -459,6 +501,7 @@ fn s_pattern(ne: usize, blocks: &mut [Block]) -> (Vec<usize>, Vec<usize>, Vec<us
     }
     drop(cols);
     let pos = |r: usize, q: usize| -> usize {
+        let (r, q) = (r.max(q), r.min(q));
         let range = s_colptr[q]..s_colptr[q + 1];
         s_colptr[q]
             + s_rowidx[range]
@@ -477,6 +520,43 @@ fn s_pattern(ne: usize, blocks: &mut [Block]) -> (Vec<usize>, Vec<usize>, Vec<us
     }
 
     (s_colptr, s_rowidx, s_diag)
+}
+
+/// The supernodal symbolic Cholesky factorisation of S, already in its factor's order, from
+/// its lower pattern (supernodal as the ordered analysis chose: faer's choice rests on a flop
+/// count that only an ordering provides). faer reads the pattern of an unordered analysis as
+/// the upper triangle whatever side it is told, so it is handed the transpose.
+fn supernodal_symbolic(
+    s_colptr: &[usize],
+    s_rowidx: &[usize],
+) -> Result<SymbolicCholesky<usize>, NotStructured> {
+    let ne = s_colptr.len() - 1;
+    let mut colptr = vec![0; ne + 1];
+    for &r in s_rowidx {
+        colptr[r + 1] += 1;
+    }
+    for i in 0..ne {
+        colptr[i + 1] += colptr[i];
+    }
+    let mut next = colptr.clone();
+    let mut rowidx = vec![0; s_rowidx.len()];
+    for q in 0..ne {
+        for &r in &s_rowidx[s_colptr[q]..s_colptr[q + 1]] {
+            rowidx[next[r]] = q;
+            next[r] += 1;
+        }
+    }
+    let pattern = SymbolicSparseColMatRef::new_checked(ne, ne, &colptr, None, &rowidx);
+    factorize_symbolic_cholesky(
+        pattern,
+        Side::Upper,
+        SymmetricOrdering::Identity,
+        CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| NotStructured(format!("the symbolic factorisation failed: {e:?}")))
 }
 
 /// The symbolic Cholesky factorisation of S in the asked-for ordering (AMD where nested
@@ -509,4 +589,117 @@ fn symbolic_factor(
     }
     .map_err(|e| NotStructured(format!("the symbolic factorisation failed: {e:?}")))?;
     Ok(symbolic)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::structured::ipm;
+    use crate::structured::kkt::Kkt;
+    use crate::{Backend, ProblemBuilder, Settings, SolveStatus};
+    use faer24::Par;
+
+    /// A dynamic step's program on a `w × w` grid of nodes: per node a stress block of three
+    /// with its yield cone, coupled to its own and its four neighbours' two equilibrium rows,
+    /// and per row an inertia variable (a block of one, without a cone).
+    fn grid_program(w: usize) -> Problem {
+        let nodes = w * w;
+        let rows = 2 * nodes;
+        let mut pb = ProblemBuilder::new();
+        let sigma = pb.add_variables("stress", 3 * nodes).unwrap();
+        let r = pb.add_variables("inertia", rows).unwrap();
+        let eq = pb.add_equalities("equilibrium", rows).unwrap();
+        let cones = pb.add_second_order_cones("yield", 3, nodes).unwrap();
+        // A deterministic spread of values in [-1, 1).
+        let mut seed = 12345u64;
+        let mut value = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        for k in 0..nodes {
+            let d = [
+                1.0 + value().abs(),
+                1.0 + value().abs(),
+                1.0 + value().abs(),
+            ];
+            let block = [d[0], 0.2, 0.0, 0.2, d[1], 0.0, 0.0, 0.0, d[2]];
+            pb.add_quadratic_dense(sigma, &[3 * k, 3 * k + 1, 3 * k + 2], &block)
+                .unwrap();
+            let (x, y) = (k % w, k / w);
+            let mut touched = vec![k];
+            if x > 0 {
+                touched.push(k - 1);
+            }
+            if x + 1 < w {
+                touched.push(k + 1);
+            }
+            if y > 0 {
+                touched.push(k - w);
+            }
+            if y + 1 < w {
+                touched.push(k + w);
+            }
+            for &nb in &touched {
+                for d in 0..2 {
+                    for i in 0..3 {
+                        pb.add_coefficient(eq, 2 * nb + d, sigma, 3 * k + i, value())
+                            .unwrap();
+                    }
+                }
+            }
+            let c = 1.0 + value().abs();
+            pb.add_row(
+                cones,
+                3 * k,
+                &[(sigma, 3 * k, 0.3), (sigma, 3 * k + 1, 0.3)],
+                c,
+            )
+            .unwrap();
+            pb.add_row(
+                cones,
+                3 * k + 1,
+                &[(sigma, 3 * k, -1.0), (sigma, 3 * k + 1, 1.0)],
+                0.0,
+            )
+            .unwrap();
+            pb.add_row(cones, 3 * k + 2, &[(sigma, 3 * k + 2, -2.0)], 0.0)
+                .unwrap();
+        }
+        for row in 0..rows {
+            pb.add_rhs(eq, row, value()).unwrap();
+            pb.add_coefficient(eq, row, r, row, 1.0).unwrap();
+            pb.add_quadratic(r, row, r, row, 1.0 + value().abs())
+                .unwrap();
+        }
+        pb.build().unwrap()
+    }
+
+    #[test]
+    fn s_numbered_in_its_factor_order_solves_the_same_bit_for_bit() {
+        let problem = grid_program(30);
+        let settings = Settings {
+            backend: Backend::Structured,
+            ..Settings::default()
+        };
+        let ordered = Analysis::with_factor_order(&problem, Ordering::Amd, None, true).unwrap();
+        let permuted = Analysis::with_factor_order(&problem, Ordering::Amd, None, false).unwrap();
+        assert!(matches!(
+            ordered.symbolic.raw(),
+            SymbolicCholeskyRaw::Supernodal(_)
+        ));
+        assert!(ordered.symbolic.perm().is_none(), "S is not renumbered");
+        assert!(permuted.symbolic.perm().is_some());
+        assert_eq!(ordered.factor_nnz(), permuted.factor_nnz());
+        let solve =
+            |an: &Analysis| ipm::solve(&problem, an, &mut Kkt::new(an, Par::Seq), &settings);
+        let (a, b) = (solve(&ordered), solve(&permuted));
+        assert_eq!(a.status, SolveStatus::Solved);
+        assert!(a.iterations > 5);
+        assert_eq!(a.iterations, b.iterations);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a.x), bits(&b.x));
+        assert_eq!(bits(&a.z), bits(&b.z));
+    }
 }

@@ -587,6 +587,12 @@ impl Kkt {
         for ((b, lu), piv) in an.blocks.iter().zip(&self.block_lu).zip(&self.block_piv) {
             let bs = b.vars.len();
             let nl = piv.len();
+            if nl == 1 {
+                // A scalar block (no cone): x = r / K_b.
+                let v = b.vars[0];
+                x[v] = rx[v] / lu[0];
+                continue;
+            }
             for (i, &v) in b.vars.iter().enumerate() {
                 local[i] = rx[v];
             }
@@ -617,6 +623,26 @@ impl Kkt {
 /// `E_b` and `E_b H_b⁻¹`. `false` if `K_b` is singular.
 #[allow(clippy::too_many_arguments)]
 fn factor_block(
+    an: &Analysis,
+    b: &Block,
+    cone_hs: &[Vec<f64>],
+    p: &[f64],
+    a: &[f64],
+    eps: f64,
+    (lu, piv): LuBuffers<'_>,
+    sb: &mut [f64],
+    scratch: &mut Vec<f64>,
+) -> bool {
+    if piv.len() == 1 {
+        factor_scalar_block(b, p, a, eps, (lu, piv), sb)
+    } else {
+        factor_general_block(an, b, cone_hs, p, a, eps, (lu, piv), sb, scratch)
+    }
+}
+
+/// [`factor_block`] for any block.
+#[allow(clippy::too_many_arguments)]
+fn factor_general_block(
     an: &Analysis,
     b: &Block,
     cone_hs: &[Vec<f64>],
@@ -699,9 +725,101 @@ fn factor_block(
     true
 }
 
+/// [`factor_block`] for a block of one variable and no cone (the inertia of a degree of
+/// freedom): `K_b = [P_b + ε]`, `H_b⁻¹ = 1/K_b`, with the arithmetic of the general path
+/// (the same numbers bit for bit) and none of its buffers.
+fn factor_scalar_block(
+    b: &Block,
+    p: &[f64],
+    a: &[f64],
+    eps: f64,
+    (lu, piv): LuBuffers<'_>,
+    sb: &mut [f64],
+) -> bool {
+    let k = b.p_idx[0];
+    let d = if k != NONE { p[k] + eps } else { eps };
+    if !(d.abs() > 0.0) || !d.is_finite() {
+        return false;
+    }
+    (lu[0], piv[0]) = (d, 0);
+    let hinv = 1.0 / d;
+    let e = |r: usize| {
+        let k = b.e_idx[r];
+        if k != NONE { a[k] } else { 0.0 }
+    };
+    let mut k = 0;
+    for r in 0..b.rows.len() {
+        let t = e(r) * hinv;
+        for q in 0..=r {
+            sb[k] = t * e(q);
+            k += 1;
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scalar_block_factors_as_the_general_path_does() {
+        // Blocks of one variable without a cone: the inertia of each row.
+        let mut pb = crate::ProblemBuilder::new();
+        let r = pb.add_variables("inertia", 3).unwrap();
+        let s = pb.add_variables("free", 1).unwrap();
+        let eq = pb.add_equalities("equilibrium", 2).unwrap();
+        let values = [(0, 0, 0.7), (0, 1, -1.3), (1, 1, 2.9), (1, 2, 1e-3)];
+        for &(row, v, c) in &values {
+            pb.add_coefficient(eq, row, r, v, c).unwrap();
+        }
+        pb.add_coefficient(eq, 0, s, 0, 1.0).unwrap();
+        for (v, d) in [(0, 1.7), (1, 3.1e4), (2, 2.3e-7)] {
+            pb.add_quadratic(r, v, r, v, d).unwrap();
+        }
+        pb.add_rhs(eq, 0, 1.0).unwrap();
+        let problem = pb.build().unwrap();
+        let an = Analysis::new(&problem, super::super::blocks::Ordering::Amd, None).unwrap();
+        let (p, a) = (&problem.p.nzval, &problem.a.nzval);
+        let mut scalar_blocks = 0;
+        for b in an
+            .blocks
+            .iter()
+            .filter(|b| b.vars.len() == 1 && b.cones.is_empty())
+        {
+            let ns = b.s_pos.len();
+            let (mut lu1, mut piv1, mut sb1) = (vec![0.0], vec![0], vec![0.0; ns]);
+            let (mut lu2, mut piv2, mut sb2) = (vec![0.0], vec![0], vec![0.0; ns]);
+            let eps = 1e-8;
+            assert!(factor_scalar_block(
+                b,
+                p,
+                a,
+                eps,
+                (&mut lu1, &mut piv1),
+                &mut sb1
+            ));
+            let general = (&mut lu2, &mut piv2);
+            let mut scratch = Vec::new();
+            assert!(factor_general_block(
+                &an,
+                b,
+                &[],
+                p,
+                a,
+                eps,
+                general,
+                &mut sb2,
+                &mut scratch
+            ));
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&lu1), bits(&lu2));
+            assert_eq!(bits(&sb1), bits(&sb2));
+            assert!(sb1.iter().any(|&v| v != 0.0));
+            scalar_blocks += 1;
+        }
+        assert_eq!(scalar_blocks, 4);
+    }
 
     #[test]
     fn dense_lu_solves_an_indefinite_system() {
