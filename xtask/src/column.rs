@@ -29,7 +29,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
-use talus_scenarios::pfem::conic::Settings;
+use talus_scenarios::pfem::conic::{Backend, Settings};
 use talus_scenarios::pfem::geometry::{Polygon, fill_polygon};
 use talus_scenarios::pfem::material::{ElasticParams, MaterialParams, MohrCoulombParams};
 use talus_scenarios::pfem::{
@@ -101,6 +101,9 @@ pub struct Options {
     /// (`[solver] yield_radius_floor` of a scene; its default 10⁻⁶).
     #[arg(long, default_value_t = 1e-6)]
     pub yield_floor: f64,
+    /// Solve on the structured backend instead of Clarabel.
+    #[arg(long)]
+    pub structured: bool,
     /// The report's file stem under target/bench-suite.
     #[arg(long, default_value = "column")]
     pub name: String,
@@ -152,6 +155,9 @@ pub struct CaseSettings {
     /// The yield radius floor as a fraction of ρ g h0.
     #[serde(default = "default_yield_floor")]
     pub yield_floor: f64,
+    /// Whether the structured backend solved the steps (Clarabel otherwise).
+    #[serde(default)]
+    pub structured: bool,
 }
 
 /// A scene's default yield radius floor, as a fraction of ρ g H.
@@ -263,7 +269,14 @@ fn column(aspect: f64, n: u32, settings: &CaseSettings) -> Result<Simulation> {
         theta2: 1.0,
         gravity: [0.0, -G],
         scaling,
-        solver: Settings::default(),
+        solver: Settings {
+            backend: if settings.structured {
+                Backend::Structured
+            } else {
+                Backend::Clarabel
+            },
+            ..Settings::default()
+        },
         yield_radius_floor: settings.yield_floor * scaling.stress(),
     });
     params.alpha = settings.alpha;
@@ -545,6 +558,7 @@ fn settings_for(options: &Options, coarsest: u32, n: u32) -> CaseSettings {
         midpoint: options.midpoint,
         friction_iterations: options.friction_iterations,
         yield_floor: options.yield_floor,
+        structured: options.structured,
     }
 }
 
