@@ -177,44 +177,73 @@ fn dense_lu(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
     true
 }
 
-/// `x ← A⁻¹ x` with the factors of [`dense_lu`]. The sizes of talus's blocks run through a
-/// copy compiled for their size (the same arithmetic in the same order).
+/// `x ← A⁻¹ x` with the factors of [`dense_lu`].
 fn lu_solve(lu: &[f64], piv: &[usize], n: usize, x: &mut [f64]) {
+    let mut cols = [0.0; MAX_LOCAL];
+    cols[..n].copy_from_slice(&x[..n]);
+    let mut cols = [cols];
+    lu_solve_cols(lu, piv, n, &mut cols);
+    x[..n].copy_from_slice(&cols[0][..n]);
+}
+
+/// `x_c ← A⁻¹ x_c` for `K` columns with the factors of [`dense_lu`], side by side, so that
+/// their dependent chains interleave; each column's arithmetic is that of a solve of its
+/// own. The sizes of talus's blocks run through a copy compiled for their size.
+fn lu_solve_cols<const K: usize, const L: usize>(
+    lu: &[f64],
+    piv: &[usize],
+    n: usize,
+    x: &mut [[f64; L]; K],
+) {
     match n {
-        1 => lu_solve_n(lu, piv, 1, x),
-        2 => lu_solve_n(lu, piv, 2, x),
-        3 => lu_solve_n(lu, piv, 3, x),
-        4 => lu_solve_n(lu, piv, 4, x),
-        5 => lu_solve_n(lu, piv, 5, x),
-        6 => lu_solve_n(lu, piv, 6, x),
-        7 => lu_solve_n(lu, piv, 7, x),
-        8 => lu_solve_n(lu, piv, 8, x),
-        _ => lu_solve_n(lu, piv, n, x),
+        1 => lu_solve_cols_n(lu, piv, 1, x),
+        2 => lu_solve_cols_n(lu, piv, 2, x),
+        3 => lu_solve_cols_n(lu, piv, 3, x),
+        4 => lu_solve_cols_n(lu, piv, 4, x),
+        5 => lu_solve_cols_n(lu, piv, 5, x),
+        6 => lu_solve_cols_n(lu, piv, 6, x),
+        7 => lu_solve_cols_n(lu, piv, 7, x),
+        8 => lu_solve_cols_n(lu, piv, 8, x),
+        _ => lu_solve_cols_n(lu, piv, n, x),
     }
 }
 
-/// [`lu_solve`]'s body, inlined into each call with a constant `n`.
+/// [`lu_solve_cols`]'s body, inlined into each call with a constant `n`.
 #[inline(always)]
-fn lu_solve_n(lu: &[f64], piv: &[usize], n: usize, x: &mut [f64]) {
-    let (lu, piv, x) = (&lu[..n * n], &piv[..n], &mut x[..n]);
+fn lu_solve_cols_n<const K: usize, const L: usize>(
+    lu: &[f64],
+    piv: &[usize],
+    n: usize,
+    x: &mut [[f64; L]; K],
+) {
+    let (lu, piv) = (&lu[..n * n], &piv[..n]);
     for (k, &p) in piv.iter().enumerate() {
-        x.swap(k, p);
+        for c in x.iter_mut() {
+            c.swap(k, p);
+        }
     }
     for i in 1..n {
-        let (done, rest) = x.split_at_mut(i);
-        let mut v = rest[0];
-        for (a, xk) in lu[i * n..i * n + i].iter().zip(done.iter()) {
-            v -= a * xk;
+        let mut v: [f64; K] = std::array::from_fn(|c| x[c][i]);
+        for (j, &a) in lu[i * n..i * n + i].iter().enumerate() {
+            for c in 0..K {
+                v[c] -= a * x[c][j];
+            }
         }
-        rest[0] = v;
+        for c in 0..K {
+            x[c][i] = v[c];
+        }
     }
     for i in (0..n).rev() {
-        let (head, later) = x.split_at_mut(i + 1);
-        let mut v = head[i];
-        for (a, xk) in lu[i * n + i + 1..(i + 1) * n].iter().zip(later.iter()) {
-            v -= a * xk;
+        let mut v: [f64; K] = std::array::from_fn(|c| x[c][i]);
+        for (j, &a) in lu[i * n + i + 1..(i + 1) * n].iter().enumerate() {
+            for c in 0..K {
+                v[c] -= a * x[c][i + 1 + j];
+            }
         }
-        head[i] = v / lu[i * n + i];
+        let d = lu[i * n + i];
+        for c in 0..K {
+            x[c][i] = v[c] / d;
+        }
     }
 }
 
@@ -278,7 +307,7 @@ impl Kkt {
             l_values: vec![0.0; an.symbolic.len_val()],
             mem: MemBuffer::new(req),
             eps: STATIC_REG,
-            work_x: vec![0.0; an.n],
+            work_x: vec![0.0; an.n * MAX_COLUMNS],
             work_y: vec![0.0; ne * MAX_COLUMNS],
             res_x: vec![0.0; an.n],
             res_z: vec![0.0; an.m],
@@ -503,9 +532,16 @@ impl Kkt {
         let (n, ne, k) = (an.n, an.eq_rows.len(), cols.len());
         assert!(k <= MAX_COLUMNS, "at most {MAX_COLUMNS} columns a solve");
         // t_b, the x-part of K_b⁻¹ (r_x,b, r_z,b) (x holds it for now).
-        for c in cols.iter_mut() {
-            self.local_solve(an, c.rx, c.rz, c.x, None);
-        }
+        let mut local: Vec<LocalColumn<'_>> = (cols.iter_mut())
+            .map(|c| LocalColumn {
+                rx: c.rx,
+                rz: c.rz,
+                x: &mut *c.x,
+                z: None,
+            })
+            .collect();
+        self.local_solve(an, &mut local);
+        drop(local);
         // S Δy = E t − r_y, one column of y per right-hand side.
         let y = &mut self.work_y[..ne * k];
         for (c, y) in cols.iter().zip(y.chunks_exact_mut(ne.max(1))) {
@@ -529,7 +565,7 @@ impl Kkt {
         }
         // (Δx_b, Δz_b) = K_b⁻¹ (r_x,b − E_bᵀ Δy, r_z,b).
         let mut rt = std::mem::take(&mut self.work_x);
-        for (ci, c) in cols.iter_mut().enumerate() {
+        for (ci, (c, rt)) in cols.iter().zip(rt.chunks_exact_mut(n.max(1))).enumerate() {
             let y = &self.work_y[ci * ne..(ci + 1) * ne];
             for j in 0..n {
                 let mut acc = c.rx[j];
@@ -538,7 +574,20 @@ impl Kkt {
                 }
                 rt[j] = acc;
             }
-            self.local_solve(an, &rt, c.rz, c.x, Some(c.z));
+        }
+        let mut local: Vec<LocalColumn<'_>> = (cols.iter_mut())
+            .zip(rt.chunks_exact(n.max(1)))
+            .map(|(c, rt)| LocalColumn {
+                rx: rt,
+                rz: c.rz,
+                x: &mut *c.x,
+                z: Some(&mut *c.z),
+            })
+            .collect();
+        self.local_solve(an, &mut local);
+        drop(local);
+        for (ci, c) in cols.iter_mut().enumerate() {
+            let y = &self.work_y[ci * ne..(ci + 1) * ne];
             for (e, &row) in an.eq_rows.iter().enumerate() {
                 c.z[row] = y[e];
             }
@@ -573,49 +622,71 @@ impl Kkt {
         z.iter().all(|v| v.is_finite())
     }
 
-    /// For every block, `(x_b, z_b) = K_b⁻¹ (r_x,b, r_z,b)`; the cone part is written only
-    /// when `z` is given.
-    fn local_solve(
-        &self,
-        an: &Analysis,
-        rx: &[f64],
-        rz: &[f64],
-        x: &mut [f64],
-        mut z: Option<&mut [f64]>,
-    ) {
-        let mut local = [0.0; MAX_LOCAL];
+    /// For every block and each column, `(x_b, z_b) = K_b⁻¹ (r_x,b, r_z,b)`, the columns
+    /// (one or two) solved together; the cone part is written only where `z` is given.
+    fn local_solve(&self, an: &Analysis, cols: &mut [LocalColumn<'_>]) {
+        match cols {
+            [a] => self.local_solve_k(an, [a]),
+            [a, b] => self.local_solve_k(an, [a, b]),
+            _ => unreachable!("at most {MAX_COLUMNS} columns a solve"),
+        }
+    }
+
+    /// [`Kkt::local_solve`] for `K` columns.
+    fn local_solve_k<const K: usize>(&self, an: &Analysis, mut cols: [&mut LocalColumn<'_>; K]) {
+        let mut local = [[0.0; MAX_LOCAL]; K];
         for ((b, lu), piv) in an.blocks.iter().zip(&self.block_lu).zip(&self.block_piv) {
             let bs = b.vars.len();
             let nl = piv.len();
             if nl == 1 {
                 // A scalar block (no cone): x = r / K_b.
                 let v = b.vars[0];
-                x[v] = rx[v] / lu[0];
+                for c in cols.iter_mut() {
+                    c.x[v] = c.rx[v] / lu[0];
+                }
                 continue;
             }
-            for (i, &v) in b.vars.iter().enumerate() {
-                local[i] = rx[v];
-            }
-            let mut off = bs;
-            for &ci in &b.cones {
-                let c = &an.cones[ci].cone;
-                local[off..off + c.dim].copy_from_slice(&rz[c.start..c.start + c.dim]);
-                off += c.dim;
-            }
-            lu_solve(lu, piv, nl, &mut local[..nl]);
-            for (i, &v) in b.vars.iter().enumerate() {
-                x[v] = local[i];
-            }
-            if let Some(z) = z.as_deref_mut() {
+            for (c, local) in cols.iter().zip(local.iter_mut()) {
+                for (i, &v) in b.vars.iter().enumerate() {
+                    local[i] = c.rx[v];
+                }
                 let mut off = bs;
                 for &ci in &b.cones {
-                    let c = &an.cones[ci].cone;
-                    z[c.start..c.start + c.dim].copy_from_slice(&local[off..off + c.dim]);
-                    off += c.dim;
+                    let cone = &an.cones[ci].cone;
+                    local[off..off + cone.dim]
+                        .copy_from_slice(&c.rz[cone.start..cone.start + cone.dim]);
+                    off += cone.dim;
+                }
+            }
+            lu_solve_cols(lu, piv, nl, &mut local);
+            for (c, local) in cols.iter_mut().zip(local.iter()) {
+                for (i, &v) in b.vars.iter().enumerate() {
+                    c.x[v] = local[i];
+                }
+                if let Some(z) = c.z.as_deref_mut() {
+                    let mut off = bs;
+                    for &ci in &b.cones {
+                        let cone = &an.cones[ci].cone;
+                        z[cone.start..cone.start + cone.dim]
+                            .copy_from_slice(&local[off..off + cone.dim]);
+                        off += cone.dim;
+                    }
                 }
             }
         }
     }
+}
+
+/// One column of a local solve: its right-hand side and where its solution goes.
+struct LocalColumn<'a> {
+    /// The right-hand side's variable part.
+    rx: &'a [f64],
+    /// Its row part.
+    rz: &'a [f64],
+    /// The solution's variable part.
+    x: &'a mut [f64],
+    /// Its cone part, when it is wanted.
+    z: Option<&'a mut [f64]>,
 }
 
 /// Forms block `b`'s local system `K_b = [P_b + εI, G_bᵀ; G_b, −W_b²]` into `lu`, factors it,
@@ -695,13 +766,20 @@ fn factor_general_block(
     }
     let (hinv, et) = scratch[..need].split_at_mut(bs * bs);
     let (e, t) = et.split_at_mut(nr * bs);
-    let mut col = [0.0; MAX_LOCAL];
-    for j in 0..bs {
-        col[..nl].fill(0.0);
-        col[j] = 1.0;
-        lu_solve(lu, piv, nl, &mut col[..nl]);
-        for i in 0..bs {
-            hinv[i * bs + j] = col[i];
+    match (bs, nl) {
+        // The stress blocks (three variables) and the contacts' (two), columns together.
+        (3, ..=8) => leading_inverse::<3>(lu, piv, nl, hinv),
+        (2, ..=8) => leading_inverse::<2>(lu, piv, nl, hinv),
+        _ => {
+            let mut col = [0.0; MAX_LOCAL];
+            for j in 0..bs {
+                col[..nl].fill(0.0);
+                col[j] = 1.0;
+                lu_solve(lu, piv, nl, &mut col[..nl]);
+                for i in 0..bs {
+                    hinv[i * bs + j] = col[i];
+                }
+            }
         }
     }
     for (v, &k) in e.iter_mut().zip(&b.e_idx) {
@@ -723,6 +801,21 @@ fn factor_general_block(
         }
     }
     true
+}
+
+/// The leading `B × B` block of `K_b⁻¹` (`K_b` of size `nl ≤ 8`, factored) into `hinv`,
+/// row-major: its `B` columns solved together.
+fn leading_inverse<const B: usize>(lu: &[f64], piv: &[usize], nl: usize, hinv: &mut [f64]) {
+    let mut cols = [[0.0; 8]; B];
+    for (j, c) in cols.iter_mut().enumerate() {
+        c[j] = 1.0;
+    }
+    lu_solve_cols(lu, piv, nl, &mut cols);
+    for (j, c) in cols.iter().enumerate() {
+        for i in 0..B {
+            hinv[i * B + j] = c[i];
+        }
+    }
 }
 
 /// [`factor_block`] for a block of one variable and no cone (the inertia of a degree of
@@ -819,6 +912,39 @@ mod tests {
             scalar_blocks += 1;
         }
         assert_eq!(scalar_blocks, 4);
+    }
+
+    #[test]
+    fn columns_solved_together_are_each_solved_as_alone() {
+        let n = 7;
+        let mut lu: Vec<f64> = (0..n * n)
+            .map(|i| ((i * 37 % 11) as f64 - 5.0) * 0.3 + if i % (n + 1) == 0 { 0.1 } else { 0.0 })
+            .collect();
+        let mut piv = vec![0; n];
+        assert!(dense_lu(&mut lu, n, &mut piv));
+        let mut cols = [[0.0; 8]; 3];
+        for (c, col) in cols.iter_mut().enumerate() {
+            for (i, v) in col.iter_mut().take(n).enumerate() {
+                *v = (i as f64 + 1.0) * (c as f64 - 0.7) + 1e-3 * i as f64;
+            }
+        }
+        let alone: Vec<Vec<f64>> = cols
+            .iter()
+            .map(|col| {
+                let mut x = col[..n].to_vec();
+                lu_solve(&lu, &piv, n, &mut x);
+                x
+            })
+            .collect();
+        lu_solve_cols(&lu, &piv, n, &mut cols);
+        for (together, alone) in cols.iter().zip(&alone) {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&together[..n]), bits(alone));
+        }
+        assert!(
+            piv.iter().enumerate().any(|(k, &p)| p != k),
+            "no pivoting exercised"
+        );
     }
 
     #[test]
