@@ -139,17 +139,30 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
             .map_err(CampaignError::Sink)
     }
 
+    /// The start of a time step of a stepping search: `None` once `count` steps are taken,
+    /// otherwise Δt, with the weathering advanced over it.
+    fn advance_step<E>(
+        &mut self,
+        sim: &mut Simulation,
+        count: u64,
+    ) -> Result<Option<f64>, CampaignError<E>> {
+        if self.state.steps >= count {
+            return Ok(None);
+        }
+        let dt = sim.params().step.dt;
+        self.weathering.advance(sim, dt)?;
+        Ok(Some(dt))
+    }
+
     /// [`Search::Steps`]: one time step, the weathering advanced over it.
     pub(super) fn next_step<E>(
         &mut self,
         sim: &mut Simulation,
         count: u64,
     ) -> Result<Next, CampaignError<E>> {
-        if self.state.steps >= count {
+        let Some(dt) = self.advance_step(sim, count)? else {
             return Ok(Next::End(End::Steps));
-        }
-        let dt = sim.params().step.dt;
-        self.weathering.advance(sim, dt)?;
+        };
         let before = self.detector.watches().then(|| sim.clone());
         let result = sim.step();
         let verdict = self.judge(sim, result)?;
@@ -506,11 +519,9 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
         sim: &mut Simulation,
         count: u64,
     ) -> Result<Next, CampaignError<E>> {
-        if self.state.steps >= count {
+        let Some(dt) = self.advance_step(sim, count)? else {
             return Ok(Next::End(End::Steps));
-        }
-        let dt = sim.params().step.dt;
-        self.weathering.advance(sim, dt)?;
+        };
         let report = sim.step()?;
         self.state.steps += 1;
         let change = self.weathering.observe(sim, dt);
