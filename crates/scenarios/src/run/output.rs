@@ -2,7 +2,10 @@
 //! disk and in memory, for the plots), the ParaView frames with their schedule, the progress
 //! bar, the last good state and the summary. A campaign brings its own columns.
 
+use std::cell::Cell;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 use talus_pfem::Simulation;
@@ -32,6 +35,29 @@ pub(super) struct RunOutput {
     next_frame: f64,
     eps: f64,
     bar: Option<indicatif::ProgressBar>,
+    /// Where standard error is not a terminal (a batch job's log), the bar is not drawn: its
+    /// state is written as a line instead, at most every [`LOG_INTERVAL`]. The template of
+    /// its message, and when the last line was written.
+    log: Option<(String, Cell<Instant>)>,
+}
+
+/// The least wall time between two progress lines in a log.
+const LOG_INTERVAL: Duration = Duration::from_secs(60);
+
+/// One line of a log for the progress `bar` whose message fills `template`'s `{msg}`: its
+/// name, the steps (when it counts them), the message, the wall time and the estimate left.
+fn progress_line(bar: &indicatif::ProgressBar, template: &str) -> String {
+    let message = template.replace("{msg}", &bar.message());
+    let elapsed = indicatif::HumanDuration(bar.elapsed());
+    match bar.length() {
+        Some(n) => format!(
+            "{}: {}/{n} steps, {message} ({elapsed} elapsed, about {} left)",
+            bar.prefix(),
+            bar.position(),
+            indicatif::HumanDuration(bar.eta()),
+        ),
+        None => format!("{}: {message} ({elapsed} elapsed)", bar.prefix()),
+    }
 }
 
 impl OutputState {
@@ -83,6 +109,7 @@ impl RunOutput {
             next_frame: frame_interval,
             eps: 1e-9 * dt,
             bar: None,
+            log: None,
         })
     }
 
@@ -148,6 +175,7 @@ impl RunOutput {
             next_frame: state.next_frame,
             eps: 1e-9 * dt,
             bar: None,
+            log: None,
         })
     }
 
@@ -210,6 +238,7 @@ impl RunOutput {
     /// Shows a progress bar over `n_steps` steps, its message through `message` (a template
     /// part such as `"t = {msg}"`), if progress is asked for.
     pub fn step_progress(&mut self, options: &RunOptions, n_steps: u64, name: &str, message: &str) {
+        self.log_progress(options, message);
         self.bar = options.progress.then(|| {
             let bar = indicatif::ProgressBar::new(n_steps);
             bar.set_style(
@@ -226,6 +255,7 @@ impl RunOutput {
 
     /// Shows a spinner (for a run of unknown length), if progress is asked for.
     pub fn spinner(&mut self, options: &RunOptions, name: &str) {
+        self.log_progress(options, "{msg}");
         self.bar = options.progress.then(|| {
             let bar = indicatif::ProgressBar::new_spinner();
             bar.set_style(
@@ -237,9 +267,24 @@ impl RunOutput {
         });
     }
 
-    /// The progress bar, if shown.
+    /// Progress lines in place of the bar, where standard error is not a terminal.
+    fn log_progress(&mut self, options: &RunOptions, message: &str) {
+        self.log = (options.progress && !std::io::stderr().is_terminal())
+            .then(|| (message.to_string(), Cell::new(Instant::now())));
+    }
+
+    /// The progress bar, if progress is asked for, to be updated. Where standard error is not
+    /// a terminal, the bar's state so far is also written as a line, once [`LOG_INTERVAL`]
+    /// has passed since the last.
     pub fn progress(&self) -> Option<&indicatif::ProgressBar> {
-        self.bar.as_ref()
+        let bar = self.bar.as_ref()?;
+        if let Some((template, last)) = &self.log
+            && last.get().elapsed() >= LOG_INTERVAL
+        {
+            last.set(Instant::now());
+            eprintln!("{}", progress_line(bar, template));
+        }
+        Some(bar)
     }
 
     /// Clears the progress bar.
@@ -254,5 +299,34 @@ impl RunOutput {
         let path = self.out.join("summary.json");
         let text = serde_json::to_string_pretty(summary).expect("a summary serialises");
         std::fs::write(&path, text + "\n").map_err(|source| RunError::Io { path, source })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_progress_line_gives_the_steps_the_message_and_the_times() {
+        let bar = indicatif::ProgressBar::hidden();
+        bar.set_length(1200);
+        bar.set_position(300);
+        bar.set_prefix("cliff");
+        bar.set_message("3.000 s");
+        let line = progress_line(&bar, "t = {msg}");
+        assert!(
+            line.starts_with("cliff: 300/1200 steps, t = 3.000 s ("),
+            "{line}"
+        );
+        assert!(
+            line.contains("elapsed, about ") && line.ends_with(" left)"),
+            "{line}"
+        );
+        let spinner = indicatif::ProgressBar::hidden();
+        spinner.set_prefix("walls");
+        spinner.set_message("case 2 of 6");
+        let line = progress_line(&spinner, "{msg}");
+        assert!(line.starts_with("walls: case 2 of 6 ("), "{line}");
+        assert!(line.ends_with(" elapsed)"), "{line}");
     }
 }
