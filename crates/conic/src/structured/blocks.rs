@@ -40,7 +40,8 @@ pub(crate) struct Block {
     pub p_idx: Vec<usize>,
     /// The cones that touch the block.
     pub cones: Vec<usize>,
-    /// The equality rows (indices into the equalities) the block touches, ascending.
+    /// The equality rows (indices into the equalities) the block touches: ascending as found,
+    /// in no particular order once a supernodal S is renumbered in its factor's order.
     pub rows: Vec<usize>,
     /// Per (r, j), row-major `rows.len() × vars.len()`, the index in `A`'s values of
     /// `E[rows[r]][vars[j]]`, [`NONE`] if not stored.
@@ -524,7 +525,8 @@ fn s_pattern(ne: usize, blocks: &mut [Block]) -> (Vec<usize>, Vec<usize>, Vec<us
 
 /// The supernodal symbolic Cholesky factorisation of S, already in its factor's order, from
 /// its lower pattern (supernodal as the ordered analysis chose: faer's choice rests on a flop
-/// count that only an ordering provides). faer reads the pattern of an unordered analysis as
+/// count, which an unordered analysis takes from the column counts and AMD from its own
+/// elimination, so the two may choose differently). faer reads the pattern of an unordered analysis as
 /// the upper triangle whatever side it is told, so it is handed the transpose.
 fn supernodal_symbolic(
     s_colptr: &[usize],

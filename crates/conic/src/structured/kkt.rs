@@ -628,6 +628,8 @@ impl Kkt {
         match cols {
             [a] => self.local_solve_k(an, [a]),
             [a, b] => self.local_solve_k(an, [a, b]),
+            // No variables: no block to solve.
+            [] => {}
             _ => unreachable!("at most {MAX_COLUMNS} columns a solve"),
         }
     }
@@ -757,7 +759,8 @@ fn factor_general_block(
     if !dense_lu(lu, nl, piv) {
         return false;
     }
-    // H_b⁻¹, the leading block of K_b⁻¹, a column at a time; then
+    // H_b⁻¹, the leading block of K_b⁻¹ (its columns together for blocks of two or three
+    // variables, else one at a time); then
     // S_b = E_b H_b⁻¹ E_bᵀ through T = E_b H_b⁻¹.
     let nr = b.rows.len();
     let need = bs * bs + 2 * nr * bs;
