@@ -917,15 +917,40 @@ mod tests {
         assert_eq!(scalar_blocks, 4);
     }
 
-    #[test]
-    fn columns_solved_together_are_each_solved_as_alone() {
-        let n = 7;
+    /// The LU solve written plainly, one column: the arithmetic the solves must keep.
+    fn reference_solve(lu: &[f64], piv: &[usize], n: usize, x: &mut [f64]) {
+        for (k, &p) in piv.iter().enumerate() {
+            x.swap(k, p);
+        }
+        for i in 1..n {
+            let mut v = x[i];
+            for j in 0..i {
+                v -= lu[i * n + j] * x[j];
+            }
+            x[i] = v;
+        }
+        for i in (0..n).rev() {
+            let mut v = x[i];
+            for j in i + 1..n {
+                v -= lu[i * n + j] * x[j];
+            }
+            x[i] = v / lu[i * n + i];
+        }
+    }
+
+    /// Columns solved together against the plain solve of each, bit for bit, for a local
+    /// system of size `n` (pivoting exercised) and `K` columns.
+    fn check_columns<const K: usize, const L: usize>(n: usize) {
         let mut lu: Vec<f64> = (0..n * n)
             .map(|i| ((i * 37 % 11) as f64 - 5.0) * 0.3 + if i % (n + 1) == 0 { 0.1 } else { 0.0 })
             .collect();
         let mut piv = vec![0; n];
         assert!(dense_lu(&mut lu, n, &mut piv));
-        let mut cols = [[0.0; 8]; 3];
+        assert!(
+            piv.iter().enumerate().any(|(k, &p)| p != k),
+            "no pivoting exercised"
+        );
+        let mut cols = [[0.0; L]; K];
         for (c, col) in cols.iter_mut().enumerate() {
             for (i, v) in col.iter_mut().take(n).enumerate() {
                 *v = (i as f64 + 1.0) * (c as f64 - 0.7) + 1e-3 * i as f64;
@@ -935,19 +960,26 @@ mod tests {
             .iter()
             .map(|col| {
                 let mut x = col[..n].to_vec();
-                lu_solve(&lu, &piv, n, &mut x);
+                reference_solve(&lu, &piv, n, &mut x);
                 x
             })
             .collect();
+        let mut single = cols[0][..n].to_vec();
+        lu_solve(&lu, &piv, n, &mut single);
         lu_solve_cols(&lu, &piv, n, &mut cols);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&single), bits(&alone[0]));
         for (together, alone) in cols.iter().zip(&alone) {
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&together[..n]), bits(alone));
         }
-        assert!(
-            piv.iter().enumerate().any(|(k, &p)| p != k),
-            "no pivoting exercised"
-        );
+    }
+
+    #[test]
+    fn columns_solved_together_are_each_solved_as_alone() {
+        check_columns::<3, 8>(7);
+        check_columns::<2, 8>(5);
+        check_columns::<2, MAX_LOCAL>(11);
+        check_columns::<1, MAX_LOCAL>(7);
     }
 
     #[test]
