@@ -146,52 +146,6 @@ pub struct FrontSnapshot {
     pub deposit: Option<FrontDeposit>,
 }
 
-/// The mass and area balance of a case.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct FrontBalance {
-    /// Particles at the start and at the end.
-    pub particles: [usize; 2],
-    /// Mass at the start and at the end (kg per metre).
-    pub mass: [f64; 2],
-    /// (mass_end − mass_start) / mass_start.
-    pub mass_change: f64,
-    /// (area_end − area_start) / area_start.
-    pub area_drift: f64,
-    /// max |area − area_start| / area_start.
-    pub max_area_drift: f64,
-    /// The mean particle spacing (m).
-    pub mean_spacing: f64,
-    /// The final deepest penetration of a rigid boundary over the mean spacing.
-    pub final_penetration_ratio: f64,
-    /// The deepest penetration at the end of any step over the mean spacing.
-    pub max_penetration_ratio: f64,
-}
-
-/// Where a case's wall time went (s).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct FrontCost {
-    /// The whole run, outputs included.
-    pub wall_time: f64,
-    /// Assembling the cone programs.
-    pub assembly_time: f64,
-    /// In the solver.
-    pub solve_time: f64,
-    /// Remeshing.
-    pub remesh_time: f64,
-    /// Writing the outputs.
-    pub output_time: f64,
-    /// The rest.
-    pub other_time: f64,
-    /// Steps.
-    pub steps: u64,
-    /// Cone programs solved.
-    pub solves: u64,
-    /// Interior-point iterations.
-    pub solver_iterations: u64,
-    /// Remeshes.
-    pub remeshes: u64,
-}
-
 /// One measured case.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrontCase {
@@ -245,9 +199,9 @@ pub struct FrontCase {
     /// recorded).
     pub snapshots: Vec<FrontSnapshot>,
     /// Mass and area.
-    pub balance: FrontBalance,
+    pub balance: BalanceSummary,
     /// The cost.
-    pub cost: FrontCost,
+    pub cost: CostSummary,
     /// [WF/H, CR/H] per step with a crest, from `series.csv`.
     #[serde(skip)]
     pub curve: Vec<[f64; 2]>,
@@ -728,8 +682,8 @@ fn case_of(spec: &FrontSpec, s: &Summary, curve: Vec<[f64; 2]>) -> Result<FrontC
                 deposit: x.deposit.as_ref().map(FrontDeposit::from),
             })
             .collect(),
-        balance: FrontBalance::from(&f.balance),
-        cost: FrontCost::from(&f.cost),
+        balance: f.balance.clone(),
+        cost: f.cost.clone(),
         curve,
     })
 }
@@ -762,39 +716,6 @@ impl From<&DepositSummary> for FrontDeposit {
             bulking: Some(d.bulking),
             core_distance_mean_over_h: d.core_distance_mean_over_h,
             debris_particles: Some(d.debris_particles),
-        }
-    }
-}
-
-impl From<&BalanceSummary> for FrontBalance {
-    fn from(b: &BalanceSummary) -> Self {
-        let h = b.mean_spacing;
-        Self {
-            particles: b.particles,
-            mass: b.mass,
-            mass_change: (b.mass[1] - b.mass[0]) / b.mass[0],
-            area_drift: b.area_drift,
-            max_area_drift: b.max_area_drift,
-            mean_spacing: h,
-            final_penetration_ratio: b.final_penetration / h,
-            max_penetration_ratio: b.max_penetration / h,
-        }
-    }
-}
-
-impl From<&CostSummary> for FrontCost {
-    fn from(c: &CostSummary) -> Self {
-        Self {
-            wall_time: c.wall_time,
-            assembly_time: c.assembly_time,
-            solve_time: c.solve_time,
-            remesh_time: c.remesh_time,
-            output_time: c.output_time,
-            other_time: c.other_time,
-            steps: c.steps,
-            solves: c.solves,
-            solver_iterations: c.solver_iterations,
-            remeshes: c.remeshes,
         }
     }
 }
@@ -858,8 +779,8 @@ fn checks(c: &FrontCase) -> FrontChecks {
             .and_then(|d| d.core_distance_mean_over_h)
             .is_some_and(|x| x < CORE_BAR),
         particles: c.balance.particles[0] == c.balance.particles[1],
-        mass: c.balance.mass_change.abs() <= MASS_BAR,
-        penetration: c.balance.final_penetration_ratio < PENETRATION_BAR,
+        mass: c.balance.mass_change().abs() <= MASS_BAR,
+        penetration: c.balance.final_penetration_ratio() < PENETRATION_BAR,
         area_drift: c.balance.area_drift.abs() < AREA_BAR,
     }
 }
@@ -1026,11 +947,11 @@ fn balance_and_cost(md: &mut String, r: &FrontResults) {
             b.particles[1],
             b.mass[0],
             b.mass[1],
-            b.mass_change,
+            b.mass_change(),
             percent(b.area_drift),
             percent(b.max_area_drift.abs()).trim_start_matches('+'),
-            percent(b.final_penetration_ratio).trim_start_matches('+'),
-            percent(b.max_penetration_ratio).trim_start_matches('+'),
+            percent(b.final_penetration_ratio()).trim_start_matches('+'),
+            percent(b.max_penetration_ratio()).trim_start_matches('+'),
         ));
     }
 
@@ -1272,12 +1193,12 @@ pub fn bars(r: &FrontResults) -> Vec<crate::bars::Bar> {
         ));
         bars.push(Bar::at_most(
             &name("|Δm|/m"),
-            Some(b.mass_change.abs()),
+            Some(b.mass_change().abs()),
             MASS_BAR,
         ));
         bars.push(Bar::below(
             &name("final penetration / spacing"),
-            Some(b.final_penetration_ratio),
+            Some(b.final_penetration_ratio()),
             PENETRATION_BAR,
         ));
         bars.push(Bar::below(

@@ -110,7 +110,7 @@ pub struct OnsetSummary {
 }
 
 /// The mass and area balance of a front run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BalanceSummary {
     /// Particles at the start and at the end (no particle is created or lost).
     pub particles: [usize; 2],
@@ -135,8 +135,26 @@ pub struct BalanceSummary {
     pub mean_spacing: f64,
 }
 
+impl BalanceSummary {
+    /// (mass_end − mass_start) / mass_start.
+    pub fn mass_change(&self) -> f64 {
+        (self.mass[1] - self.mass[0]) / self.mass[0]
+    }
+
+    /// The deepest any particle ended behind a rigid boundary, over the mean spacing.
+    pub fn final_penetration_ratio(&self) -> f64 {
+        self.final_penetration / self.mean_spacing
+    }
+
+    /// The deepest any particle was behind a rigid boundary at the end of a step, over the
+    /// mean spacing.
+    pub fn max_penetration_ratio(&self) -> f64 {
+        self.max_penetration / self.mean_spacing
+    }
+}
+
 /// Where a front run's wall time went (s).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CostSummary {
     /// The whole run, outputs included.
     pub wall_time: f64,
