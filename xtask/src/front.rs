@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use talus_scenarios::deposit::DepositSummary;
 use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_figure};
 use talus_scenarios::run::{
-    BalanceSummary, CostSummary, Existing, RunError, RunOptions, Summary, run,
+    BalanceSummary, CostSummary, Existing, RunError, RunOptions, SnapshotSummary, Summary, run,
 };
 use talus_scenarios::scene::{Scene, WeatheringSpec};
 
@@ -111,41 +111,6 @@ pub struct FrontSpec {
     pub scene: Scene,
 }
 
-/// The final deposit of a case (any number may be absent).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct FrontDeposit {
-    /// The scree angle over the horizontal (degrees).
-    pub scree_angle_deg: Option<f64>,
-    /// The free face's angle over the horizontal (degrees).
-    pub face_angle_deg: Option<f64>,
-    /// The rock face's angle (degrees): the undisturbed zone's face in the upper half of
-    /// the cliff, exposed or under debris.
-    pub rock_face_angle_deg: Option<f64>,
-    /// The bulking k.
-    pub bulking: Option<f64>,
-    /// The core's mean distance to the Fisher-Lehmann core over H.
-    pub core_distance_mean_over_h: Option<f64>,
-    /// Debris particles.
-    pub debris_particles: Option<usize>,
-}
-
-/// A case's state at one of the paper's frame times (figs. 12-13).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct FrontSnapshot {
-    /// Simulated time (s).
-    pub time: f64,
-    /// Whether a landslide was running.
-    pub dynamic: bool,
-    /// WF / H.
-    pub wf_over_h: f64,
-    /// CR / H.
-    pub crest_retreat_ratio: Option<f64>,
-    /// The largest speed of a particle of the body (m/s).
-    pub body_max_speed: f64,
-    /// The deposit then, absent if it could not be analysed (before the first landslide).
-    pub deposit: Option<FrontDeposit>,
-}
-
 /// One measured case.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrontCase {
@@ -192,12 +157,12 @@ pub struct FrontCase {
     /// a snapshot, not an angle of repose.
     pub final_at_rest: Option<bool>,
     /// The final deposit, absent if it could not be analysed.
-    pub deposit: Option<FrontDeposit>,
+    pub deposit: Option<DepositSummary>,
     /// Why the deposit could not be analysed.
     pub deposit_error: Option<String>,
     /// The state at the paper's frame times (empty for runs written before they were
     /// recorded).
-    pub snapshots: Vec<FrontSnapshot>,
+    pub snapshots: Vec<SnapshotSummary>,
     /// Mass and area.
     pub balance: BalanceSummary,
     /// The cost.
@@ -670,18 +635,9 @@ fn case_of(spec: &FrontSpec, s: &Summary, curve: Vec<[f64; 2]>) -> Result<FrontC
         dynamic_time: f.dynamic_time,
         final_max_speed: Some(f.final_max_speed),
         final_at_rest: Some(f.final_at_rest),
-        deposit: f.deposit.as_ref().map(FrontDeposit::from),
+        deposit: f.deposit.clone(),
         deposit_error: f.deposit_error.clone(),
-        snapshots: (f.snapshots.iter())
-            .map(|x| FrontSnapshot {
-                time: x.time,
-                dynamic: x.dynamic,
-                wf_over_h: x.wf_over_h,
-                crest_retreat_ratio: x.crest_retreat_ratio,
-                body_max_speed: x.body_max_speed,
-                deposit: x.deposit.as_ref().map(FrontDeposit::from),
-            })
-            .collect(),
+        snapshots: f.snapshots.clone(),
         balance: f.balance.clone(),
         cost: f.cost.clone(),
         curve,
@@ -698,26 +654,13 @@ fn print_case(case: &FrontCase) {
         case.final_wf_over_h,
         opt(case.final_crest_retreat_ratio, 3),
         case.landslides,
-        opt(case.deposit.as_ref().and_then(|d| d.scree_angle_deg), 1),
+        opt(case.deposit.as_ref().map(|d| d.scree_angle_deg), 1),
         match (case.final_at_rest, case.final_max_speed) {
             (Some(false), Some(v)) => format!(" (still moving at {v:.2} m/s)"),
             _ => String::new(),
         },
         case.cost.wall_time
     );
-}
-
-impl From<&DepositSummary> for FrontDeposit {
-    fn from(d: &DepositSummary) -> Self {
-        Self {
-            scree_angle_deg: Some(d.scree_angle_deg),
-            face_angle_deg: d.face_angle_deg,
-            rock_face_angle_deg: d.rock_face_angle_deg,
-            bulking: Some(d.bulking),
-            core_distance_mean_over_h: d.core_distance_mean_over_h,
-            debris_particles: Some(d.debris_particles),
-        }
-    }
 }
 
 /// The [WF/H, CR/H] pairs of the rows where both are finite, in order.
@@ -773,7 +716,7 @@ fn checks(c: &FrontCase) -> FrontChecks {
         |x: Option<f64>, [centre, tol]: [f64; 2]| x.is_some_and(|x| (x - centre).abs() <= tol);
     FrontChecks {
         case: c.id.clone(),
-        scree_angle: within(d.and_then(|d| d.scree_angle_deg), SCREE_ANGLE),
+        scree_angle: within(d.map(|d| d.scree_angle_deg), SCREE_ANGLE),
         face_angle: within(d.and_then(|d| d.face_angle_deg), FACE_ANGLE),
         core_distance: d
             .and_then(|d| d.core_distance_mean_over_h)
@@ -889,12 +832,12 @@ fn deposit_tables(md: &mut String, r: &FrontResults) {
             c.id,
             rest,
             opt(c.final_max_speed, 2),
-            opt(d.and_then(|d| d.scree_angle_deg), 1),
+            opt(d.map(|d| d.scree_angle_deg), 1),
             opt(d.and_then(|d| d.face_angle_deg), 1),
             opt(d.and_then(|d| d.rock_face_angle_deg), 1),
-            opt(d.and_then(|d| d.bulking), 3),
+            opt(d.map(|d| d.bulking), 3),
             opt(d.and_then(|d| d.core_distance_mean_over_h), 4),
-            d.and_then(|d| d.debris_particles)
+            d.map(|d| d.debris_particles)
                 .map_or("-".into(), |n| n.to_string()),
         ));
     }
@@ -920,11 +863,11 @@ fn deposit_tables(md: &mut String, r: &FrontResults) {
                     num(x.body_max_speed, 2),
                     num(x.wf_over_h, 3),
                     opt(x.crest_retreat_ratio, 3),
-                    opt(d.and_then(|d| d.scree_angle_deg), 1),
+                    opt(d.map(|d| d.scree_angle_deg), 1),
                     opt(d.and_then(|d| d.face_angle_deg), 1),
                     opt(d.and_then(|d| d.rock_face_angle_deg), 1),
                     opt(d.and_then(|d| d.core_distance_mean_over_h), 4),
-                    d.and_then(|d| d.debris_particles)
+                    d.map(|d| d.debris_particles)
                         .map_or("-".into(), |n| n.to_string()),
                 ));
             }
@@ -1173,7 +1116,7 @@ pub fn bars(r: &FrontResults) -> Vec<crate::bars::Bar> {
         let b = &c.balance;
         bars.push(Bar::within(
             &name("scree angle (°)"),
-            d.and_then(|d| d.scree_angle_deg),
+            d.map(|d| d.scree_angle_deg),
             SCREE_ANGLE,
         ));
         bars.push(Bar::within(
