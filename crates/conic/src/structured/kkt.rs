@@ -349,7 +349,11 @@ impl Kkt {
         // K_b, its LU and E_b H_b⁻¹ E_bᵀ per block.
         let cone_hs = &self.cone_hs;
         let work = |scratch: &mut Vec<f64>, ((lu_piv, sb), b): BlockWork<'_>| -> bool {
-            factor_block(an, b, cone_hs, p, a, eps, lu_piv, sb, scratch)
+            if lu_piv.1.len() == 1 {
+                factor_scalar_block(b, p, a, eps, lu_piv, sb)
+            } else {
+                factor_general_block(an, b, cone_hs, p, a, eps, lu_piv, sb, scratch)
+            }
         };
         // Small programs stay on this thread: handing their blocks to the pool costs more
         // than the work.
@@ -693,27 +697,8 @@ struct LocalColumn<'a> {
 
 /// Forms block `b`'s local system `K_b = [P_b + εI, G_bᵀ; G_b, −W_b²]` into `lu`, factors it,
 /// and writes the lower triangle of `E_b H_b⁻¹ E_bᵀ` into `sb`, with `scratch` for `H_b⁻¹`,
-/// `E_b` and `E_b H_b⁻¹`. `false` if `K_b` is singular.
-#[allow(clippy::too_many_arguments)]
-fn factor_block(
-    an: &Analysis,
-    b: &Block,
-    cone_hs: &[Vec<f64>],
-    p: &[f64],
-    a: &[f64],
-    eps: f64,
-    (lu, piv): LuBuffers<'_>,
-    sb: &mut [f64],
-    scratch: &mut Vec<f64>,
-) -> bool {
-    if piv.len() == 1 {
-        factor_scalar_block(b, p, a, eps, (lu, piv), sb)
-    } else {
-        factor_general_block(an, b, cone_hs, p, a, eps, (lu, piv), sb, scratch)
-    }
-}
-
-/// [`factor_block`] for any block.
+/// `E_b` and `E_b H_b⁻¹`. `false` if `K_b` is singular. (A block of one variable without a
+/// cone takes [`factor_scalar_block`].)
 #[allow(clippy::too_many_arguments)]
 fn factor_general_block(
     an: &Analysis,
@@ -821,7 +806,7 @@ fn leading_inverse<const B: usize>(lu: &[f64], piv: &[usize], nl: usize, hinv: &
     }
 }
 
-/// [`factor_block`] for a block of one variable and no cone (the inertia of a degree of
+/// [`factor_general_block`] for a block of one variable and no cone (the inertia of a degree of
 /// freedom): `K_b = [P_b + ε]`, `H_b⁻¹ = 1/K_b`, with the arithmetic of the general path
 /// (the same numbers bit for bit) and none of its buffers.
 fn factor_scalar_block(
