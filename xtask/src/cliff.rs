@@ -23,7 +23,7 @@ use talus_scenarios::limit_analysis::{Profile, SearchOptions, failure_sequence};
 use talus_scenarios::output::{
     BLACK, LinePlot, PALETTE, Series, Style, read_csv, staircase, write_figure,
 };
-use talus_scenarios::run::{Existing, RunError, RunOptions, Summary, run};
+use talus_scenarios::run::{Existing, FailureSummary, RunError, RunOptions, Summary, run};
 use talus_scenarios::scene::Resurface;
 use talus_scenarios::scene::{Benchmark, DebrisParams, Scene, SearchMethod, WeatheringSpec};
 
@@ -66,31 +66,6 @@ pub struct CliffOptions {
     pub very_fine_stepping: bool,
 }
 
-/// One failure of a cliff case.
-#[derive(Debug, Clone, Serialize)]
-pub struct CliffFailure {
-    /// 1 for the first failure, ...
-    pub index: usize,
-    /// c / (γH) at failure.
-    pub cohesion_ratio: f64,
-    /// CR / H after the removal, absent without a crest on the top level.
-    pub crest_retreat_ratio: Option<f64>,
-    /// The limit-analysis c / (γH) of the same rank.
-    pub reference_cohesion_ratio: Option<f64>,
-    /// The limit-analysis CR / H of the same rank.
-    pub reference_crest_retreat_ratio: Option<f64>,
-    /// (c − c_ref) / c_ref.
-    pub cohesion_ratio_error: Option<f64>,
-    /// CR/H − (CR/H)_ref.
-    pub crest_retreat_error: Option<f64>,
-    /// `"displacement"` or `"no-admissible-state"`.
-    pub criterion: String,
-    /// Quasi-static states solved since the previous failure.
-    pub states: u64,
-    /// Wall time from the start of the run to this failure's removal (s), first run.
-    pub wall_time: f64,
-}
-
 /// One measured cliff case.
 #[derive(Debug, Clone, Serialize)]
 pub struct CliffCase {
@@ -123,7 +98,7 @@ pub struct CliffCase {
     /// How the sequence ended: `max-failures`, `stable` or `exhausted`.
     pub end: Option<String>,
     /// The failures, first run.
-    pub failures: Vec<CliffFailure>,
+    pub failures: Vec<FailureSummary>,
     /// Quasi-static states solved.
     pub states: u64,
     /// States skipped as elastic.
@@ -322,9 +297,9 @@ fn settings<'a>(cases: impl IntoIterator<Item = &'a CliffCase>) -> String {
 
 /// max |f| over the first `n` failures, absent if there are fewer or one is missing.
 fn max_abs(
-    failures: &[CliffFailure],
+    failures: &[FailureSummary],
     n: usize,
-    f: impl Fn(&CliffFailure) -> Option<f64>,
+    f: impl Fn(&FailureSummary) -> Option<f64>,
 ) -> Option<f64> {
     if failures.len() < n {
         return None;
@@ -455,10 +430,10 @@ fn measure(
         wall_times: walls,
         solve_time: median(&solves),
         reference_wall_time: rec.reference_wall_time,
-        max_cohesion_error_first_two: max_abs(&failures, 2, |f| f.cohesion_ratio_error),
-        max_crest_error_first_two: max_abs(&failures, 2, |f| f.crest_retreat_error),
-        max_cohesion_error: max_abs(&failures, FAILURES, |f| f.cohesion_ratio_error),
-        max_crest_error: max_abs(&failures, FAILURES, |f| f.crest_retreat_error),
+        max_cohesion_error_first_two: max_abs(&failures, 2, |f| f.cohesion_ratio_error()),
+        max_crest_error_first_two: max_abs(&failures, 2, |f| f.crest_retreat_error()),
+        max_cohesion_error: max_abs(&failures, FAILURES, |f| f.cohesion_ratio_error()),
+        max_crest_error: max_abs(&failures, FAILURES, |f| f.crest_retreat_error()),
         failures,
         scale: Some(Scale {
             height: rec.height,
@@ -472,25 +447,9 @@ fn measure(
     Ok(case)
 }
 
-/// The failures of a run's summary, with their errors against the reference.
-fn case_failures(s: &Summary) -> Vec<CliffFailure> {
-    s.failures
-        .as_deref()
-        .unwrap_or(&[])
-        .iter()
-        .map(|f| CliffFailure {
-            index: f.index,
-            cohesion_ratio: f.cohesion_ratio,
-            crest_retreat_ratio: f.crest_retreat_ratio,
-            reference_cohesion_ratio: f.reference.as_ref().map(|r| r.cohesion_ratio),
-            reference_crest_retreat_ratio: f.reference.as_ref().map(|r| r.crest_retreat_ratio),
-            cohesion_ratio_error: f.reference.as_ref().map(|r| r.cohesion_ratio_error),
-            crest_retreat_error: f.reference.as_ref().and_then(|r| r.crest_retreat_error),
-            criterion: f.criterion.clone(),
-            states: f.states,
-            wall_time: f.wall_time,
-        })
-        .collect()
+/// The failures of a run's summary.
+fn case_failures(s: &Summary) -> Vec<FailureSummary> {
+    s.failures.clone().unwrap_or_default()
 }
 
 /// One line on the terminal for a measured case that ended with `end`.
@@ -763,8 +722,8 @@ fn error_table(md: &mut String, r: &CliffResults, heads: &str) {
             let cell = c.failures.get(i).map_or("-".into(), |f| {
                 format!(
                     "{}, {}",
-                    pct(f.cohesion_ratio_error),
-                    signed(f.crest_retreat_error)
+                    pct(f.cohesion_ratio_error()),
+                    signed(f.crest_retreat_error())
                 )
             });
             cells.push_str(&format!(" {cell} |"));
@@ -1284,17 +1243,24 @@ mod tests {
             failures: cohesion
                 .iter()
                 .enumerate()
-                .map(|(i, &c)| CliffFailure {
+                .map(|(i, &c)| FailureSummary {
                     index: i + 1,
+                    cohesion: c * 8e5,
                     cohesion_ratio: c,
+                    crest_retreat: Some(4.0),
                     crest_retreat_ratio: Some(0.1),
-                    reference_cohesion_ratio: None,
-                    reference_crest_retreat_ratio: None,
-                    cohesion_ratio_error: None,
-                    crest_retreat_error: None,
+                    removed_area: 10.0,
+                    removed_mass: 2e4,
+                    removed_particles: 10,
+                    resurfaced: false,
+                    resurface_area_change: 0.0,
+                    particles_after: 90,
                     criterion: "displacement".into(),
+                    failure_index: Some(0.02),
                     states: 1,
+                    skipped_states: 0,
                     wall_time: 1.0,
+                    reference: None,
                 })
                 .collect(),
             states: 4,

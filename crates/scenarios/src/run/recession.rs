@@ -75,6 +75,18 @@ pub struct FailureSummary {
     pub reference: Option<ReferenceComparison>,
 }
 
+impl FailureSummary {
+    /// (c − c_ref) / c_ref against the limit-analysis failure of the same rank.
+    pub fn cohesion_ratio_error(&self) -> Option<f64> {
+        self.reference.as_ref().map(|r| r.cohesion_ratio_error)
+    }
+
+    /// CR/H − (CR/H)_ref against the limit-analysis failure of the same rank.
+    pub fn crest_retreat_error(&self) -> Option<f64> {
+        self.reference.as_ref().and_then(|r| r.crest_retreat_error)
+    }
+}
+
 /// A failure against the limit-analysis failure of the same rank.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReferenceComparison {
