@@ -536,16 +536,7 @@ impl Kkt {
         let (n, ne, k) = (an.n, an.eq_rows.len(), cols.len());
         assert!(k <= MAX_COLUMNS, "at most {MAX_COLUMNS} columns a solve");
         // t_b, the x-part of K_b⁻¹ (r_x,b, r_z,b) (x holds it for now).
-        let mut local: Vec<LocalColumn<'_>> = (cols.iter_mut())
-            .map(|c| LocalColumn {
-                rx: c.rx,
-                rz: c.rz,
-                x: &mut *c.x,
-                z: None,
-            })
-            .collect();
-        self.local_solve(an, &mut local);
-        drop(local);
+        self.local_solve(an, cols, None);
         // S Δy = E t − r_y, one column of y per right-hand side.
         let y = &mut self.work_y[..ne * k];
         for (c, y) in cols.iter().zip(y.chunks_exact_mut(ne.max(1))) {
@@ -579,17 +570,7 @@ impl Kkt {
                 rt[j] = acc;
             }
         }
-        let mut local: Vec<LocalColumn<'_>> = (cols.iter_mut())
-            .zip(rt.chunks_exact(n.max(1)))
-            .map(|(c, rt)| LocalColumn {
-                rx: rt,
-                rz: c.rz,
-                x: &mut *c.x,
-                z: Some(&mut *c.z),
-            })
-            .collect();
-        self.local_solve(an, &mut local);
-        drop(local);
+        self.local_solve(an, cols, Some(&rt));
         for (ci, c) in cols.iter_mut().enumerate() {
             let y = &self.work_y[ci * ne..(ci + 1) * ne];
             for (e, &row) in an.eq_rows.iter().enumerate() {
@@ -626,13 +607,18 @@ impl Kkt {
         z.iter().all(|v| v.is_finite())
     }
 
-    /// For every block and each column, `(x_b, z_b) = K_b⁻¹ (r_x,b, r_z,b)`, the columns
-    /// (one or two) solved together; the cone part is written only where `z` is given.
-    fn local_solve(&self, an: &Analysis, cols: &mut [LocalColumn<'_>]) {
+    /// For every block and each column (one or two, solved together),
+    /// `(x_b, z_b) = K_b⁻¹ (r_x,b, r_z,b)` into the column's `x`. Without `rt` the variable
+    /// part of the right-hand side is the column's own `r_x` and no cone part is written;
+    /// with it, column `c`'s is `rt[c n..(c + 1) n]` and the cone part goes to its `z`.
+    fn local_solve(&self, an: &Analysis, cols: &mut [Column<'_>], rt: Option<&[f64]>) {
+        let rt = |c: usize| rt.map(|rt| &rt[c * an.n..(c + 1) * an.n]);
         match cols {
-            [a] => self.local_solve_k(an, [a]),
-            [a, b] => self.local_solve_k(an, [a, b]),
-            // No variables: no block to solve.
+            [a] => self.local_solve_k(an, [&mut local_column(a, rt(0))]),
+            [a, b] => {
+                let (mut la, mut lb) = (local_column(a, rt(0)), local_column(b, rt(1)));
+                self.local_solve_k(an, [&mut la, &mut lb])
+            }
             [] => {}
             _ => unreachable!("at most {MAX_COLUMNS} columns a solve"),
         }
@@ -680,6 +666,21 @@ impl Kkt {
                 }
             }
         }
+    }
+}
+
+/// Column `col` as a local solve takes it: with `rt`, that as the right-hand side's variable
+/// part and the cone part of the solution written to `col.z`.
+fn local_column<'a>(col: &'a mut Column<'_>, rt: Option<&'a [f64]>) -> LocalColumn<'a> {
+    let (rx, z) = match rt {
+        Some(rt) => (rt, Some(&mut *col.z)),
+        None => (col.rx, None),
+    };
+    LocalColumn {
+        rx,
+        rz: col.rz,
+        x: &mut *col.x,
+        z,
     }
 }
 
