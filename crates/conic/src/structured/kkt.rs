@@ -143,7 +143,26 @@ impl Refinement {
 
 /// LU factorisation with partial pivoting in place of a row-major `n × n` matrix:
 /// `P A = L U`, `piv[k]` the row swapped into row `k` at step `k`. `false` if singular.
+/// The sizes of talus's blocks run through a copy compiled for their size, with the same
+/// arithmetic.
 fn dense_lu(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
+    match n {
+        1 => dense_lu_n(a, 1, piv),
+        2 => dense_lu_n(a, 2, piv),
+        3 => dense_lu_n(a, 3, piv),
+        4 => dense_lu_n(a, 4, piv),
+        5 => dense_lu_n(a, 5, piv),
+        6 => dense_lu_n(a, 6, piv),
+        7 => dense_lu_n(a, 7, piv),
+        8 => dense_lu_n(a, 8, piv),
+        _ => dense_lu_n(a, n, piv),
+    }
+}
+
+/// [`dense_lu`]'s body, inlined into each call with a constant `n`.
+#[inline(always)]
+fn dense_lu_n(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
+    let (a, piv) = (&mut a[..n * n], &mut piv[..n]);
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].abs();
@@ -774,22 +793,31 @@ fn factor_general_block(
     for (v, &k) in e.iter_mut().zip(&b.e_idx) {
         *v = if k != NONE { a[k] } else { 0.0 };
     }
-    for r in 0..nr {
-        let er = &e[r * bs..(r + 1) * bs];
-        for j in 0..bs {
-            t[r * bs + j] = (0..bs).map(|i| er[i] * hinv[i * bs + j]).sum();
+    match bs {
+        2 => block_schur(2, nr, e, hinv, t, sb),
+        3 => block_schur(3, nr, e, hinv, t, sb),
+        _ => block_schur(bs, nr, e, hinv, t, sb),
+    }
+    true
+}
+
+/// The lower triangle of `E_b H_b⁻¹ E_bᵀ` into `sb` (`e`: `E_b`, `nr × bs`; `hinv`: `H_b⁻¹`;
+/// `t` receives `E_b H_b⁻¹`), inlined into each call with a constant `bs`.
+#[inline(always)]
+fn block_schur(bs: usize, nr: usize, e: &[f64], hinv: &[f64], t: &mut [f64], sb: &mut [f64]) {
+    let (e, hinv, t) = (&e[..nr * bs], &hinv[..bs * bs], &mut t[..nr * bs]);
+    for (er, tr) in e.chunks_exact(bs).zip(t.chunks_exact_mut(bs)) {
+        for (j, tj) in tr.iter_mut().enumerate() {
+            *tj = (0..bs).map(|i| er[i] * hinv[i * bs + j]).sum();
         }
     }
     let mut k = 0;
-    for r in 0..nr {
-        let tr = &t[r * bs..(r + 1) * bs];
-        for q in 0..=r {
-            let eq = &e[q * bs..(q + 1) * bs];
+    for (r, tr) in t.chunks_exact(bs).enumerate() {
+        for eq in e.chunks_exact(bs).take(r + 1) {
             sb[k] = (0..bs).map(|j| tr[j] * eq[j]).sum();
             k += 1;
         }
     }
-    true
 }
 
 /// The leading `B × B` block of `K_b⁻¹` (`K_b` of size `nl ≤ 8`, factored) into `hinv`,
