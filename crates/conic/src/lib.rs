@@ -85,4 +85,4 @@ pub use builder::{ConBlock, ConeKind, ProblemBuilder, VarBlock};
 pub use error::ConicError;
 pub use problem::{CscRef, Problem, ProblemCounts};
 pub use settings::{Backend, KktSolver, Settings, SettingsBuilder, SolveOrdering};
-pub use solve::{Solution, SolveStatus, Solver, solve};
+pub use solve::{Solution, SolveStatus, Solver, Start, StartUse, solve, solve_from};

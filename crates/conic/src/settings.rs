@@ -148,6 +148,12 @@ pub struct Settings {
     /// The ordering of the structured backend's reduced system. Default
     /// [`SolveOrdering::Amd`]. Clarabel ignores it.
     pub ordering: SolveOrdering,
+    /// Whether the structured backend starts from the caller's [`Start`](crate::Start) when
+    /// [`solve_from`](crate::solve_from) is given one. Default `true`: on the coarse short
+    /// paused front (814 particles, 376 steps, each step started from the last one's
+    /// solution) it took 2,725 iterations against 5,034 from the cold start, for the same
+    /// tolerances (docs/solver.md). Clarabel ignores it.
+    pub warm_start: bool,
 }
 
 impl Default for Settings {
@@ -265,6 +271,7 @@ impl SettingsBuilder {
                 iterative_refinement: false,
                 backend: Backend::Clarabel,
                 ordering: SolveOrdering::Amd,
+                warm_start: true,
             },
         }
     }
@@ -359,6 +366,12 @@ impl SettingsBuilder {
     /// Sets [`Settings::ordering`].
     pub fn ordering(mut self, value: SolveOrdering) -> Self {
         self.settings.ordering = value;
+        self
+    }
+
+    /// Sets [`Settings::warm_start`].
+    pub fn warm_start(mut self, value: bool) -> Self {
+        self.settings.warm_start = value;
         self
     }
 

@@ -141,6 +141,50 @@ pub struct Solution {
     /// Entries of the Cholesky factor of the reduced system (structured backend through
     /// [`solve`]; 0 otherwise).
     pub factor_nnz: usize,
+    /// How the interior-point method started ([`solve_from`]; always
+    /// [`StartUse::Cold`] for Clarabel).
+    pub start: StartUse,
+}
+
+/// A point to start the structured backend's interior-point method from: the solution of
+/// an earlier program with the same variables and rows, in that program's own units (as
+/// [`Solution`] gives them). The next program of a sequence that changes a little from one
+/// to the next (the steps of a simulation, a fixed point, a bisection) then needs fewer
+/// iterations. A start is only a start: the solve meets the same tolerances from it, and
+/// a start of the wrong sizes is ignored.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Start {
+    /// Primal variables.
+    pub x: Vec<f64>,
+    /// Slacks.
+    pub s: Vec<f64>,
+    /// Duals.
+    pub z: Vec<f64>,
+}
+
+impl Start {
+    /// The start that `solution` gives: its point if it is solved, else `None` (a
+    /// certificate or an unfinished iterate is no start).
+    pub fn of(solution: &Solution) -> Option<Start> {
+        (solution.status == SolveStatus::Solved).then(|| Start {
+            x: solution.x.clone(),
+            s: solution.s.clone(),
+            z: solution.z.clone(),
+        })
+    }
+}
+
+/// How a structured solve started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum StartUse {
+    /// From the cold start (Clarabel's default point), as every Clarabel solve does.
+    #[default]
+    Cold,
+    /// From the caller's [`Start`].
+    Warm,
+    /// From the caller's [`Start`], which ended in something other than solved; the
+    /// program was then solved again from the cold start, whose result this is.
+    WarmDiscarded,
 }
 
 impl Solution {
@@ -311,7 +355,7 @@ impl Solver {
             } => {
                 let attempt = prepared.as_mut().map(|p| {
                     let t0 = Instant::now();
-                    let r = p.solve(problem, settings);
+                    let (r, _) = p.solve(problem, settings, None);
                     (r, t0.elapsed().as_secs_f64())
                 });
                 let mut sol = accept_or_fall_back(problem, settings, attempt);
@@ -363,6 +407,7 @@ fn run_clarabel(inner: &mut DefaultSolver<f64>) -> Solution {
         kkt_solve_time: 0.0,
         refinements: 0,
         factor_nnz: 0,
+        start: StartUse::Cold,
     }
 }
 
@@ -405,6 +450,7 @@ fn accept_or_fall_back(
             kkt_solve_time: r.kkt_solve_time,
             refinements: r.refinements,
             factor_nnz: 0,
+            start: StartUse::Cold,
         };
     }
     let start = Instant::now();
@@ -431,16 +477,30 @@ fn accept_or_fall_back(
 /// Errors are bad settings or a setup Clarabel refuses; an infeasible, unbounded or
 /// unfinished solve is a [`SolveStatus`] of the returned [`Solution`], never an error.
 pub fn solve(problem: &Problem, settings: &Settings) -> Result<Solution, ConicError> {
+    solve_from(problem, settings, None)
+}
+
+/// [`solve`] from `start`, the solution of an earlier program with the same variables and
+/// rows, when the backend is the structured one and [`Settings::warm_start`] is on
+/// (Clarabel has no warm start and ignores it). A warm solve that does not end solved is
+/// run again from the cold start, so the statuses are the cold start's;
+/// [`Solution::start`] says which start the result came from.
+pub fn solve_from(
+    problem: &Problem,
+    settings: &Settings,
+    start: Option<&Start>,
+) -> Result<Solution, ConicError> {
     crate::capture::maybe_capture(problem);
     match settings.backend {
         Backend::Clarabel => Ok(Solver::new(problem, settings)?.solve()),
         Backend::Structured => {
             settings.validate()?;
             let t0 = Instant::now();
-            let attempt = structured::solve(problem, settings).ok();
+            let attempt = structured::solve(problem, settings, start).ok();
             let elapsed = t0.elapsed().as_secs_f64();
             let setup = attempt.as_ref().map_or(elapsed, |(_, c)| c.setup_time);
             let factor_nnz = attempt.as_ref().map_or(0, |(_, c)| c.factor_nnz);
+            let start_use = attempt.as_ref().map_or(StartUse::Cold, |(_, c)| c.start);
             let mut sol = accept_or_fall_back(
                 problem,
                 settings,
@@ -448,6 +508,9 @@ pub fn solve(problem: &Problem, settings: &Settings) -> Result<Solution, ConicEr
             );
             sol.setup_time += setup;
             sol.factor_nnz = factor_nnz;
+            if !sol.fallback {
+                sol.start = start_use;
+            }
             Ok(sol)
         }
     }

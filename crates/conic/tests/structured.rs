@@ -4,13 +4,27 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use talus_conic::{Backend, Problem, ProblemBuilder, Settings, SolveStatus, solve};
+use talus_conic::{
+    Backend, Problem, ProblemBuilder, Settings, SolveStatus, Start, StartUse, solve, solve_from,
+};
 
 /// A random program like a dynamic step: `nodes` stress blocks (3 unknowns, SPD P, one
 /// SOC(3) each), momentum unknowns (one per equality row, P diagonal), `contacts` pairs
 /// (p ≥ 0, |q| ≤ μp + c), and two equality rows per node coupling each stress block to
 /// its own and a few neighbouring rows.
 fn step_like(rng: &mut ChaCha8Rng, nodes: usize, contacts: usize, inertia: bool) -> Problem {
+    step_like_loaded(rng, nodes, contacts, inertia, 1.0)
+}
+
+/// [`step_like`] with the equality rows' right-hand sides (the loads) scaled by `load`: the
+/// same random draws, so that two calls from equal generators give neighbouring programs.
+fn step_like_loaded(
+    rng: &mut ChaCha8Rng,
+    nodes: usize,
+    contacts: usize,
+    inertia: bool,
+    load: f64,
+) -> Problem {
     let rows = 2 * nodes;
     let mut pb = ProblemBuilder::new();
     let sigma = pb.add_variables("stress", 3 * nodes).unwrap();
@@ -75,7 +89,8 @@ fn step_like(rng: &mut ChaCha8Rng, nodes: usize, contacts: usize, inertia: bool)
             .unwrap();
     }
     for row in 0..rows {
-        pb.add_rhs(eq, row, rng.random_range(-1.0..1.0)).unwrap();
+        pb.add_rhs(eq, row, load * rng.random_range(-1.0..1.0))
+            .unwrap();
         if let Some(r) = r {
             pb.add_coefficient(eq, row, r, row, 1.0).unwrap();
             pb.add_quadratic(r, row, r, row, rng.random_range(0.5..2.0))
@@ -244,4 +259,137 @@ fn a_parallel_factorisation_is_deterministic_and_agrees_with_the_sequential_one(
     assert_eq!(par.iterations, again.iterations);
     assert!(rel(&par.x, &seq.x) < 1e-6, "x {}", rel(&par.x, &seq.x));
     assert!(rel(&par.z, &seq.z) < 1e-6, "z {}", rel(&par.z, &seq.z));
+}
+
+/// A structured solve started from the solution of a neighbouring program (the loads 2%
+/// larger) is as good a solution as a cold one, and the warm starts take fewer iterations
+/// in all.
+///
+/// The two backends' cold solves agree to about 10⁻¹⁰ because they follow the same central
+/// path and stop at the same point of it; both lie 2·10⁻⁷ to 1.4·10⁻⁶ from a solve to 10⁻¹³
+/// (Clarabel's best, `AlmostSolved`). A warm solve reaches the tolerances from elsewhere and
+/// stops at another point inside them: 7·10⁻⁷ to 4.3·10⁻⁶ from the tight solve, and up to
+/// 6.8·10⁻⁶ from Clarabel's, with objectives within 10⁻⁹. So the bar here is 10⁻⁵, not the
+/// 10⁻⁶ of two cold solves.
+#[test]
+fn a_warm_start_from_a_neighbouring_program_agrees_with_clarabel_in_fewer_iterations() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let (mut warm_iterations, mut cold_iterations) = (0, 0);
+    let tight = Settings {
+        tol_gap_abs: 1e-13,
+        tol_gap_rel: 1e-13,
+        tol_feas: 1e-12,
+        ..settings(Backend::Clarabel)
+    };
+    for case in 0..20 {
+        let nodes = rng.random_range(2..40);
+        let contacts = rng.random_range(0..6);
+        let seed = rng.random::<u64>();
+        let program = |load| {
+            step_like_loaded(
+                &mut ChaCha8Rng::seed_from_u64(seed),
+                nodes,
+                contacts,
+                true,
+                load,
+            )
+        };
+        let (before, after) = (program(1.0), program(1.02));
+        let structured = settings(Backend::Structured);
+        let first = solve(&before, &structured).unwrap();
+        let start = Start::of(&first).expect("the first program is solved");
+        let c = solve(&after, &settings(Backend::Clarabel)).unwrap();
+        let reference = solve(&after, &tight).unwrap();
+        let cold = solve(&after, &structured).unwrap();
+        let warm = solve_from(&after, &structured, Some(&start)).unwrap();
+        assert_eq!(c.status, SolveStatus::Solved, "case {case}");
+        assert_eq!(warm.status, SolveStatus::Solved, "case {case}");
+        assert_eq!(warm.start, StartUse::Warm, "case {case}");
+        assert_eq!(cold.start, StartUse::Cold, "case {case}");
+        assert!(!warm.fallback, "case {case}");
+        for (name, d) in [
+            ("x from Clarabel's", rel(&warm.x, &c.x)),
+            ("z from Clarabel's", rel(&warm.z, &c.z)),
+            ("x from the tight solve", rel(&warm.x, &reference.x)),
+        ] {
+            assert!(d < 1e-5, "case {case}: {name} {d:.2e}");
+        }
+        let dobj = (warm.objective - c.objective).abs() / c.objective.abs().max(1.0);
+        assert!(
+            dobj < 1e-8,
+            "case {case}: objective {} {}",
+            warm.objective,
+            c.objective
+        );
+        warm_iterations += warm.iterations;
+        cold_iterations += cold.iterations;
+    }
+    assert!(
+        warm_iterations < cold_iterations,
+        "warm {warm_iterations} iterations, cold {cold_iterations}"
+    );
+}
+
+/// A warm start into a program that has no solution is discarded: the program is solved
+/// again from the cold start, and the status is Clarabel's.
+#[test]
+fn a_warm_start_into_an_infeasible_program_ends_as_the_cold_start_does() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut tried = 0;
+    for case in 0..40 {
+        let nodes = rng.random_range(3..30);
+        let seed = rng.random::<u64>();
+        let program =
+            |load| step_like_loaded(&mut ChaCha8Rng::seed_from_u64(seed), nodes, 0, false, load);
+        let structured = settings(Backend::Structured);
+        let Some(start) = Start::of(&solve(&program(0.1), &structured).unwrap()) else {
+            continue;
+        };
+        let heavy = program(100.0);
+        let c = solve(&heavy, &settings(Backend::Clarabel)).unwrap();
+        if c.status != SolveStatus::PrimalInfeasible {
+            continue;
+        }
+        tried += 1;
+        let warm = solve_from(&heavy, &structured, Some(&start)).unwrap();
+        assert_eq!(warm.status, SolveStatus::PrimalInfeasible, "case {case}");
+        assert_eq!(warm.start, StartUse::WarmDiscarded, "case {case}");
+        assert!(!warm.fallback, "case {case}");
+    }
+    assert!(
+        tried > 0,
+        "the sample holds no infeasible program with a feasible neighbour"
+    );
+}
+
+/// A start of other sizes, or any start with `warm_start` off, is not used: the solve is the
+/// cold one, bit for bit.
+#[test]
+fn a_start_of_other_sizes_or_with_warm_start_off_is_not_used() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let small = step_like(&mut rng, 6, 1, true);
+    let large = step_like(&mut rng, 9, 1, true);
+    let structured = settings(Backend::Structured);
+    let start = Start::of(&solve(&small, &structured).unwrap()).unwrap();
+    let cold = solve(&large, &structured).unwrap();
+    let other_sizes = solve_from(&large, &structured, Some(&start)).unwrap();
+    assert_eq!(other_sizes.start, StartUse::Cold);
+    assert_eq!(other_sizes.x, cold.x);
+    assert_eq!(other_sizes.iterations, cold.iterations);
+    let own = Start::of(&cold).unwrap();
+    let off = Settings {
+        warm_start: false,
+        ..structured
+    };
+    let unused = solve_from(&large, &off, Some(&own)).unwrap();
+    assert_eq!(unused.start, StartUse::Cold);
+    assert_eq!(unused.x, cold.x);
+    let used = solve_from(&large, &structured, Some(&own)).unwrap();
+    assert_eq!(used.start, StartUse::Warm);
+    assert!(
+        used.iterations < cold.iterations,
+        "{} {}",
+        used.iterations,
+        cold.iterations
+    );
 }

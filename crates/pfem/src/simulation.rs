@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use talus_conic::SolveStatus;
+use talus_conic::{SolveStatus, Start, StartUse};
 use talus_geometry::{
     AlphaShapeParams, Spacing, TriMesh, alpha_shape, alpha_shape_with, nearest_points,
 };
@@ -134,6 +134,14 @@ pub struct RunStats {
     pub remesh_area_change: f64,
     /// The sum over remeshes of |area after − area before| (m² per metre).
     pub remesh_area_variation: f64,
+    /// Structured solves that started from the last solved program's point and kept it
+    /// ([`talus_conic::StartUse::Warm`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub warm_starts: u64,
+    /// Structured solves whose warm start did not end solved and that were solved again from
+    /// the cold start ([`talus_conic::StartUse::WarmDiscarded`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub warm_restarts: u64,
 }
 
 impl RunStats {
@@ -151,6 +159,8 @@ impl RunStats {
             remesh_time: self.remesh_time + other.remesh_time,
             remesh_area_change: self.remesh_area_change + other.remesh_area_change,
             remesh_area_variation: self.remesh_area_variation + other.remesh_area_variation,
+            warm_starts: self.warm_starts + other.warm_starts,
+            warm_restarts: self.warm_restarts + other.warm_restarts,
         }
     }
 
@@ -169,6 +179,8 @@ impl RunStats {
             remesh_time: self.remesh_time - earlier.remesh_time,
             remesh_area_change: self.remesh_area_change - earlier.remesh_area_change,
             remesh_area_variation: self.remesh_area_variation - earlier.remesh_area_variation,
+            warm_starts: self.warm_starts - earlier.warm_starts,
+            warm_restarts: self.warm_restarts - earlier.warm_restarts,
         }
     }
 }
@@ -229,6 +241,10 @@ pub struct SimulationState {
     pub region: RegionState,
     /// The active region's counters.
     pub region_stats: RegionStats,
+    /// The last solved program's point, where the next solve starts (absent in checkpoints
+    /// written before it was kept: the next solve then starts cold).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub solver_start: Option<Start>,
 }
 
 /// A running simulation: the particles, what acts on them, and the current mesh.
@@ -258,6 +274,8 @@ pub struct Simulation {
     region: RegionState,
     /// The active region's counters.
     region_stats: RegionStats,
+    /// The last solved program's point: the next solve starts from it.
+    solver_start: Option<Start>,
     /// The step under way: what its region did, and which particles its programs solved
     /// (`None`: all, a whole sub-step).
     step_region: Option<(RegionReport, Option<Vec<bool>>)>,
@@ -355,6 +373,7 @@ impl Simulation {
             acceleration: vec![[0.0; 2]; particles.len()],
             region: RegionState::default(),
             region_stats: RegionStats::default(),
+            solver_start: None,
             step_region: None,
             particles,
             materials,
@@ -386,6 +405,7 @@ impl Simulation {
             acceleration: self.acceleration.clone(),
             region: self.region.clone(),
             region_stats: self.region_stats,
+            solver_start: self.solver_start.clone(),
         }
     }
 
@@ -458,6 +478,7 @@ impl Simulation {
         self.acceleration = state.acceleration;
         self.region = state.region;
         self.region_stats = state.region_stats;
+        self.solver_start = state.solver_start;
         self.step_region = None;
         Ok(())
     }
@@ -895,11 +916,16 @@ impl Simulation {
                 input.cells = cells;
             }
             let mut result = solve_step(&input)?;
+            // The next solve starts where this one ended, or cold after one that did not
+            // end solved (a start next to an inadmissible state is a poor one).
+            self.solver_start = result.start.take();
             iterations += 1;
             iterations_total += result.iterations;
             self.stats.solves += 1;
             self.stats.solver_iterations += u64::from(result.iterations);
             self.stats.solver_fallbacks += u64::from(result.solver_fallback);
+            self.stats.warm_starts += u64::from(result.solver_start == StartUse::Warm);
+            self.stats.warm_restarts += u64::from(result.solver_start == StartUse::WarmDiscarded);
             self.stats.assembly_time += result.assembly_time;
             self.stats.solve_time += result.solve_time;
             result.iterations = iterations_total;
@@ -1207,6 +1233,8 @@ impl Simulation {
             contact_forces: Vec::new(),
             boundary_forces: vec![[0.0; 2]; self.boundaries.len()],
             iterations: 0,
+            start: None,
+            solver_start: StartUse::Cold,
             solver_fallback: false,
             assembly_time: 0.0,
             solve_time: 0.0,
@@ -1386,6 +1414,7 @@ impl Simulation {
             held,
             stress_nodes: &[],
             mean_stress,
+            start: self.solver_start.as_ref(),
         }
     }
 

@@ -90,6 +90,43 @@ fn a_paused_campaign_run_again_takes_the_same_states() {
     assert_eq!(c.state.steps, 6);
 }
 
+/// On the structured backend each step starts from the last step's solution, and the state
+/// carries that start: a campaign carried over to a fresh simulation after every state takes
+/// the same states bit for bit, with the same warm starts.
+#[test]
+fn a_structured_campaign_carried_over_keeps_its_warm_starts() {
+    let structured = || {
+        let solver = talus_conic::Settings {
+            backend: talus_conic::Backend::Structured,
+            ..Default::default()
+        };
+        common::sliding_block_solved_by(45.0, 0.0, 0.25, 0.01, 1e8, solver)
+    };
+    let mut sim = structured();
+    let mut whole = Record::default();
+    assert_eq!(campaign().run(&mut sim, &mut whole).unwrap(), End::Steps);
+    let stats = *sim.stats();
+    // Every step but the first started warm.
+    assert_eq!(stats.warm_starts, 5, "{stats:?}");
+    assert_eq!(stats.warm_restarts, 0);
+
+    let mut sim = structured();
+    let mut c = campaign();
+    let mut carried = Record {
+        every: Some(1),
+        ..Record::default()
+    };
+    while c.run(&mut sim, &mut carried).unwrap() == End::Paused {
+        let state = sim.state();
+        assert!(state.solver_start.is_some(), "the state keeps the start");
+        sim = structured();
+        sim.restore(state).unwrap();
+    }
+    assert_eq!(carried.states, whole.states);
+    assert_eq!(sim.stats().warm_starts, stats.warm_starts);
+    assert_eq!(sim.stats().solver_iterations, stats.solver_iterations);
+}
+
 #[test]
 fn a_state_that_does_not_fit_the_simulation_is_refused() {
     let mut sim = block();

@@ -196,6 +196,30 @@ pub struct Summary {
     /// What the active region did (absent without `[effects] active_region`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub region: Option<RegionSummary>,
+    /// How the structured backend's solves started (absent when none started warm: every
+    /// Clarabel run, and structured runs with `[solver] warm_start = false`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<WarmStartSummary>,
+}
+
+/// The warm starts of a run's structured solves ([`talus_conic::solve_from`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WarmStartSummary {
+    /// Solves that started from the last solved program's point and ended solved.
+    pub warm: u64,
+    /// Solves whose warm start ended otherwise and that were solved again from the cold
+    /// start (their iterations count both runs).
+    pub restarted: u64,
+}
+
+impl WarmStartSummary {
+    /// The summary of `stats`, `None` if no solve started warm.
+    pub fn of(stats: &talus_pfem::RunStats) -> Option<WarmStartSummary> {
+        (stats.warm_starts + stats.warm_restarts > 0).then_some(WarmStartSummary {
+            warm: stats.warm_starts,
+            restarted: stats.warm_restarts,
+        })
+    }
 }
 
 /// The active region's part of `summary.json` (docs/active-region.md).
@@ -270,6 +294,7 @@ impl Summary {
                     stats: st,
                 }
             }),
+            warm_start: WarmStartSummary::of(stats),
         }
     }
 }

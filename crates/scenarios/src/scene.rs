@@ -704,6 +704,15 @@ pub struct SolverParams {
     /// `"nested_dissection"` (from the particles' coordinates). Default `"amd"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ordering: Option<SolveOrdering>,
+    /// Whether the structured backend starts each solve from the last solved program's
+    /// point when the new one has its sizes ([`Settings::warm_start`]). Default `true`,
+    /// except for a uniform-weathering scene with `search = "bisection"`, whose trials jump
+    /// between distant cohesions: there a warm start took 2.4 times the cold start's
+    /// iterations (the default cliff: 1,454 against 607), where the coarse short paused front
+    /// took 46% fewer and the stepping search of the same cliff 56% fewer (docs/solver.md).
+    /// Clarabel ignores it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<bool>,
     /// The smallest sub-step is Δt/2^`max_halvings`: a step that does not converge, or that
     /// would turn a triangle inside out, is retried in smaller sub-steps down to it (a
     /// sub-step that turns only slivers over, under 10⁻³ of h²/2, is accepted with a remesh
@@ -1002,9 +1011,21 @@ impl Scene {
     }
 
     /// The cone solver's settings: [`Settings::default`] with the `[solver]` table's
-    /// tolerance, iteration limit and KKT solver.
+    /// tolerance, iteration limit and KKT solver. The structured backend's warm start is off
+    /// by default for a uniform-weathering bisection (see [`SolverParams::warm_start`]).
     pub fn solver_settings(&self) -> Result<Settings, SceneError> {
-        validate::solver_settings(&self.solver)
+        let mut settings = validate::solver_settings(&self.solver)?;
+        let bisection = matches!(
+            self.weathering,
+            Some(WeatheringSpec::Uniform {
+                search: SearchMethod::Bisection,
+                ..
+            })
+        );
+        if self.solver.warm_start.is_none() && bisection {
+            settings.warm_start = false;
+        }
+        Ok(settings)
     }
 
     /// The bodies' bounding box in y: (lowest, highest) vertex elevation (m).

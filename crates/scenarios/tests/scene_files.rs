@@ -1089,3 +1089,24 @@ fn the_event_clock_and_the_run_length_are_validated_naming_the_field() {
     let to_wf = with("\nuntil = \"end\"", "\nuntil = 0.4").replacen("\nuntil_cap = 1.2", "\n", 1);
     assert!(Scene::from_toml_str(&to_wf).is_ok());
 }
+
+/// The structured backend's warm start is on by default, off for a uniform-weathering
+/// bisection (whose trials jump between distant cohesions), and `[solver] warm_start` sets
+/// it either way.
+#[test]
+fn the_warm_start_default_follows_the_search_and_the_solver_table_overrides_it() {
+    let warm = |file: &str, edit: &dyn Fn(String) -> String| {
+        let text = std::fs::read_to_string(fixtures().join(file)).unwrap();
+        let scene = Scene::from_toml_str(&edit(text)).unwrap();
+        scene.solver_settings().unwrap().warm_start
+    };
+    let same = |t: String| t;
+    let bisect = |t: String| t.replace("search = \"stepping\"", "search = \"bisection\"");
+    let with = |on: &'static str| move |t: String| format!("{t}\n[solver]\nwarm_start = {on}\n");
+    assert!(warm("nonuniform-weathering-coarse-short.toml", &same));
+    assert!(warm("uniform-weathering-fine.toml", &same), "stepping");
+    assert!(!warm("uniform-weathering-fine.toml", &bisect));
+    assert!(!warm("default.toml", &same), "the default scene bisects");
+    assert!(warm("default.toml", &with("true")));
+    assert!(!warm("sliding-block-45-c1.toml", &with("false")));
+}

@@ -695,7 +695,7 @@ mod tests {
         assert!(permuted.symbolic.perm().is_some());
         assert_eq!(ordered.factor_nnz(), permuted.factor_nnz());
         let solve =
-            |an: &Analysis| ipm::solve(&problem, an, &mut Kkt::new(an, Par::Seq), &settings);
+            |an: &Analysis| ipm::solve(&problem, an, &mut Kkt::new(an, Par::Seq), &settings, None);
         let (a, b) = (solve(&ordered), solve(&permuted));
         assert_eq!(a.status, SolveStatus::Solved);
         assert!(a.iterations > 5);

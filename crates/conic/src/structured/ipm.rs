@@ -20,7 +20,7 @@ use std::time::Instant;
 use super::blocks::Analysis;
 use super::cones::{MAX_DIM, Scaling, dot, norm};
 use super::kkt::{Column, Kkt, Mats, Refinement};
-use crate::{Problem, Settings, SolveStatus};
+use crate::{Problem, Settings, SolveStatus, Start};
 
 // Clarabel's defaults for what talus's settings do not expose.
 const MAX_STEP_FRACTION: f64 = 0.99;
@@ -662,6 +662,40 @@ fn initial_point(
     ok
 }
 
+/// The weight λ of the earlier solution in a warm start; the cones' centre takes `1 − λ`.
+/// On the coarse short paused front (376 steps), λ = 0.5, 0.9, 0.99, 0.999 and 0.9999 took
+/// 4,326, 3,558, 3,117, 2,725 and 2,994 iterations, against 5,034 from the cold start.
+const WARM_START_WEIGHT: f64 = 0.999;
+
+/// The primal-dual warm start of Skajaa, Andersen & Ye (Math. Prog. Comp. 2013): the earlier
+/// solution in this program's scaled units, moved towards the cones' centre `e` by `1 − λ`, with τ = 1
+/// and κ = 1 − λ. The equality rows' duals are free and are taken as they are. The point is
+/// interior whatever the earlier solution: `s`, `z` on the cones' boundary move inside by
+/// `(1 − λ) e`.
+fn warm_point(an: &Analysis, data: &Data<'_>, v: &mut Vars, start: &Start) {
+    let lam = WARM_START_WEIGHT;
+    for ((x, &w), d) in v.x.iter_mut().zip(&start.x).zip(&data.dinv) {
+        *x = w * d;
+    }
+    for ((s, &w), e) in v.s.iter_mut().zip(&start.s).zip(&data.e) {
+        *s = lam * (w * e);
+    }
+    for ((z, &w), e) in v.z.iter_mut().zip(&start.z).zip(&data.einv) {
+        *z = lam * (w * e * data.c);
+    }
+    for c in &an.cones {
+        let r = c.cone.start..c.cone.start + c.cone.dim;
+        c.cone.unit_shift(&mut v.s[r.clone()], 1.0 - lam);
+        c.cone.unit_shift(&mut v.z[r], 1.0 - lam);
+    }
+    for &r in &an.eq_rows {
+        v.s[r] = 0.0;
+        v.z[r] = start.z[r] * data.einv[r] * data.c;
+    }
+    v.tau = 1.0;
+    v.kappa = 1.0 - lam;
+}
+
 /// Clarabel's termination test at an iterate (`check_termination`): converged, certified,
 /// stalled, or out of iterations or time.
 fn check_termination(
@@ -888,6 +922,7 @@ pub(crate) fn solve(
     an: &Analysis,
     kkt: &mut Kkt,
     settings: &Settings,
+    warm: Option<&Start>,
 ) -> IpmResult {
     let start = Instant::now();
     let (n, m) = (an.n, an.m);
@@ -904,7 +939,9 @@ pub(crate) fn solve(
     let mut w = Work::new(n, m, &data.q);
     let mut t = Times::default();
 
-    if !initial_point(an, kkt, &data, &mut cones, &mut v, &mut w, &mut t) {
+    if let Some(warm) = warm {
+        warm_point(an, &data, &mut v, warm);
+    } else if !initial_point(an, kkt, &data, &mut cones, &mut v, &mut w, &mut t) {
         return unscaled(
             SolveStatus::NumericalError,
             &v,

@@ -28,7 +28,14 @@ use blocks::{Analysis, Ordering};
 pub(crate) use ipm::IpmResult;
 use kkt::Kkt;
 
-use crate::{Problem, Settings, SolveOrdering};
+use crate::{Problem, Settings, SolveOrdering, SolveStatus, Start, StartUse};
+
+/// The most iterations of a warm start before it is given up for the cold start. A warm
+/// start into a program that has no solution makes slow progress towards its certificate:
+/// on the default cliff's bisection, 8 of 18 such starts ran to 200 iterations or ended in
+/// a numerical error after 158, where the cold start certified in 10-28; the solved warm
+/// starts there took 9-39.
+const WARM_MAX_ITER: u32 = 40;
 
 /// An analysed pattern with its numeric buffers.
 pub(crate) struct Prepared {
@@ -64,9 +71,42 @@ impl Prepared {
             && self.analysis.fingerprint.matches(problem)
     }
 
-    /// Runs the method on `problem` (which must fit).
-    pub fn solve(&mut self, problem: &Problem, settings: &Settings) -> IpmResult {
-        ipm::solve(problem, &self.analysis, &mut self.kkt, settings)
+    /// Runs the method on `problem` (which must fit): from `start` when it is given, has
+    /// the program's sizes and `settings.warm_start` is on, else from the cold start. A warm
+    /// solve that ends in anything but solved (or the caller's time limit), or is not solved
+    /// in [`WARM_MAX_ITER`] iterations, is run again from the cold start, so that a status
+    /// other than solved is always the cold start's; the iterations and times are then those
+    /// of both runs.
+    pub fn solve(
+        &mut self,
+        problem: &Problem,
+        settings: &Settings,
+        start: Option<&Start>,
+    ) -> (IpmResult, StartUse) {
+        let (n, m) = (self.analysis.n, self.analysis.m);
+        let start = start
+            .filter(|s| settings.warm_start && s.x.len() == n && s.s.len() == m && s.z.len() == m);
+        let Some(start) = start else {
+            let cold = ipm::solve(problem, &self.analysis, &mut self.kkt, settings, None);
+            return (cold, StartUse::Cold);
+        };
+        let capped = Settings {
+            max_iter: settings.max_iter.min(WARM_MAX_ITER),
+            ..settings.clone()
+        };
+        let warm = ipm::solve(problem, &self.analysis, &mut self.kkt, &capped, Some(start));
+        if warm.status == SolveStatus::Solved
+            || (warm.status == SolveStatus::MaxTime && settings.max_time.is_some())
+        {
+            return (warm, StartUse::Warm);
+        }
+        let mut cold = ipm::solve(problem, &self.analysis, &mut self.kkt, settings, None);
+        cold.iterations += warm.iterations;
+        cold.factor_time += warm.factor_time;
+        cold.kkt_solve_time += warm.kkt_solve_time;
+        cold.factorizations += warm.factorizations;
+        cold.refinements += warm.refinements;
+        (cold, StartUse::WarmDiscarded)
     }
 
     /// Entries of the Cholesky factor of `S`.
@@ -94,6 +134,8 @@ pub(crate) struct Costs {
     pub factor_nnz: usize,
     /// Unknowns of `S`.
     pub reduced_size: usize,
+    /// How the solve started.
+    pub start: StartUse,
 }
 
 /// Solves `problem` with the structured method, reusing the analysis of the previous
@@ -101,6 +143,7 @@ pub(crate) struct Costs {
 pub(crate) fn solve(
     problem: &Problem,
     settings: &Settings,
+    start: Option<&Start>,
 ) -> Result<(IpmResult, Costs), NotStructured> {
     LAST.with(|cell| {
         let mut last = cell.borrow_mut();
@@ -115,6 +158,8 @@ pub(crate) fn solve(
         let prepared = last.as_mut().expect("prepared above");
         costs.factor_nnz = prepared.factor_nnz();
         costs.reduced_size = prepared.reduced_size();
-        Ok((prepared.solve(problem, settings), costs))
+        let (result, start_use) = prepared.solve(problem, settings, start);
+        costs.start = start_use;
+        Ok((result, costs))
     })
 }

@@ -46,7 +46,8 @@
 use std::time::Instant;
 
 use talus_conic::{
-    ConBlock, ProblemBuilder, ProblemCounts, Settings, Solution, SolveStatus, VarBlock, solve,
+    ConBlock, ProblemBuilder, ProblemCounts, Settings, Solution, SolveStatus, Start, StartUse,
+    VarBlock, solve_from,
 };
 use talus_material::MaterialParams;
 use talus_smoothing::SmoothingCells;
@@ -156,6 +157,10 @@ pub struct StepInput<'a> {
     /// [`talus_material::fixed_pressure_cone_rows`] at σ̂m with a tension cut-off, flowing by
     /// the potential of dilation ψ; the caller iterates σ̂m to the solved mean stress.
     pub mean_stress: Option<&'a [f64]>,
+    /// Where the solver starts ([`talus_conic::solve_from`]): the solution of the last
+    /// program solved, which the structured backend takes when the new program has its
+    /// sizes. `None` for the cold start.
+    pub start: Option<&'a Start>,
 }
 
 /// What a solved step gives back, in SI.
@@ -175,6 +180,10 @@ pub struct StepResult {
     pub boundary_forces: Vec<[f64; 2]>,
     /// Interior-point iterations.
     pub iterations: u32,
+    /// The solved program's point, the start of the next solve (`None` unless solved).
+    pub start: Option<Start>,
+    /// How the solve of this program started.
+    pub solver_start: StartUse,
     /// Whether the structured solver backend fell back to Clarabel for this program.
     pub solver_fallback: bool,
     /// Wall time spent assembling the program (s).
@@ -469,7 +478,7 @@ pub fn solve_step(input: &StepInput<'_>) -> Result<StepResult, PfemError> {
     let (problem, layout) = assemble(input)?;
     let assembly_time = start.elapsed().as_secs_f64();
     let counts = problem.counts();
-    let solution = solve(&problem, &input.params.solver)?;
+    let solution = solve_from(&problem, &input.params.solver, input.start)?;
     let mut result = extract(input, &layout, &solution);
     result.assembly_time = assembly_time;
     result.counts = counts;
@@ -552,6 +561,8 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
         contact_forces,
         boundary_forces,
         iterations: solution.iterations,
+        start: Start::of(solution),
+        solver_start: solution.start,
         solver_fallback: solution.fallback,
         assembly_time: 0.0,
         solve_time: solution.setup_time + solution.solve_time,

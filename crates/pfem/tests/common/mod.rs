@@ -83,6 +83,18 @@ pub fn plane(origin: [f64; 2], beta: f64, law: ContactLaw) -> RigidBoundary {
 /// The 2 m × 1 m block of the paper's section 4 (γ = 20 kN/m³ with g = 10, so ρ = 2000) on a
 /// plane at `beta_deg` with interface friction 20° and cohesion `c` (Pa).
 pub fn sliding_block(beta_deg: f64, c: f64, spacing: f64, dt: f64, young: f64) -> Simulation {
+    sliding_block_solved_by(beta_deg, c, spacing, dt, young, Settings::default())
+}
+
+/// [`sliding_block`] with the cone solver's `solver` settings.
+pub fn sliding_block_solved_by(
+    beta_deg: f64,
+    c: f64,
+    spacing: f64,
+    dt: f64,
+    young: f64,
+    solver: Settings,
+) -> Simulation {
     let beta = beta_deg.to_radians();
     let particles = block_particles([0.0, 0.0], 2.0, 1.0, beta, spacing);
     let law = ContactLaw::CohesiveFrictional {
@@ -94,7 +106,11 @@ pub fn sliding_block(beta_deg: f64, c: f64, spacing: f64, dt: f64, young: f64) -
         vec![elastic(2000.0, young, 0.2)],
         vec![plane([0.0, 0.0], beta, law)],
         effects(Inertia::Dynamic, true),
-        params(dt, Scaling::for_body(1.0, 2000.0, G, c)),
+        {
+            let mut p = params(dt, Scaling::for_body(1.0, 2000.0, G, c));
+            p.step.solver = solver;
+            p
+        },
     )
     .unwrap()
 }

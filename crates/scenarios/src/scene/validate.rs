@@ -941,6 +941,9 @@ pub(super) fn solver_settings(s: &SolverParams) -> Result<Settings, SceneError> 
     if let Some(ordering) = s.ordering {
         builder = builder.ordering(ordering.into());
     }
+    if let Some(on) = s.warm_start {
+        builder = builder.warm_start(on);
+    }
     builder.build().map_err(|e| match e {
         ConicError::BadSetting { name, reason } => {
             let field = match name {
