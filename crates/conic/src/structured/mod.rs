@@ -140,14 +140,31 @@ pub(crate) struct Costs {
 
 /// Solves `problem` with the structured method, reusing the analysis of the previous
 /// solve on this thread when the pattern is the same.
+///
+/// A solve can run inside another on the same thread: while the block work of one solve
+/// waits in rayon for its parallel parts, the thread may take up any pending job of the
+/// pool, such as another case of a parallel bench, which solves programs of its own. The
+/// inner solve then finds the thread's analysis in use and analyses its pattern afresh,
+/// without keeping it (the numbers are the same: the analysis is a function of the pattern).
 pub(crate) fn solve(
     problem: &Problem,
     settings: &Settings,
     start: Option<&Start>,
 ) -> Result<(IpmResult, Costs), NotStructured> {
     LAST.with(|cell| {
-        let mut last = cell.borrow_mut();
         let mut costs = Costs::default();
+        let Ok(mut last) = cell.try_borrow_mut() else {
+            let t0 = Instant::now();
+            let mut prepared = Prepared::new(problem, settings)?;
+            costs.setup_time = t0.elapsed().as_secs_f64();
+            return Ok(solve_prepared(
+                &mut prepared,
+                problem,
+                settings,
+                start,
+                costs,
+            ));
+        };
         if !last.as_ref().is_some_and(|p| p.fits(problem, settings)) {
             *last = None;
             let t0 = Instant::now();
@@ -156,10 +173,50 @@ pub(crate) fn solve(
             *last = Some(prepared);
         }
         let prepared = last.as_mut().expect("prepared above");
-        costs.factor_nnz = prepared.factor_nnz();
-        costs.reduced_size = prepared.reduced_size();
-        let (result, start_use) = prepared.solve(problem, settings, start);
-        costs.start = start_use;
-        Ok((result, costs))
+        Ok(solve_prepared(prepared, problem, settings, start, costs))
     })
+}
+
+/// [`Prepared::solve`] with its costs.
+fn solve_prepared(
+    prepared: &mut Prepared,
+    problem: &Problem,
+    settings: &Settings,
+    start: Option<&Start>,
+    mut costs: Costs,
+) -> (IpmResult, Costs) {
+    costs.factor_nnz = prepared.factor_nnz();
+    costs.reduced_size = prepared.reduced_size();
+    let (result, start_use) = prepared.solve(problem, settings, start);
+    costs.start = start_use;
+    (result, costs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ProblemBuilder;
+
+    /// A solve that runs while the thread's analysis is held by an outer solve (as a rayon
+    /// job taken up inside the outer solve's block work would) analyses afresh and gives
+    /// the same numbers, instead of panicking on the held cell.
+    #[test]
+    fn a_solve_nested_in_another_on_its_thread_analyses_afresh() {
+        let mut pb = ProblemBuilder::new();
+        let x = pb.add_variables("x", 2).unwrap();
+        pb.add_quadratic(x, 0, x, 0, 1.0).unwrap();
+        pb.add_quadratic(x, 1, x, 1, 2.0).unwrap();
+        let eq = pb.add_equalities("sum", 1).unwrap();
+        pb.add_row(eq, 0, &[(x, 0, 1.0), (x, 1, 1.0)], 1.0).unwrap();
+        let problem = pb.build().unwrap();
+        let settings = Settings::default();
+        let (alone, _) = solve(&problem, &settings, None).unwrap();
+        let (nested, costs) = LAST.with(|cell| {
+            let _outer = cell.borrow_mut();
+            solve(&problem, &settings, None).unwrap()
+        });
+        assert_eq!(nested.status, crate::SolveStatus::Solved);
+        assert_eq!(nested.x, alone.x);
+        assert!(costs.setup_time > 0.0, "analysed afresh");
+    }
 }
