@@ -69,7 +69,20 @@ fn a_paused_campaign_run_again_takes_the_same_states() {
 
     // Paused after every state, each time carried over to a fresh simulation of the same
     // scene through its state, as a resumed run is.
-    let mut sim = block();
+    let (carried, _) = carried_over(block, |sim, states| {
+        assert_eq!(sim.stats().steps, states as u64, "the counters carry over");
+    });
+    assert_eq!(carried.states, whole.states);
+}
+
+/// The campaign on `make()`'s simulation, paused after every state and each time carried
+/// over to a fresh `make()` through its state; `check` sees each fresh simulation and the
+/// states recorded so far.
+fn carried_over(
+    make: impl Fn() -> Simulation,
+    check: impl Fn(&Simulation, usize),
+) -> (Record, Simulation) {
+    let mut sim = make();
     let mut c = campaign();
     let mut carried = Record {
         every: Some(1),
@@ -77,17 +90,12 @@ fn a_paused_campaign_run_again_takes_the_same_states() {
     };
     while c.run(&mut sim, &mut carried).unwrap() == End::Paused {
         let state = sim.state();
-        sim = block();
+        sim = make();
         sim.restore(state).unwrap();
-        let stats = *sim.stats();
-        assert_eq!(
-            stats.steps,
-            carried.states.len() as u64,
-            "the counters carry over"
-        );
+        check(&sim, carried.states.len());
     }
-    assert_eq!(carried.states, whole.states);
     assert_eq!(c.state.steps, 6);
+    (carried, sim)
 }
 
 /// On the structured backend each step starts from the last step's solution, and the state
@@ -110,18 +118,12 @@ fn a_structured_campaign_carried_over_keeps_its_warm_starts() {
     assert_eq!(stats.warm_starts, 5, "{stats:?}");
     assert_eq!(stats.warm_restarts, 0);
 
-    let mut sim = structured();
-    let mut c = campaign();
-    let mut carried = Record {
-        every: Some(1),
-        ..Record::default()
-    };
-    while c.run(&mut sim, &mut carried).unwrap() == End::Paused {
-        let state = sim.state();
-        assert!(state.solver_start.is_some(), "the state keeps the start");
-        sim = structured();
-        sim.restore(state).unwrap();
-    }
+    let (carried, sim) = carried_over(structured, |sim, _| {
+        assert!(
+            sim.state().solver_start.is_some(),
+            "the state keeps the start"
+        );
+    });
     assert_eq!(carried.states, whole.states);
     assert_eq!(sim.stats().warm_starts, stats.warm_starts);
     assert_eq!(sim.stats().solver_iterations, stats.solver_iterations);
