@@ -54,11 +54,16 @@ fn sqrt_soc_residual(v: &[f64]) -> f64 {
 
 /// The Euclidean norm, scaled against overflow for long or extreme vectors.
 pub(crate) fn norm(v: &[f64]) -> f64 {
-    let scale = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    norm_of(|| v.iter().copied())
+}
+
+/// [`norm`] of the entries that `v()` yields (called twice: for the scale, then the sum).
+pub(crate) fn norm_of<I: Iterator<Item = f64>>(v: impl Fn() -> I) -> f64 {
+    let scale = v().fold(0.0f64, |m, x| m.max(x.abs()));
     if scale == 0.0 || !scale.is_finite() {
         return scale;
     }
-    let sum: f64 = v.iter().map(|x| (x / scale) * (x / scale)).sum();
+    let sum: f64 = v().map(|x| (x / scale) * (x / scale)).sum();
     scale * sum.sqrt()
 }
 

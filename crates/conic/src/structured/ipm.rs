@@ -18,7 +18,7 @@
 use std::time::Instant;
 
 use super::blocks::Analysis;
-use super::cones::{MAX_DIM, Scaling, dot, norm};
+use super::cones::{MAX_DIM, Scaling, dot, norm_of};
 use super::kkt::{Column, Kkt, Mats, Refinement};
 use crate::{Problem, Settings, SolveStatus, Start};
 
@@ -82,9 +82,9 @@ fn norm_inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
+/// `norm` of the entrywise product `x ∘ w`, without a buffer.
 fn norm_scaled(x: &[f64], w: &[f64]) -> f64 {
-    let v: Vec<f64> = x.iter().zip(w).map(|(a, b)| a * b).collect();
-    norm(&v)
+    norm_of(|| x.iter().zip(w).map(|(a, b)| a * b))
 }
 
 impl<'a> Data<'a> {
