@@ -151,7 +151,7 @@ pub struct Settings {
     /// Whether the structured backend starts from the caller's [`Start`](crate::Start) when
     /// [`solve_from`](crate::solve_from) is given one. Default `true`: on the coarse short
     /// paused front (814 particles, 376 steps, each step started from the last one's
-    /// solution) it took 2,725 iterations against 5,034 from the cold start, for the same
+    /// solution) it took 3,117 iterations against 5,034 from the cold start, for the same
     /// tolerances (docs/solver.md). Clarabel ignores it.
     pub warm_start: bool,
 }

@@ -266,11 +266,11 @@ fn a_parallel_factorisation_is_deterministic_and_agrees_with_the_sequential_one(
 /// in all.
 ///
 /// The two backends' cold solves agree to about 10⁻¹⁰ because they follow the same central
-/// path and stop at the same point of it; both lie 2·10⁻⁷ to 1.4·10⁻⁶ from a solve to 10⁻¹³
-/// (Clarabel's best, `AlmostSolved`). A warm solve reaches the tolerances from elsewhere and
-/// stops at another point inside them: 7·10⁻⁷ to 4.3·10⁻⁶ from the tight solve, and up to
-/// 6.8·10⁻⁶ from Clarabel's, with objectives within 10⁻⁹. So the bar here is 10⁻⁵, not the
-/// 10⁻⁶ of two cold solves.
+/// path and stop at the same point of it; both lie 1.7·10⁻⁷ to 2.2·10⁻⁶ from a solve to
+/// 10⁻¹³ (Clarabel's best, `AlmostSolved`). A warm solve reaches the tolerances from
+/// elsewhere and stops at another point inside them: 5.7·10⁻⁷ to 4.1·10⁻⁶ from the tight
+/// solve, and up to 6.0·10⁻⁶ from Clarabel's, with objectives within 4·10⁻⁹. So the bar here
+/// is 10⁻⁵, not the 10⁻⁶ of two cold solves.
 #[test]
 fn a_warm_start_from_a_neighbouring_program_agrees_with_clarabel_in_fewer_iterations() {
     let mut rng = ChaCha8Rng::seed_from_u64(23);

@@ -709,7 +709,7 @@ pub struct SolverParams {
     /// except for a uniform-weathering scene with `search = "bisection"`, whose trials jump
     /// between distant cohesions: there a warm start took 2.4 times the cold start's
     /// iterations (the default cliff: 1,454 against 607), where the coarse short paused front
-    /// took 46% fewer and the stepping search of the same cliff 56% fewer (docs/solver.md).
+    /// took 38% fewer and the stepping search of the same cliff 58% fewer (docs/solver.md).
     /// Clarabel ignores it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub warm_start: Option<bool>,

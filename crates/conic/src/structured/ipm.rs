@@ -663,9 +663,17 @@ fn initial_point(
 }
 
 /// The weight λ of the earlier solution in a warm start; the cones' centre takes `1 − λ`.
-/// On the coarse short paused front (376 steps), λ = 0.5, 0.9, 0.99, 0.999 and 0.9999 took
-/// 4,326, 3,558, 3,117, 2,725 and 2,994 iterations, against 5,034 from the cold start.
-const WARM_START_WEIGHT: f64 = 0.999;
+/// Iterations against λ (docs/solver.md, "Warm starts"):
+///
+/// | run | cold | 0.95 | 0.99 | 0.999 |
+/// |---|---|---|---|---|
+/// | coarse short paused front, 376 steps | 5,034 | 3,333 | 3,117 | 2,725 |
+/// | coarse short front, continuous clock, 151 steps | 1,861 | 1,290 | 1,170 | 1,219 |
+/// | fine front, continuous clock, first 2.5 s | 4,282 | 3,210 | 3,324 | 3,739 |
+///
+/// The finer mesh favours a smaller λ, the coarse ones a larger; 0.99 is within 4% of the
+/// best on the fine mesh and within 14% on the coarse ones.
+const WARM_START_WEIGHT: f64 = 0.99;
 
 /// The primal-dual warm start of Skajaa, Andersen & Ye (Math. Prog. Comp. 2013): the earlier
 /// solution in this program's scaled units, moved towards the cones' centre `e` by `1 − λ`, with τ = 1
