@@ -91,3 +91,46 @@ fn round(x: f64, digits: i32) -> f64 {
     let f = 10f64.powi(digits);
     (x * f).round() / f
 }
+
+/// The structured backend, each step started from the last one's solution (its default),
+/// slides as Clarabel does to within 10⁻⁶ m (measured: 2.0·10⁻⁷ and 3.6·10⁻⁷ m), and
+/// `summary.json` counts its warm starts; a Clarabel run has no such part.
+#[test]
+fn warm_started_structured_slides_agree_with_clarabel() {
+    let tmp = std::env::temp_dir().join(format!("talus-sliding-warm-{}", std::process::id()));
+    for name in ["sliding-block-45-c1", "sliding-block-60-c10"] {
+        let text = std::fs::read_to_string(fixture(name)).unwrap();
+        let mut slides = Vec::new();
+        for backend in ["clarabel", "structured"] {
+            let scene =
+                Scene::from_toml_str(&format!("{text}\n[solver]\nbackend = \"{backend}\"\n"))
+                    .unwrap();
+            let out = tmp.join(format!("{name}-{backend}"));
+            let mut options = RunOptions::new(&out);
+            options.progress = false;
+            options.frames = false;
+            options.plots = false;
+            let summary = run(&scene, &options).unwrap();
+            let Some(BenchmarkSummary::SlidingBlock { slide, .. }) = summary.benchmark else {
+                panic!("{name}: no sliding-block summary");
+            };
+            slides.push(slide);
+            let json: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                    .unwrap();
+            let warm = &json["warm_start"];
+            if backend == "clarabel" {
+                assert!(warm.is_null(), "{name}: {warm}");
+            } else {
+                // All but the first solve and those whose contacts changed the program's
+                // sizes (one on 45° c = 1 kPa).
+                let started = warm["warm"].as_u64().unwrap();
+                assert!(started + 2 >= summary.steps, "{name}: {warm}");
+                assert_eq!(warm["restarted"], 0, "{name}: {warm}");
+            }
+        }
+        let d = (slides[0] - slides[1]).abs();
+        assert!(d < 1e-6, "{name}: the slides differ by {d:.2e} m");
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+}
