@@ -202,7 +202,7 @@ pub struct Summary {
     pub warm_start: Option<WarmStartSummary>,
 }
 
-/// The warm starts of a run's structured solves ([`talus_conic::solve_from`]).
+/// The warm starts of a run's structured solves ([`solve_from`](crate::pfem::conic::solve_from)).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WarmStartSummary {
     /// Solves that started from the last solved program's point and ended solved.
