@@ -142,7 +142,8 @@ pub struct Solution {
     /// [`solve`]; 0 otherwise).
     pub factor_nnz: usize,
     /// How the interior-point method started ([`solve_from`]; always
-    /// [`StartUse::Cold`] for Clarabel).
+    /// [`StartUse::Cold`] for Clarabel, also when the structured backend fell back to it:
+    /// [`Solution::structured_status`] then says how the structured attempt ended).
     pub start: StartUse,
 }
 

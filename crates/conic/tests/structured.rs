@@ -352,9 +352,13 @@ fn a_warm_start_into_an_infeasible_program_ends_as_the_cold_start_does() {
         }
         tried += 1;
         let warm = solve_from(&heavy, &structured, Some(&start)).unwrap();
+        let cold = solve(&heavy, &structured).unwrap();
         assert_eq!(warm.status, SolveStatus::PrimalInfeasible, "case {case}");
         assert_eq!(warm.start, StartUse::WarmDiscarded, "case {case}");
         assert!(!warm.fallback, "case {case}");
+        // The certificate is the cold start's, and both runs' iterations are counted.
+        assert_eq!(warm.z, cold.z, "case {case}");
+        assert!(warm.iterations > cold.iterations, "case {case}");
     }
     assert!(
         tried > 0,
@@ -392,4 +396,14 @@ fn a_start_of_other_sizes_or_with_warm_start_off_is_not_used() {
         used.iterations,
         cold.iterations
     );
+    // A start outside the cones (here the solution with its slacks and duals negated) is
+    // not taken.
+    let outside = Start {
+        s: own.s.iter().map(|v| -v - 1.0).collect(),
+        z: own.z.iter().map(|v| -v - 1.0).collect(),
+        ..own.clone()
+    };
+    let refused = solve_from(&large, &structured, Some(&outside)).unwrap();
+    assert_eq!(refused.start, StartUse::Cold);
+    assert_eq!(refused.x, cold.x);
 }

@@ -1463,12 +1463,17 @@ impl Simulation {
     }
 
     /// Solves the first program of the next step (size Δt) without advancing the state (the
-    /// friction fixed point's first pass). The caller must check its status.
+    /// friction fixed point's first pass), from the cold start: it is asked for where the
+    /// step is expected to fail (the mechanism of a collapse), and a warm start into a
+    /// program without a solution only delays its certificate. The caller must check its
+    /// status.
     pub fn solve_next(&self) -> Result<StepResult, PfemError> {
         let contacts = self.contacts(self.params.step.dt);
         let held = self.unsupported(&contacts)?;
         let mean = self.initial_mean_stress();
-        solve_step(&self.input(&contacts, &self.params.step, &held, mean.as_deref()))
+        let mut input = self.input(&contacts, &self.params.step, &held, mean.as_deref());
+        input.start = None;
+        solve_step(&input)
     }
 
     /// Updates the particles with a converged step (DESIGN.md §3, item 4) and rebuilds the

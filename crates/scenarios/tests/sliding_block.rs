@@ -125,7 +125,7 @@ fn warm_started_structured_slides_agree_with_clarabel() {
                 // All but the first solve and those whose contacts changed the program's
                 // sizes (one on 45° c = 1 kPa).
                 let started = warm["warm"].as_u64().unwrap();
-                assert!(started + 2 >= summary.steps, "{name}: {warm}");
+                assert!(started + 2 >= summary.solves, "{name}: {warm}");
                 assert_eq!(warm["restarted"], 0, "{name}: {warm}");
             }
         }

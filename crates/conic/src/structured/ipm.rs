@@ -56,6 +56,9 @@ pub(crate) struct IpmResult {
     pub factorizations: u32,
     /// Refinement steps over all solves with the factors.
     pub refinements: u32,
+    /// Whether the method started from the caller's start (a start that is not interior
+    /// after its move towards the cones' centre is not taken).
+    pub started_warm: bool,
 }
 
 /// The equilibrated data.
@@ -672,15 +675,17 @@ fn initial_point(
 /// | fine front, continuous clock, first 2.5 s | 4,282 | 3,210 | 3,324 | 3,739 |
 ///
 /// The finer mesh favours a smaller λ, the coarse ones a larger; 0.99 is within 4% of the
-/// best on the fine mesh and within 14% on the coarse ones.
+/// best on the fine mesh and within 15% on the coarse ones.
 const WARM_START_WEIGHT: f64 = 0.99;
 
 /// The primal-dual warm start of Skajaa, Andersen & Ye (Math. Prog. Comp. 2013): the earlier
 /// solution in this program's scaled units, moved towards the cones' centre `e` by `1 − λ`, with τ = 1
-/// and κ = 1 − λ. The equality rows' duals are free and are taken as they are. The point is
-/// interior whatever the earlier solution: `s`, `z` on the cones' boundary move inside by
-/// `(1 − λ) e`.
-fn warm_point(an: &Analysis, data: &Data<'_>, v: &mut Vars, start: &Start) {
+/// and κ = 1 − λ. The variables `x` and the equality rows' duals (free, unlike the method's
+/// own, whose free parts it scales by λ too) are taken as they are. A start inside the cones
+/// gives an interior point: `s`, `z` on the cones' boundary move inside by `(1 − λ) e`.
+/// `false` if the point is not interior (a start that is not the solution of a program
+/// with these cones).
+fn warm_point(an: &Analysis, data: &Data<'_>, v: &mut Vars, start: &Start) -> bool {
     let lam = WARM_START_WEIGHT;
     for ((x, &w), d) in v.x.iter_mut().zip(&start.x).zip(&data.dinv) {
         *x = w * d;
@@ -702,6 +707,12 @@ fn warm_point(an: &Analysis, data: &Data<'_>, v: &mut Vars, start: &Start) {
     }
     v.tau = 1.0;
     v.kappa = 1.0 - lam;
+    // A start from a program whose cones lie elsewhere (the same sizes, another layout) can
+    // leave the cones; the scaling would not notice, so it is refused here.
+    an.cones.iter().all(|c| {
+        let r = c.cone.start..c.cone.start + c.cone.dim;
+        c.cone.margins(&v.s[r.clone()]).0 > 0.0 && c.cone.margins(&v.z[r]).0 > 0.0
+    })
 }
 
 /// Clarabel's termination test at an iterate (`check_termination`): converged, certified,
@@ -893,6 +904,7 @@ fn unscaled(
         kkt_solve_time: t.kkt_solve,
         factorizations: t.factorizations,
         refinements: 0,
+        started_warm: false,
     }
 }
 
@@ -947,9 +959,8 @@ pub(crate) fn solve(
     let mut w = Work::new(n, m, &data.q);
     let mut t = Times::default();
 
-    if let Some(warm) = warm {
-        warm_point(an, &data, &mut v, warm);
-    } else if !initial_point(an, kkt, &data, &mut cones, &mut v, &mut w, &mut t) {
+    let started_warm = warm.is_some_and(|warm| warm_point(an, &data, &mut v, warm));
+    if !started_warm && !initial_point(an, kkt, &data, &mut cones, &mut v, &mut w, &mut t) {
         return unscaled(
             SolveStatus::NumericalError,
             &v,
@@ -1019,6 +1030,7 @@ pub(crate) fn solve(
     let status = reduced_status(status, &info, &r);
     let mut result = unscaled(status, &v, &info, iter, &data, t);
     result.refinements = kkt.refinements;
+    result.started_warm = started_warm;
     result
 }
 

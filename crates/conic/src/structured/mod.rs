@@ -72,11 +72,12 @@ impl Prepared {
     }
 
     /// Runs the method on `problem` (which must fit): from `start` when it is given, has
-    /// the program's sizes and `settings.warm_start` is on, else from the cold start. A warm
-    /// solve that ends in anything but solved (or the caller's time limit), or is not solved
-    /// in [`WARM_MAX_ITER`] iterations, is run again from the cold start, so that a status
-    /// other than solved is always the cold start's; the iterations and times are then those
-    /// of both runs.
+    /// the program's sizes and `settings.warm_start` is on, else from the cold start (also
+    /// when the start, moved towards the cones' centre, is not interior). A warm solve that
+    /// ends in anything but solved (or the caller's own time or iteration limit), or is not
+    /// solved in [`WARM_MAX_ITER`] iterations, is run again from the cold start, with what is
+    /// left of the time limit, so that a status other than solved is the cold start's; the
+    /// iterations and times are then those of both runs.
     pub fn solve(
         &mut self,
         problem: &Problem,
@@ -94,13 +95,25 @@ impl Prepared {
             max_iter: settings.max_iter.min(WARM_MAX_ITER),
             ..settings.clone()
         };
+        let t0 = Instant::now();
         let warm = ipm::solve(problem, &self.analysis, &mut self.kkt, &capped, Some(start));
-        if warm.status == SolveStatus::Solved
-            || (warm.status == SolveStatus::MaxTime && settings.max_time.is_some())
-        {
+        if !warm.started_warm {
+            return (warm, StartUse::Cold);
+        }
+        // Solved, or stopped by the caller's own limits (a time limit, or an iteration limit
+        // no larger than the cap), which a second run would break.
+        let callers_limit = warm.status == SolveStatus::MaxTime
+            || (warm.status == SolveStatus::MaxIterations && capped.max_iter == settings.max_iter);
+        if warm.status == SolveStatus::Solved || callers_limit {
             return (warm, StartUse::Warm);
         }
-        let mut cold = ipm::solve(problem, &self.analysis, &mut self.kkt, settings, None);
+        let rest = Settings {
+            max_time: settings
+                .max_time
+                .map(|limit| (limit - t0.elapsed().as_secs_f64()).max(f64::MIN_POSITIVE)),
+            ..settings.clone()
+        };
+        let mut cold = ipm::solve(problem, &self.analysis, &mut self.kkt, &rest, None);
         cold.iterations += warm.iterations;
         cold.factor_time += warm.factor_time;
         cold.kkt_solve_time += warm.kkt_solve_time;
@@ -145,7 +158,10 @@ pub(crate) struct Costs {
 /// waits in rayon for its parallel parts, the thread may take up any pending job of the
 /// pool, such as another case of a parallel bench, which solves programs of its own. The
 /// inner solve then finds the thread's analysis in use and analyses its pattern afresh,
-/// without keeping it (the numbers are the same: the analysis is a function of the pattern).
+/// without keeping it. With the AMD ordering the numbers are the same, the analysis being a
+/// function of the pattern; a nested-dissection ordering depends on the coordinates too,
+/// which the kept analysis of the same pattern may predate, so with it the last digits of
+/// such a nested solve can differ from those of one that reuses the analysis.
 pub(crate) fn solve(
     problem: &Problem,
     settings: &Settings,
