@@ -180,7 +180,8 @@ pub struct StepResult {
     pub boundary_forces: Vec<[f64; 2]>,
     /// Interior-point iterations.
     pub iterations: u32,
-    /// The solved program's point, the start of the next solve (`None` unless solved).
+    /// The solved program's point, the start of the next solve (`None` unless solved by the
+    /// structured backend with its warm start on).
     pub start: Option<Start>,
     /// How the solve of this program started.
     pub solver_start: StartUse,
@@ -485,6 +486,12 @@ pub fn solve_step(input: &StepInput<'_>) -> Result<StepResult, PfemError> {
     Ok(result)
 }
 
+/// Whether a solve with `settings` starts from the last one's point: the structured backend
+/// with its warm start on. Other solves keep no start.
+fn uses_start(settings: &Settings) -> bool {
+    settings.backend == talus_conic::Backend::Structured && settings.warm_start
+}
+
 /// The physical contact force per unit of the program's p and q: θ1 in a dynamic step, whose
 /// rows are eq. 3 divided by θ1; 1 in a quasi-static one.
 fn contact_force_factor(input: &StepInput<'_>) -> f64 {
@@ -561,7 +568,9 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
         contact_forces,
         boundary_forces,
         iterations: solution.iterations,
-        start: Start::of(solution),
+        start: uses_start(&input.params.solver)
+            .then(|| Start::of(solution))
+            .flatten(),
         solver_start: solution.start,
         solver_fallback: solution.fallback,
         assembly_time: 0.0,
