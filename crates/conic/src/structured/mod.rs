@@ -98,7 +98,13 @@ impl Prepared {
         let t0 = Instant::now();
         let warm = ipm::solve(problem, &self.analysis, &mut self.kkt, &capped, Some(start));
         if !warm.started_warm {
-            return (warm, StartUse::Cold);
+            // The start was refused and that run was the cold one, but under the cap: it
+            // stands unless the cap stopped it.
+            if warm.status != SolveStatus::MaxIterations || capped.max_iter == settings.max_iter {
+                return (warm, StartUse::Cold);
+            }
+            let cold = ipm::solve(problem, &self.analysis, &mut self.kkt, settings, None);
+            return (cold, StartUse::Cold);
         }
         // Solved, or stopped by the caller's own limits (a time limit, or an iteration limit
         // no larger than the cap), which a second run would break.
