@@ -20,7 +20,9 @@
 //! and hold the median of its wall times against the cost goal); `--skip-evolution` (leaves
 //! out the section-6 cliff run to the end of its evolution of [`crate::evolution`], and its
 //! `--evolution-…` options); `--skip-solver` (leaves out the two cone-solver backends on the
-//! section-5 cliff's first step from 800 to 31,000 particles, [`crate::solver`]). The suite
+//! section-5 cliff's first step from 800 to 31,000 particles, [`crate::solver`], and on every
+//! solve of the section-6 front's first dynamic steps at 5,706 and 15,448 particles, which the
+//! speed bars read, [`crate::solver_runs`]). The suite
 //! fails, naming each, when a bar of the solvers or of section 6 misses, or one that a long
 //! (`#[ignore]`d) test measured and reports as missed (its `bar: … MISSED` lines: a known
 //! miss the test carries to the report instead of asserting). `--fuzz-time S`
@@ -48,6 +50,7 @@ use crate::evolution;
 use crate::front::{self, FrontOptions, FrontResults};
 use crate::reliability;
 use crate::solver;
+use crate::solver_runs;
 
 pub use crate::bars::Bar;
 
@@ -333,10 +336,22 @@ fn unless_skipped<T>(
     part().map(Some)
 }
 
+/// The two cone-solver backends side by side.
+#[derive(Serialize)]
+struct SolverResults {
+    /// The section-5 cliff's first program from 800 to 31,000 particles.
+    programs: Vec<solver::ProgramTiming>,
+    /// The section-6 front's first dynamic steps, every solve of the run.
+    runs: Vec<solver_runs::RunTiming>,
+    /// The speed bars (on the runs), then the agreement bars (on the programs).
+    #[serde(skip)]
+    bars: Vec<Bar>,
+}
+
 /// The parts of the suite after the sliding block, each absent if skipped.
 struct Measured {
-    /// The solvers' rows and bars.
-    solver: Option<(Vec<solver::ProgramTiming>, Vec<Bar>)>,
+    /// The solvers' first programs, their solves in a run, and the bars of both.
+    solver: Option<SolverResults>,
     cliff: Option<CliffResults>,
     front: Option<FrontResults>,
     evolution: Option<evolution::Results>,
@@ -357,7 +372,7 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
     let m = measure_parts(root, &out, options, repeat)?;
     write_sections(&out, &results, &m, repeat)?;
     // 8. Reliability (the bad-input tests, a short fuzz run), and every bar checked.
-    let earlier: Vec<Bar> = (m.solver.iter().flat_map(|s| s.1.iter()))
+    let earlier: Vec<Bar> = (m.solver.iter().flat_map(|s| s.bars.iter()))
         .chain(m.evolution.iter().flat_map(|e| e.bars.iter()))
         .chain(m.column.iter().flatten())
         .cloned()
@@ -383,9 +398,16 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
     // particles.
     let solver = unless_skipped(options.skip_solver, "cone solvers", "--skip-solver", || {
         eprintln!("cone solvers side by side");
-        let rows = solver::default_series(root, repeat)?;
-        let bars = solver::bars(&rows);
-        Ok((rows, bars))
+        let programs = solver::default_series(root, repeat)?;
+        eprintln!("cone solvers in a run");
+        let runs = solver_runs::front_series(root, &out, repeat)?;
+        let mut bars = solver_runs::bars(&runs);
+        bars.extend(solver::bars(&programs));
+        Ok(SolverResults {
+            programs,
+            runs,
+            bars,
+        })
     })?;
 
     // 4. The uniformly weathering cliff (paper section 5): mesh × search, four failures.
@@ -479,7 +501,7 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
 /// `results.json` and the report's sections of every part (the skipped ones say so).
 fn write_sections(out: &Path, results: &[CaseResult], m: &Measured, repeat: usize) -> Result<()> {
     let parts = Parts {
-        solver: m.solver.as_ref().map(|s| s.0.as_slice()),
+        solver: m.solver.as_ref(),
         cliff: m.cliff.as_ref(),
         front: m.front.as_ref(),
         evolution: m.evolution.as_ref(),
@@ -487,7 +509,10 @@ fn write_sections(out: &Path, results: &[CaseResult], m: &Measured, repeat: usiz
     write_results(out, results, &parts)?;
     write_report(out, results, repeat)?;
     match &m.solver {
-        Some((rows, bars)) => append(out, &solver::report_section(rows, bars))?,
+        Some(s) => {
+            append(out, &solver::report_section(&s.programs, &s.bars))?;
+            append(out, &solver_runs::report_section(&s.runs))?;
+        }
         None => append(out, "\n## Cone solvers\n\nNot run (`--skip-solver`).\n")?,
     }
     if let Some(cliff) = &m.cliff {
@@ -556,8 +581,8 @@ fn write_all_plots(
     if let Some(e) = &m.evolution {
         evolution::write_plots(out, e, png)?;
     }
-    if let Some((rows, _)) = &m.solver {
-        write_figure(out.join("solver.svg"), &solver::plot(rows), png)?;
+    if let Some(s) = &m.solver {
+        write_figure(out.join("solver.svg"), &solver::plot(&s.programs), png)?;
     }
     Ok(())
 }
@@ -651,7 +676,7 @@ fn ignored_bars(text: &str) -> Vec<Bar> {
 /// The parts of `results.json` after the sliding block, each absent if skipped.
 #[derive(Serialize)]
 struct Parts<'a> {
-    solver: Option<&'a [solver::ProgramTiming]>,
+    solver: Option<&'a SolverResults>,
     cliff: Option<&'a CliffResults>,
     front: Option<&'a FrontResults>,
     evolution: Option<&'a evolution::Results>,

@@ -50,6 +50,7 @@ mod layers;
 mod region;
 mod reliability;
 mod solver;
+mod solver_runs;
 
 /// Project chores for talus.
 #[derive(Debug, Parser)]

@@ -30,9 +30,6 @@ const DEFAULT_SCENE: &str = "fixtures/scenes/uniform-weathering-fine.toml";
 /// meshes.
 const DEFAULT_SPACINGS: [f64; 5] = [2.4, 1.38, 0.92, 0.553, 0.39];
 
-/// The speed bars: (particles, the least speed-up of a structured solve over Clarabel's).
-const SPEED_BARS: [(usize, f64); 2] = [(5_700, 2.5), (15_000, 1.8)];
-
 /// The bar of the primal solutions' difference, relative to Clarabel's norm.
 const PRIMAL_BAR: f64 = 1e-6;
 
@@ -126,6 +123,11 @@ pub struct Options {
     /// Also writes the plot as PNG.
     #[arg(long)]
     png: bool,
+    /// Also times every solve of the section-6 front's first dynamic steps on both backends
+    /// (cold and warm), at 5,706 and 15,448 particles: the runs that the speed bars read
+    /// ([`crate::solver_runs`], several minutes a repeat).
+    #[arg(long)]
+    runs: bool,
     /// Mesh spacings (m, comma-separated) at which each scene is measured, every body's
     /// spacing set to each in turn; the scenes' own spacings when not given.
     #[arg(long, value_delimiter = ',', value_parser = positive_spacing)]
@@ -168,9 +170,21 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
             options.repeats as usize,
         )?);
     }
-    let md = report(&rows);
+    let mut md = report(&rows);
     let out = root.join("target/bench-suite");
     std::fs::create_dir_all(&out)?;
+    if options.runs {
+        let runs = crate::solver_runs::front_series(root, &out, options.repeats as usize)?;
+        md.push_str(&crate::solver_runs::report_section(&runs));
+        for bar in crate::solver_runs::bars(&runs) {
+            let mark = if bar.pass { "pass" } else { "MISS" };
+            println!("{mark}: {} ({})", bar.name, bar.measured);
+        }
+        std::fs::write(
+            out.join("solver-runs.json"),
+            serde_json::to_string_pretty(&runs)?,
+        )?;
+    }
     std::fs::write(out.join("solver.md"), md)?;
     std::fs::write(
         out.join("solver.json"),
@@ -193,31 +207,12 @@ pub fn default_series(root: &Path, repeats: usize) -> Result<Vec<ProgramTiming>>
     Ok(rows)
 }
 
-/// The speed bars (issue "A structured interior-point solver…") on the mesh series: a
-/// structured solve at least [`SPEED_BARS`]× as fast as Clarabel's at about 5,700 and 15,000
-/// particles, and on every program the same status and primal agreement within
-/// [`PRIMAL_BAR`].
+/// The agreement bars (issue "A structured interior-point solver…") on the mesh series:
+/// on every program the same status and primal agreement within [`PRIMAL_BAR`]. (The speed
+/// bars are judged on the solves of a run, [`crate::solver_runs::bars`]; these isolated
+/// first programs are reported beside them.)
 pub fn bars(rows: &[ProgramTiming]) -> Vec<Bar> {
     let mut bars = Vec::new();
-    for (particles, bar) in SPEED_BARS {
-        let nearest = rows.iter().min_by_key(|r| r.particles.abs_diff(particles));
-        let name = format!("structured solve ≥ {bar}× Clarabel's at about {particles} particles");
-        bars.push(match nearest {
-            Some(r) if r.particles.abs_diff(particles) * 5 < particles => {
-                let speed_up = r.clarabel.solve / r.structured.solve;
-                Bar {
-                    name,
-                    measured: format!("{speed_up:.2}× at {} particles", r.particles),
-                    pass: speed_up >= bar && !r.structured.fallback,
-                }
-            }
-            _ => Bar {
-                name,
-                measured: "no program of that size measured".into(),
-                pass: false,
-            },
-        });
-    }
     for r in rows {
         let same = r.clarabel.status == r.structured.status;
         bars.push(Bar {
@@ -519,32 +514,19 @@ mod tests {
     }
 
     #[test]
-    fn speed_bars_read_the_nearest_mesh_and_name_what_misses() {
-        let rows = [
-            row(897, 1.0, 0.6, 1e-8),
-            row(5_706, 3.0, 1.0, 1e-8),
-            row(15_448, 9.0, 5.0, 1e-8),
-        ];
+    fn agreement_bars_name_each_program_that_misses() {
+        let rows = [row(5_706, 3.0, 1.0, 1e-8), row(15_448, 9.0, 5.0, 1e-8)];
         let b = bars(&rows);
-        assert_eq!(b.len(), 2 + rows.len());
+        assert_eq!(b.len(), rows.len());
         assert!(b.iter().all(|b| b.pass), "{b:#?}");
 
-        // 1.35× at 15,448 misses 1.8×; a primal difference of 6e-5 misses 1e-6.
-        let rows = [row(5_706, 3.0, 1.0, 6e-5), row(15_448, 9.0, 6.666, 1e-8)];
+        // A primal difference of 6e-5 misses 1e-6; the speed is not barred here.
+        let rows = [row(5_706, 3.0, 1.0, 6e-5), row(15_448, 9.0, 9.0, 1e-8)];
         let missed: Vec<String> = bars(&rows)
             .into_iter()
             .filter(|b| !b.pass)
             .map(|b| b.name)
             .collect();
-        assert_eq!(
-            missed,
-            [
-                "structured solve ≥ 1.8× Clarabel's at about 15000 particles",
-                "cliff (5706): same status, primal within 1e-6",
-            ]
-        );
-        // No program near 15,000 particles: a miss, not a pass.
-        let b = bars(&rows[..1]);
-        assert!(!b[1].pass && b[1].measured.contains("no program"), "{b:#?}");
+        assert_eq!(missed, ["cliff (5706): same status, primal within 1e-6"]);
     }
 }
