@@ -97,12 +97,15 @@ pub(crate) struct Mats<'a> {
 
 /// Refinement of a solve against the regularised system, as a safety net: at most
 /// [`REFINE_MAX`] steps, taken while the residual exceeds
-/// `REFINE_ABS + REFINE_REL · ‖rhs‖∞` and falls by at least [`REFINE_STOP_RATIO`] a step.
-/// The local LU factors keep an unrefined solve's residual near 10⁻⁸ of the right-hand side
-/// on talus's programs and on the randomised tests, where refining it further to 10⁻¹²
-/// changed no status and no iteration count but moved the iterates away from Clarabel's
-/// (which are unrefined too) and cost a fifth of the solve time; the net catches the solves
-/// that go wrong, as they did when `W⁻²` was formed explicitly (residuals of 10⁻² to 10).
+/// `REFINE_ABS + REFINE_REL · max(‖rhs‖∞, ‖solution‖∞)` and falls by at least
+/// [`REFINE_STOP_RATIO`] a step. The local LU factors keep an unrefined solve's residual near
+/// 10⁻⁸ of the larger of the two on talus's programs and on the randomised tests, where
+/// refining it further to 10⁻¹² changed no status and no iteration count but moved the
+/// iterates away from Clarabel's (which are unrefined too) and cost a fifth of the solve
+/// time; the net catches the solves that go wrong, as they did when `W⁻²` was formed
+/// explicitly (residuals of 10⁻² to 10). Measured against the right-hand side alone, the net
+/// refined most solves of an inadmissible state, whose directions grow to 10² as the
+/// iterates head for a certificate (docs/solver.md).
 const REFINE_MAX: u32 = 3;
 const REFINE_ABS: f64 = 1e-7;
 const REFINE_REL: f64 = 1e-7;
@@ -121,15 +124,35 @@ pub(crate) struct Refinement {
     /// Whether the residual is that of the unregularised system (so that refinement removes
     /// the static regularisation's error too, as Clarabel's does) or of the regularised one.
     pub unregularised: bool,
+    /// Whether the relative tolerance scales with the larger of the right-hand side and the
+    /// solution (the safety net) or with the right-hand side alone (Clarabel's).
+    pub relative_to_solution: bool,
 }
 
 impl Refinement {
+    /// The residual below which the solve of the right-hand side `rhs` (its two parts) into
+    /// `sol` is kept: a backward-stable solve leaves a residual that grows with the solution.
+    fn tolerance(&self, rhs: [&[f64]; 2], sol: [&[f64]; 2]) -> f64 {
+        let norm = |v: [&[f64]; 2]| {
+            (v[0].iter())
+                .chain(v[1])
+                .fold(0.0f64, |m, v| m.max(v.abs()))
+        };
+        let scale = if self.relative_to_solution {
+            norm(rhs).max(norm(sol))
+        } else {
+            norm(rhs)
+        };
+        self.abs + self.rel * scale
+    }
+
     /// The safety net of the default settings.
     pub const SAFETY_NET: Refinement = Refinement {
         max_steps: REFINE_MAX,
         abs: REFINE_ABS,
         rel: REFINE_REL,
         unregularised: false,
+        relative_to_solution: true,
     };
     /// Clarabel's refinement (`Settings::iterative_refinement`): up to 10 steps towards
     /// 10⁻¹² + 10⁻¹³ ‖rhs‖∞.
@@ -138,6 +161,7 @@ impl Refinement {
         abs: 1e-12,
         rel: 1e-13,
         unregularised: true,
+        relative_to_solution: false,
     };
 }
 
@@ -441,8 +465,7 @@ impl Kkt {
     /// [`Refinement`]. `false` if the result is not finite.
     fn refine(&mut self, an: &Analysis, mats: Mats<'_>, col: &mut Column<'_>) -> bool {
         let (rx, rz) = (col.rx, col.rz);
-        let norm_rhs = rx.iter().chain(rz).fold(0.0f64, |m, v| m.max(v.abs()));
-        let tol = self.refinement.abs + self.refinement.rel * norm_rhs;
+        let tol = self.refinement.tolerance([rx, rz], [col.x, col.z]);
         let mut res = self.residual(an, mats, rx, rz, col.x, col.z);
         for _ in 0..self.refinement.max_steps {
             if !(res > tol) {
@@ -994,6 +1017,18 @@ mod tests {
         check_columns::<2, 8>(5);
         check_columns::<2, MAX_LOCAL>(11);
         check_columns::<1, MAX_LOCAL>(7);
+    }
+
+    #[test]
+    fn the_safety_net_scales_with_the_solution_and_clarabels_refinement_does_not() {
+        let (rx, rz) = ([1.0, -0.5], [0.25]);
+        let (x, z) = ([40.0, 3.0], [-200.0]);
+        let net = Refinement::SAFETY_NET.tolerance([&rx, &rz], [&x, &z]);
+        assert_eq!(net, REFINE_ABS + REFINE_REL * 200.0);
+        let small = Refinement::SAFETY_NET.tolerance([&rx, &rz], [&[0.1, 0.0], &[0.2]]);
+        assert_eq!(small, REFINE_ABS + REFINE_REL * 1.0);
+        let clarabel = Refinement::CLARABEL.tolerance([&rx, &rz], [&x, &z]);
+        assert_eq!(clarabel, 1e-12 + 1e-13 * 1.0);
     }
 
     #[test]
