@@ -33,6 +33,9 @@ const DEFAULT_SPACINGS: [f64; 5] = [2.4, 1.38, 0.92, 0.553, 0.39];
 /// The bar of the primal solutions' difference, relative to Clarabel's norm.
 const PRIMAL_BAR: f64 = 1e-6;
 
+/// The bar of the objectives' difference, relative to the larger of 1 and Clarabel's.
+const OBJECTIVE_BAR: f64 = 1e-8;
+
 /// One backend on one program.
 #[derive(Debug, Clone, Serialize)]
 pub struct BackendTiming {
@@ -75,7 +78,18 @@ pub struct ProgramTiming {
     pub primal_difference: f64,
     /// The same for the duals.
     pub dual_difference: f64,
+    /// The difference of the objectives relative to the larger of 1 and Clarabel's.
+    pub objective_difference: f64,
+    /// Clarabel's primal and dual solutions against those of a tight Clarabel solve (all its
+    /// tolerances at [`TIGHT_TOLERANCE`]), relative to the tight solve's norms (NaN unless
+    /// all three are solved).
+    pub clarabel_from_tight: [f64; 2],
+    /// The same for the structured backend.
+    pub structured_from_tight: [f64; 2],
 }
+
+/// The tolerances of the tight solve that both backends' solutions are measured against.
+const TIGHT_TOLERANCE: f64 = 1e-12;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -215,13 +229,22 @@ pub fn bars(rows: &[ProgramTiming]) -> Vec<Bar> {
     let mut bars = Vec::new();
     for r in rows {
         let same = r.clarabel.status == r.structured.status;
+        // Only solved programs have solutions to compare; a certificate's status is the bar.
+        let solved = r.clarabel.status == "Solved";
         bars.push(Bar {
-            name: format!("{}: same status, primal within {PRIMAL_BAR:.0e}", r.scene),
-            measured: format!(
-                "{} / {}, Δx {:.1e}",
-                r.clarabel.status, r.structured.status, r.primal_difference
+            name: format!(
+                "{}: same status, primal within {PRIMAL_BAR:.0e}, objective within \
+                 {OBJECTIVE_BAR:.0e}",
+                r.scene
             ),
-            pass: same && r.primal_difference <= PRIMAL_BAR,
+            measured: format!(
+                "{} / {}, Δx {:.1e}, Δobj {:.1e}",
+                r.clarabel.status, r.structured.status, r.primal_difference, r.objective_difference
+            ),
+            pass: same
+                && (!solved
+                    || (r.primal_difference <= PRIMAL_BAR
+                        && r.objective_difference <= OBJECTIVE_BAR)),
         });
     }
     bars
@@ -362,6 +385,22 @@ fn measure(
         );
     }
     let both = c.status == SolveStatus::Solved && s.status == SolveStatus::Solved;
+    let tight = if both {
+        let settings = Settings {
+            backend: Backend::Clarabel,
+            tol_gap_abs: TIGHT_TOLERANCE,
+            tol_gap_rel: TIGHT_TOLERANCE,
+            tol_feas: TIGHT_TOLERANCE,
+            ..base.clone()
+        };
+        Some(solve(problem, &settings)?).filter(|t| t.status == SolveStatus::Solved)
+    } else {
+        None
+    };
+    let from_tight = |sol: &Solution| match &tight {
+        Some(t) => [rel_diff(&sol.x, &t.x), rel_diff(&sol.z, &t.z)],
+        None => [f64::NAN; 2],
+    };
     let row = ProgramTiming {
         scene: scene_path.to_owned(),
         particles,
@@ -371,10 +410,17 @@ fn measure(
         structured: timing(1),
         primal_difference: if both { rel_diff(&s.x, &c.x) } else { f64::NAN },
         dual_difference: if both { rel_diff(&s.z, &c.z) } else { f64::NAN },
+        objective_difference: if both {
+            (s.objective - c.objective).abs() / c.objective.abs().max(1.0)
+        } else {
+            f64::NAN
+        },
+        clarabel_from_tight: from_tight(c),
+        structured_from_tight: from_tight(s),
     };
     println!(
         "{}: {} particles; clarabel {:.3} s ({} it, {:.1} ms/it), structured {:.3} s ({} it, \
-         {:.1} ms/it, factor {:.3} s with {} entries, solves {:.3} s, {} refinements){}; speed-up {:.2}×; Δx {:.1e}, Δz {:.1e}",
+         {:.1} ms/it, factor {:.3} s with {} entries, solves {:.3} s, {} refinements){}; speed-up {:.2}×; Δx {:.1e}, Δz {:.1e}, Δobj {:.1e}; from a tight solve: Clarabel {:.1e}/{:.1e}, structured {:.1e}/{:.1e}",
         row.scene,
         row.particles,
         row.clarabel.solve,
@@ -395,6 +441,11 @@ fn measure(
         row.clarabel.solve / row.structured.solve,
         row.primal_difference,
         row.dual_difference,
+        row.objective_difference,
+        row.clarabel_from_tight[0],
+        row.clarabel_from_tight[1],
+        row.structured_from_tight[0],
+        row.structured_from_tight[1],
     );
     Ok(row)
 }
@@ -403,14 +454,16 @@ fn measure(
 fn report(rows: &[ProgramTiming]) -> String {
     let mut md = String::from(
         "# Cone solvers side by side\n\nThe first step program of each scene, solved by both \
-         backends in one run (median of the repeats).\n\n| scene | particles | Clarabel s | it | \
-         ms/it | structured s | it | ms/it | factor s | speed-up | Δx | Δz |\n|---|---|---|---|\
-         ---|---|---|---|---|---|---|---|\n",
+         backends in one run (median of the repeats). Δx, Δz: the backends' solutions apart, \
+         relative to Clarabel's norms; from tight: each backend's primal solution against a \
+         Clarabel solve at tolerances of 10⁻¹².\n\n| scene | particles | Clarabel s | it | \
+         ms/it | structured s | it | ms/it | factor s | speed-up | Δx | Δz | Δobj | from tight \
+         (Clarabel, structured) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         md.push_str(&format!(
             "| {} | {} | {:.3} | {} | {:.1} | {:.3} | {} | {:.1} | {:.3} | {:.2}×{} | {:.1e} | \
-             {:.1e} |\n",
+             {:.1e} | {:.1e} | {:.1e}, {:.1e} |\n",
             r.scene,
             r.particles,
             r.clarabel.solve,
@@ -428,6 +481,9 @@ fn report(rows: &[ProgramTiming]) -> String {
             },
             r.primal_difference,
             r.dual_difference,
+            r.objective_difference,
+            r.clarabel_from_tight[0],
+            r.structured_from_tight[0],
         ));
     }
     if rows.len() >= 2 {
@@ -510,6 +566,9 @@ mod tests {
             structured: timing(structured),
             primal_difference: dx,
             dual_difference: 0.0,
+            objective_difference: 1e-10,
+            clarabel_from_tight: [0.0; 2],
+            structured_from_tight: [0.0; 2],
         }
     }
 
@@ -527,6 +586,17 @@ mod tests {
             .filter(|b| !b.pass)
             .map(|b| b.name)
             .collect();
-        assert_eq!(missed, ["cliff (5706): same status, primal within 1e-6"]);
+        assert_eq!(
+            missed,
+            ["cliff (5706): same status, primal within 1e-6, objective within 1e-8"]
+        );
+        // An objective 2e-8 apart misses; two certificates of the same kind hold.
+        let mut far = row(5_706, 3.0, 1.0, 1e-8);
+        far.objective_difference = 2e-8;
+        let mut certified = row(15_448, 9.0, 5.0, f64::NAN);
+        certified.clarabel.status = "PrimalInfeasible".into();
+        certified.structured.status = "PrimalInfeasible".into();
+        let b = bars(&[far, certified]);
+        assert!(!b[0].pass && b[1].pass, "{b:#?}");
     }
 }

@@ -5,7 +5,8 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use talus_conic::{
-    Backend, Problem, ProblemBuilder, Settings, SolveStatus, Start, StartUse, solve, solve_from,
+    Backend, Problem, ProblemBuilder, Settings, Solution, SolveStatus, Start, StartUse, solve,
+    solve_from,
 };
 
 /// A random program like a dynamic step: `nodes` stress blocks (3 unknowns, SPD P, one
@@ -150,14 +151,46 @@ fn random_feasible_step_programs_agree_with_clarabel() {
             "case {case} fell back: {:?}",
             s.structured_status
         );
-        assert!(rel(&s.x, &c.x) < 1e-6, "case {case}: x {}", rel(&s.x, &c.x));
-        assert!(rel(&s.z, &c.z) < 1e-6, "case {case}: z {}", rel(&s.z, &c.z));
+        agree_or_closer_to_a_tight_solve(&problem, &c, &s, case);
         let dobj = (s.objective - c.objective).abs() / c.objective.abs().max(1.0);
         assert!(
             dobj < 1e-8,
             "case {case}: objective {} {}",
             s.objective,
             c.objective
+        );
+    }
+}
+
+/// The structured solution `s` within 10⁻⁶ of Clarabel's `c` (primal and dual), or, where
+/// it is not, closer than Clarabel's to a solve of the program at tolerances of 10⁻¹²: at
+/// the default tolerances Clarabel's own answer can lie farther than 10⁻⁶ from the
+/// program's (case 35 below: 3.4·10⁻⁶, where the structured backend's lies 7.6·10⁻⁷ from
+/// it), and then the distance between the two measures Clarabel's error.
+fn agree_or_closer_to_a_tight_solve(problem: &Problem, c: &Solution, s: &Solution, case: usize) {
+    let (dx, dz) = (rel(&s.x, &c.x), rel(&s.z, &c.z));
+    if dx < 1e-6 && dz < 1e-6 {
+        return;
+    }
+    let tight = Settings {
+        tol_gap_abs: 1e-12,
+        tol_gap_rel: 1e-12,
+        tol_feas: 1e-12,
+        ..settings(Backend::Clarabel)
+    };
+    let t = solve(problem, &tight).unwrap();
+    assert!(
+        matches!(t.status, SolveStatus::Solved | SolveStatus::AlmostSolved),
+        "case {case}: the tight solve ended {:?}",
+        t.status
+    );
+    for (name, sv, cv, tv) in [("x", &s.x, &c.x, &t.x), ("z", &s.z, &c.z, &t.z)] {
+        let (ds, dc) = (rel(sv, tv), rel(cv, tv));
+        assert!(
+            ds <= dc,
+            "case {case}: {name} {:.2e} from Clarabel's, {ds:.2e} from a tight solve where \
+             Clarabel's is {dc:.2e}",
+            rel(sv, cv)
         );
     }
 }

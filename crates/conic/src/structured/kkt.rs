@@ -1,16 +1,16 @@
 //! The Newton system of one interior-point iteration, reduced block by block.
 //!
-//! The system, for `A = [E; G]` (equality rows `E`, cone rows `G`), regularised on `P` and on
-//! the equalities as Clarabel's is (static ε = 10⁻⁸):
+//! The system, for `A = [E; G]` (equality rows `E`, cone rows `G`), regularised on `P`, the
+//! equalities and the cones as Clarabel's is (static ε = 10⁻⁸):
 //!
 //! ```text
 //! [ P + εI    Eᵀ     Gᵀ  ] [Δx]   [r_x]
 //! [ E        −εI     0   ] [Δy] = [r_y]
-//! [ G         0    −W²   ] [Δz]   [r_z]
+//! [ G         0    −W²−εI] [Δz]   [r_z]
 //! ```
 //!
 //! Each block b of variables with its cones has the local system
-//! `K_b = [P_b + εI, G_bᵀ; G_b, −W_b²]`, which is small (a node's stress with its yield cone
+//! `K_b = [P_b + εI, G_bᵀ; G_b, −W_b² − εI]`, which is small (a node's stress with its yield cone
 //! is 6 × 6) and is factored by an LU with partial pivoting: backward stable however extreme
 //! the scalings get near the end of a solve, where forming `W⁻²` (entries of 10¹⁷ on an
 //! active cone) loses every digit of Δz. Eliminating (Δx_b, Δz_b) leaves
@@ -388,6 +388,14 @@ impl Kkt {
         }
         let eps = STATIC_REG + STATIC_REG_PROPORTIONAL * maxdiag;
         self.eps = eps;
+        // Clarabel regularises every row of the constraint block, the cones' too:
+        // −(W² + εI).
+        for (h, c) in self.cone_hs.iter_mut().zip(&an.cones) {
+            let d = c.cone.dim;
+            for i in 0..d {
+                h[i * d + i] += eps;
+            }
+        }
 
         // K_b, its LU and E_b H_b⁻¹ E_bᵀ per block.
         let cone_hs = &self.cone_hs;
@@ -554,15 +562,18 @@ impl Kkt {
             }
             res_x[j] -= acc;
         }
+        // The equality rows' block is −εI (S = E H⁻¹ Eᵀ + εI), the cones' −(W² + εI) with ε
+        // inside `cone_hs`; the unregularised residual takes it out again.
         for &row in &an.eq_rows {
-            res_z[row] -= eps * z[row];
+            res_z[row] += eps * z[row];
         }
+        let unreg = self.eps - eps;
         for (c, h) in an.cones.iter().zip(&self.cone_hs) {
             let d = c.cone.dim;
             let s = c.cone.start;
             for r in 0..d {
                 let v: f64 = (0..d).map(|q| h[r * d + q] * z[s + q]).sum();
-                res_z[s + r] += v;
+                res_z[s + r] += v - unreg * z[s + r];
             }
         }
         res_x.iter().chain(res_z.iter()).fold(0.0f64, |m, v| {
