@@ -402,6 +402,7 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         eprintln!("cone solvers in a run");
         let runs = solver_runs::front_series(root, &out, repeat)?;
         let mut bars = solver_runs::bars(&runs);
+        bars.extend(solver_runs::accuracy_bars(&runs));
         bars.extend(solver::bars(&programs));
         Ok(SolverResults {
             programs,

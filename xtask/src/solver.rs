@@ -89,7 +89,7 @@ pub struct ProgramTiming {
 }
 
 /// The tolerances of the tight solve that both backends' solutions are measured against.
-const TIGHT_TOLERANCE: f64 = 1e-12;
+const TIGHT_TOLERANCE: f64 = 1e-10;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -190,7 +190,10 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
     if options.runs {
         let runs = crate::solver_runs::front_series(root, &out, options.repeats as usize)?;
         md.push_str(&crate::solver_runs::report_section(&runs));
-        for bar in crate::solver_runs::bars(&runs) {
+        let bars = crate::solver_runs::bars(&runs)
+            .into_iter()
+            .chain(crate::solver_runs::accuracy_bars(&runs));
+        for bar in bars {
             let mark = if bar.pass { "pass" } else { "MISS" };
             println!("{mark}: {} ({})", bar.name, bar.measured);
         }
@@ -456,7 +459,7 @@ fn report(rows: &[ProgramTiming]) -> String {
         "# Cone solvers side by side\n\nThe first step program of each scene, solved by both \
          backends in one run (median of the repeats). Δx, Δz: the backends' solutions apart, \
          relative to Clarabel's norms; from tight: each backend's primal solution against a \
-         Clarabel solve at tolerances of 10⁻¹².\n\n| scene | particles | Clarabel s | it | \
+         Clarabel solve at tolerances of 10⁻¹⁰.\n\n| scene | particles | Clarabel s | it | \
          ms/it | structured s | it | ms/it | factor s | speed-up | Δx | Δz | Δobj | from tight \
          (Clarabel, structured) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );

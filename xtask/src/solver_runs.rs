@@ -7,11 +7,11 @@
 //! Where [`crate::solver`] times one quasi-static program in isolation, this times what a run
 //! pays: every solve of the steps (the friction and pressure fixed points included), with the
 //! structured backend's analysis kept across them and Clarabel's setup paid at each, as they
-//! are in a run. The three runs must take the same steps and solves. Each run's series
-//! (largest speed, kinetic energy) is compared with that of a tight solve (the structured
-//! backend at tolerances of 10⁻¹¹, run once): a speed-up is never one of different physics,
-//! and the comparison says how far each way's answer is from the program's, not only from
-//! another solver's.
+//! are in a run. The three runs must take the same steps and solves on every repeat. Each
+//! run's series (largest speed, kinetic energy) is compared with that of a tight run (the
+//! structured backend started cold at every solve, at tolerances of 10⁻¹¹, run once): the
+//! comparison says how far each way's answer is from the program's, not only from another
+//! solver's, and a bar holds the warm run to no farther from it than Clarabel's.
 
 use std::path::Path;
 
@@ -21,7 +21,7 @@ use talus_scenarios::output::read_csv;
 use talus_scenarios::run::{Existing, RunOptions, Summary, run};
 use talus_scenarios::scene::{Backend, Scene};
 
-use crate::bench::Bar;
+use crate::bench::{Bar, median};
 
 /// The front whose first dynamic steps are timed.
 const FRONT_SCENE: &str = "fixtures/scenes/nonuniform-weathering-paper-times-k1.00e10.toml";
@@ -32,6 +32,10 @@ const CASES: [(f64, f64); 2] = [(0.92, 0.5), (0.553, 0.2)];
 
 /// The tolerances of the reference run that every way is compared with.
 const TIGHT_TOLERANCE: f64 = 1e-11;
+
+/// The warm run's series may lie this far from the tight run's even where Clarabel's lies
+/// closer (relative to the largest value of each series).
+const SERIES_FLOOR: f64 = 1e-3;
 
 /// The speed bars: (particles, the least speed-up of a structured solve over Clarabel's in a
 /// run with the default settings).
@@ -174,20 +178,30 @@ fn measure(
             summaries[i].push(run_once(Some(*way))?);
         }
     }
-    run_once(None)?;
+    let reference = run_once(None)?;
+    if reference.status != "completed" || reference.solver_fallbacks > 0 {
+        bail!(
+            "the front at {spacing} m: the tight reference ended {} with {} solves handed to \
+             Clarabel",
+            reference.status,
+            reference.solver_fallbacks
+        );
+    }
     let tight = read_series(out, spacing, None)?;
     let first = &summaries[0][0];
     for (way, runs) in Way::ALL.iter().zip(&summaries) {
-        let s = &runs[0];
-        if s.steps != first.steps || s.solves != first.solves {
-            bail!(
-                "the front at {spacing} m: {} took {} steps and {} solves, Clarabel {} and {}",
-                way.label(),
-                s.steps,
-                s.solves,
-                first.steps,
-                first.solves
-            );
+        for s in runs {
+            if s.steps != first.steps || s.solves != first.solves {
+                bail!(
+                    "the front at {spacing} m: {} took {} steps and {} solves, Clarabel {} \
+                     and {}",
+                    way.label(),
+                    s.steps,
+                    s.solves,
+                    first.steps,
+                    first.solves
+                );
+            }
         }
     }
     let ways: Vec<WayTiming> = Way::ALL
@@ -275,27 +289,18 @@ fn series_difference(a: &[Vec<f64>; 2], b: &[Vec<f64>; 2]) -> Result<f64> {
             bail!("series of {} and {} rows compared", a.len(), b.len());
         }
         let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let diff = a
-            .iter()
-            .zip(b)
-            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        // A NaN anywhere is the largest difference, not one that `max` drops.
+        let diff = a.iter().zip(b).fold(0.0f64, |m, (x, y)| {
+            let d = (x - y).abs();
+            if d.is_nan() { f64::INFINITY } else { m.max(d) }
+        });
         if scale > 0.0 {
             worst = worst.max(diff / scale);
+        } else if diff > 0.0 {
+            worst = f64::INFINITY;
         }
     }
     Ok(worst)
-}
-
-/// The median of `v` (not empty).
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
 }
 
 /// The speed bars (issue "A structured interior-point solver…"): a structured solve in a run,
@@ -328,6 +333,28 @@ pub fn bars(rows: &[RunTiming]) -> Vec<Bar> {
                 }
                 None => Bar::new(name, "no run of that size measured", false),
             }
+        })
+        .collect()
+}
+
+/// The accuracy bar of each case: the warm structured run's series no farther from the
+/// tight run's than Clarabel's, or than [`SERIES_FLOOR`].
+pub fn accuracy_bars(rows: &[RunTiming]) -> Vec<Bar> {
+    rows.iter()
+        .map(|r| {
+            let (warm, clarabel) = (
+                r.of(Way::StructuredWarm).difference_from_tight,
+                r.of(Way::Clarabel).difference_from_tight,
+            );
+            Bar::new(
+                format!(
+                    "front at {} m: the warm run's series as close to a tight run's as \
+                     Clarabel's (or within {SERIES_FLOOR:.0e})",
+                    r.spacing
+                ),
+                format!("{warm:.1e} against Clarabel's {clarabel:.1e}"),
+                warm <= clarabel.max(SERIES_FLOOR),
+            )
         })
         .collect()
 }
@@ -428,5 +455,20 @@ mod tests {
         let d = series_difference(&a, &b).unwrap();
         assert!((d - 0.125).abs() < 1e-15, "{d}");
         assert!(series_difference(&a, &[vec![0.0], vec![1.0]]).is_err());
+        let nan = [vec![0.0, f64::NAN, 4.0], vec![1.0, 1.0, 1.0]];
+        assert_eq!(series_difference(&a, &nan).unwrap(), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_accuracy_bar_holds_the_warm_run_to_clarabels_distance_or_the_floor() {
+        let mut r = row(5_706, 0.3, 0);
+        r.ways[0].difference_from_tight = 3e-3;
+        r.ways[2].difference_from_tight = 2e-3;
+        assert!(accuracy_bars(std::slice::from_ref(&r))[0].pass);
+        r.ways[2].difference_from_tight = 4e-3;
+        assert!(!accuracy_bars(std::slice::from_ref(&r))[0].pass);
+        r.ways[0].difference_from_tight = 1e-5;
+        r.ways[2].difference_from_tight = 9e-4;
+        assert!(accuracy_bars(&[r])[0].pass, "under the floor");
     }
 }

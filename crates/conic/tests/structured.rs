@@ -162,32 +162,37 @@ fn random_feasible_step_programs_agree_with_clarabel() {
     }
 }
 
+/// The tolerances of the solve that [`agree_or_closer_to_a_tight_solve`] measures against.
+const TIGHT: f64 = 1e-10;
+
 /// The structured solution `s` within 10⁻⁶ of Clarabel's `c` (primal and dual), or, where
-/// it is not, closer than Clarabel's to a solve of the program at tolerances of 10⁻¹²: at
+/// it is not, closer than Clarabel's to a solve of the program at tolerances of [`TIGHT`]
+/// (and within 10⁻⁵ of it): at
 /// the default tolerances Clarabel's own answer can lie farther than 10⁻⁶ from the
-/// program's (case 35 below: 3.4·10⁻⁶, where the structured backend's lies 7.6·10⁻⁷ from
-/// it), and then the distance between the two measures Clarabel's error.
+/// program's (case 35 below: 2.6·10⁻⁶ from the tight solve, after 9 iterations, where the
+/// structured backend's lies 7.9·10⁻⁹ from it, after 10), and then the distance between the
+/// two measures Clarabel's error.
 fn agree_or_closer_to_a_tight_solve(problem: &Problem, c: &Solution, s: &Solution, case: usize) {
     let (dx, dz) = (rel(&s.x, &c.x), rel(&s.z, &c.z));
     if dx < 1e-6 && dz < 1e-6 {
         return;
     }
     let tight = Settings {
-        tol_gap_abs: 1e-12,
-        tol_gap_rel: 1e-12,
-        tol_feas: 1e-12,
+        tol_gap_abs: TIGHT,
+        tol_gap_rel: TIGHT,
+        tol_feas: TIGHT,
         ..settings(Backend::Clarabel)
     };
     let t = solve(problem, &tight).unwrap();
-    assert!(
-        matches!(t.status, SolveStatus::Solved | SolveStatus::AlmostSolved),
-        "case {case}: the tight solve ended {:?}",
-        t.status
+    assert_eq!(
+        t.status,
+        SolveStatus::Solved,
+        "case {case}: the tight solve"
     );
     for (name, sv, cv, tv) in [("x", &s.x, &c.x, &t.x), ("z", &s.z, &c.z, &t.z)] {
         let (ds, dc) = (rel(sv, tv), rel(cv, tv));
         assert!(
-            ds <= dc,
+            ds <= dc && ds < 1e-5,
             "case {case}: {name} {:.2e} from Clarabel's, {ds:.2e} from a tight solve where \
              Clarabel's is {dc:.2e}",
             rel(sv, cv)

@@ -4,7 +4,7 @@
 //! second-order cone), written per cone so that each can run inside the block that owns it.
 //! Notation: a point `v = (v₀, v̄)`, `J = diag(1, −I)`, `det(v) = vᵀJv = v₀² − ‖v̄‖²`, the
 //! Jordan product `x ∘ y = (xᵀy, x₀ȳ + y₀x̄)` and the identity `e = (1, 0)`. The scaling `W` is
-//! symmetric with `W z = W⁻¹ s = λ`; `Hs = W²` enters the Newton system (`../SOLVER.md`).
+//! symmetric with `W z = W⁻¹ s = λ`; `Hs = W²` enters the Newton system (docs/solver.md).
 
 /// One cone of the program other than the zero cone: its rows are `start..start + dim`.
 #[derive(Debug, Clone)]

@@ -16,7 +16,7 @@
 //! active cone) loses every digit of Δz. Eliminating (Δx_b, Δz_b) leaves
 //! `S Δy = Σ_b E_b t_b − r_y` with `S = Σ_b E_b H_b⁻¹ E_bᵀ + εI`, `H_b⁻¹` the leading block
 //! of `K_b⁻¹` and `t_b` the x-part of `K_b⁻¹ (r_x,b, r_z,b)`; S is symmetric positive
-//! definite and is factored by faer's supernodal Cholesky (`../SOLVER.md`). Then
+//! definite and is factored by faer's supernodal Cholesky (docs/solver.md). Then
 //! `(Δx_b, Δz_b) = K_b⁻¹ (r_x,b − E_bᵀ Δy, r_z,b)`. A few steps of iterative refinement
 //! against the whole system follow each solve.
 
@@ -44,7 +44,7 @@ pub(crate) struct Kkt {
     block_piv: Vec<Vec<usize>>,
     /// Per block, the lower triangle of `E_b H_b⁻¹ E_bᵀ` in the order of `Block::s_pos`.
     block_s: Vec<Vec<f64>>,
-    /// Per cone, `W²` (row-major).
+    /// Per cone, `W² + εI` (row-major), the cone rows' block of the system negated.
     cone_hs: Vec<Vec<f64>>,
     /// `S`'s lower-triangle values.
     s_values: Vec<f64>,
@@ -111,6 +111,11 @@ const REFINE_ABS: f64 = 1e-7;
 const REFINE_REL: f64 = 1e-7;
 const REFINE_STOP_RATIO: f64 = 2.0;
 
+/// How many times the right-hand side the solution may count in the safety net's tolerance:
+/// the directions of talus's programs grow to 10²-10³ times it as the iterates head for a
+/// certificate.
+const MAX_SOLUTION_GROWTH: f64 = 1e4;
+
 /// How far each solve is refined.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Refinement {
@@ -118,8 +123,9 @@ pub(crate) struct Refinement {
     pub max_steps: u32,
     /// The absolute residual below which a solve is kept.
     pub abs: f64,
-    /// The residual, relative to the right-hand side's largest entry, below which a solve is
-    /// kept.
+    /// The residual, relative to the right-hand side's largest entry (or, with
+    /// `relative_to_solution`, to the larger of it and the solution's), below which a solve
+    /// is kept.
     pub rel: f64,
     /// Whether the residual is that of the unregularised system (so that refinement removes
     /// the static regularisation's error too, as Clarabel's does) or of the regularised one.
@@ -138,8 +144,10 @@ impl Refinement {
                 .chain(v[1])
                 .fold(0.0f64, |m, v| m.max(v.abs()))
         };
+        // The solution counts up to MAX_SOLUTION_GROWTH times the right-hand side, so that a
+        // wrong solve of enormous size is refined all the same.
         let scale = if self.relative_to_solution {
-            norm(rhs).max(norm(sol))
+            norm(rhs).max(norm(sol).min(MAX_SOLUTION_GROWTH * norm(rhs)))
         } else {
             norm(rhs)
         };
@@ -635,7 +643,7 @@ impl Kkt {
             .all(|c| self.free_cones(an, c.rz, c.z) && c.x.iter().all(|v| v.is_finite()))
     }
 
-    /// The cones that touch no variable: `W² Δz = −r_z`. `false` if one is singular or a
+    /// The cones that touch no variable: `(W² + εI) Δz = −r_z`. `false` if one is singular or a
     /// result is not finite.
     fn free_cones(&self, an: &Analysis, rz: &[f64], z: &mut [f64]) -> bool {
         for (c, h) in an.cones.iter().zip(&self.cone_hs) {
@@ -749,7 +757,7 @@ struct LocalColumn<'a> {
     z: Option<&'a mut [f64]>,
 }
 
-/// Forms block `b`'s local system `K_b = [P_b + εI, G_bᵀ; G_b, −W_b²]` into `lu`, factors it,
+/// Forms block `b`'s local system `K_b = [P_b + εI, G_bᵀ; G_b, −W_b² − εI]` into `lu`, factors it,
 /// and writes the lower triangle of `E_b H_b⁻¹ E_bᵀ` into `sb`, with `scratch` for `H_b⁻¹`,
 /// `E_b` and `E_b H_b⁻¹`. `false` if `K_b` is singular. (A block of one variable without a
 /// cone takes [`factor_scalar_block`].)
@@ -1038,6 +1046,8 @@ mod tests {
         assert_eq!(net, REFINE_ABS + REFINE_REL * 200.0);
         let small = Refinement::SAFETY_NET.tolerance([&rx, &rz], [&[0.1, 0.0], &[0.2]]);
         assert_eq!(small, REFINE_ABS + REFINE_REL * 1.0);
+        let huge = Refinement::SAFETY_NET.tolerance([&rx, &rz], [&[1e9, 0.0], &[0.2]]);
+        assert_eq!(huge, REFINE_ABS + REFINE_REL * MAX_SOLUTION_GROWTH);
         let clarabel = Refinement::CLARABEL.tolerance([&rx, &rz], [&x, &z]);
         assert_eq!(clarabel, 1e-12 + 1e-13 * 1.0);
     }
