@@ -209,6 +209,14 @@ pub struct StepReport {
     pub remesh_area: Option<[f64; 2]>,
     /// What the active region did, in a dynamic step of a simulation that has one.
     pub region: Option<RegionReport>,
+    /// The plastic work of the step (J per metre): Σ_k A_k σ_{n+1,k} · Δεᵖ_k over the
+    /// plastic cells of each sub-step, with Δεᵖ = B̄Δu − C(σ_{n+1} − σ_n) the plastic strain
+    /// increment (engineering shear) on the cells the sub-step solved on, summed over the
+    /// sub-steps. A yield cone the material flows on makes each term non-negative; the
+    /// associated cone of a cohesionless material (the Davis cone) makes it zero, so a
+    /// step's plastic work on it measures how far the solve is from exact. Zero without
+    /// plasticity.
+    pub plastic_work: f64,
 }
 
 /// A simulation's state between two steps, less what its scene gives (materials, rigid
@@ -641,6 +649,7 @@ impl Simulation {
             remeshes: 0,
             remesh_area: None,
             region: None,
+            plastic_work: 0.0,
         };
         self.step_region = None;
         let mut left = dt;
@@ -817,8 +826,12 @@ impl Simulation {
         report.contacts = result.contact_forces.len();
         let (failure, halvings) = match outcome {
             None => match self.apply(dt, &result, self.halvings_left(dt))? {
-                Applied::Accepted { remeshed } => {
+                Applied::Accepted {
+                    remeshed,
+                    plastic_work,
+                } => {
                     report.substeps += 1;
+                    report.plastic_work += plastic_work;
                     report.min_dt = report.min_dt.min(dt);
                     return Ok(Cover {
                         rest: 0.0,
@@ -1535,7 +1548,8 @@ impl Simulation {
         let p = &mut self.particles;
         let n = p.len();
         // Plastic strain increments: Δεᵖ = B̄Δu − CΔσ at plastic cells, on the cells the
-        // step solved on.
+        // step solved on, and their work σ_{n+1} · Δεᵖ.
+        let mut plastic_work = 0.0;
         if self.effects.plasticity {
             let solved_on = midpoint.as_ref().unwrap_or(&self.cells);
             let du: Vec<f64> = r.delta_u.iter().flat_map(|d| [d[0], d[1]]).collect();
@@ -1556,6 +1570,8 @@ impl Simulation {
                     total[i] - (0..3).map(|j| c[i][j] * ds[j]).sum::<f64>()
                 });
                 p.plastic_strain[k] += (ep[0] - ep[1]).hypot(ep[2]);
+                plastic_work +=
+                    solved_on.areas()[k] * (0..3).map(|i| r.stress[k][i] * ep[i]).sum::<f64>();
             }
         }
         self.acceleration.resize(n, [0.0; 2]);
@@ -1580,7 +1596,10 @@ impl Simulation {
             Some(cells) => self.cells = cells,
             None => self.remesh()?,
         }
-        Ok(Applied::Accepted { remeshed })
+        Ok(Applied::Accepted {
+            remeshed,
+            plastic_work,
+        })
     }
 }
 
@@ -1601,6 +1620,8 @@ enum Applied {
     Accepted {
         /// Whether the particles were meshed anew.
         remeshed: bool,
+        /// The sub-step's plastic work (J/m, [`StepReport::plastic_work`]).
+        plastic_work: f64,
     },
     /// Not committed: why, and how many halvings the retry should take at once.
     Failed {

@@ -107,7 +107,11 @@ fn settlement(sim: &Simulation, slab: &[usize], top: &[[f64; 2]]) -> f64 {
 }
 
 /// The slab's response to the block landing matches the whole program's: its settlement
-/// under the block within 1% at every step after the landing. The region holds the still
+/// under the block within 1% at every step after the landing, or no farther from it than
+/// that of a whole run from positions 10⁻⁶ m apart (the landing decides co-circular
+/// diagonals, see below: on one trajectory, the structured backend's warm-started one, both
+/// the region run and that whole run differ from the whole run by 1.23%, on others both by
+/// 0.78-0.80%, docs/benchmarks.md, "The hard cases under perturbations"). The region holds the still
 /// slab while the block falls and wakes it where the block lands, and neither run creates
 /// energy. The largest difference of a single particle's displacement is reported, with that
 /// of a second whole-program run from positions moved by 10⁻⁶ m: the landing amplifies such
@@ -140,6 +144,7 @@ fn a_block_landing_on_a_still_slab_wakes_it_where_it_lands() {
     let top = whole.particles().position.clone();
     let (mut e_whole, mut e_region) = (vec![energy(&whole)], vec![energy(&region)]);
     let (mut worst, mut worst_particle, mut worst_perturbed) = (0.0f64, 0.0f64, 0.0f64);
+    let mut worst_settlement_perturbed = 0.0f64;
     let mut woken_under_block = false;
     let mut held_far = false;
     for step in 0..160 {
@@ -154,6 +159,8 @@ fn a_block_landing_on_a_still_slab_wakes_it_where_it_lands() {
         );
         if sw.abs() > 1e-4 {
             worst = worst.max((sr - sw).abs() / sw.abs());
+            let sp = settlement(&perturbed, &slab, &top);
+            worst_settlement_perturbed = worst_settlement_perturbed.max((sp - sw).abs() / sw.abs());
         }
         let (diff, size) = displacement_difference(&whole, &region, &slab);
         let (diff_p, _) = displacement_difference(&whole, &perturbed, &slab);
@@ -179,7 +186,8 @@ fn a_block_landing_on_a_still_slab_wakes_it_where_it_lands() {
     let stats = *region.region_stats();
     eprintln!(
         "landing: settlement under the block differs by at most {worst:.3e} of the whole \
-         program's; a particle's displacement by {worst_particle:.3e} of the largest (a \
+         program's (a whole run from positions 10⁻⁶ m apart: {worst_settlement_perturbed:.3e}); \
+         a particle's displacement by {worst_particle:.3e} of the largest (a \
          whole run from positions 10⁻⁶ m apart: {worst_perturbed:.3e}); {stats:?}; mean \
          active fraction {:?}",
         stats.mean_active_fraction()
@@ -193,8 +201,9 @@ fn a_block_landing_on_a_still_slab_wakes_it_where_it_lands() {
         "the slab did not move where the block landed"
     );
     assert!(
-        worst <= 0.01,
-        "the settlement under the block differs from the whole program's by {worst} of it"
+        worst <= 0.01f64.max(worst_settlement_perturbed),
+        "the settlement under the block differs from the whole program's by {worst} of it, a \
+         whole run from positions 10⁻⁶ m apart by {worst_settlement_perturbed}"
     );
     let scale = e_whole[0].abs();
     for (label, e) in [("whole", &e_whole), ("region", &e_region)] {

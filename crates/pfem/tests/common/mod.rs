@@ -66,14 +66,24 @@ pub fn params(dt: f64, scaling: Scaling) -> SimulationParams {
     })
 }
 
-/// A plane through `origin` at angle `beta` (radians), the body above it.
+/// How far [`plane`] reaches either side of its origin, along it (m).
+pub const PLANE_HALF_LENGTH: f64 = 20.0;
+
+/// A plane through `origin` at angle `beta` (radians), the body above it, reaching
+/// [`PLANE_HALF_LENGTH`] either side.
 pub fn plane(origin: [f64; 2], beta: f64, law: ContactLaw) -> RigidBoundary {
     let (c, s) = (beta.cos(), beta.sin());
     RigidBoundary::new(
         "plane",
         vec![
-            [origin[0] - 20.0 * c, origin[1] - 20.0 * s],
-            [origin[0] + 20.0 * c, origin[1] + 20.0 * s],
+            [
+                origin[0] - PLANE_HALF_LENGTH * c,
+                origin[1] - PLANE_HALF_LENGTH * s,
+            ],
+            [
+                origin[0] + PLANE_HALF_LENGTH * c,
+                origin[1] + PLANE_HALF_LENGTH * s,
+            ],
         ],
         law,
     )
@@ -130,12 +140,15 @@ pub fn slide_distance(sim: &Simulation, start: [f64; 2], beta_deg: f64) -> f64 {
     -((c[0] - start[0]) * b.cos() + (c[1] - start[1]) * b.sin())
 }
 
-/// The deepest penetration of any particle below a plane through the origin at `beta_deg`.
+/// The deepest penetration of any particle below the plane of [`plane`] through the origin
+/// at `beta_deg`: only where the plane is, within [`PLANE_HALF_LENGTH`] of the origin along
+/// it. A particle thrown beyond the plane's end falls past it; it is not in it.
 pub fn penetration(sim: &Simulation, beta_deg: f64) -> f64 {
     let b = beta_deg.to_radians();
     sim.particles()
         .position
         .iter()
+        .filter(|p| (p[0] * b.cos() + p[1] * b.sin()).abs() <= PLANE_HALF_LENGTH)
         .map(|p| -(-p[0] * b.sin() + p[1] * b.cos()))
         .fold(0.0, f64::max)
 }
