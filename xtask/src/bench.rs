@@ -22,7 +22,9 @@
 //! `--evolution-…` options); `--skip-solver` (leaves out the two cone-solver backends on the
 //! section-5 cliff's first step from 800 to 31,000 particles, [`crate::solver`], and on every
 //! solve of the section-6 front's first dynamic steps at 5,706 and 15,448 particles, which the
-//! speed bars read, [`crate::solver_runs`]). The suite
+//! speed bars read, [`crate::solver_runs`]); `--skip-backends` (leaves out the one run of
+//! each kind on Clarabel next to the default backend, [`crate::backends`], and the granular
+//! column on Clarabel at its coarsest resolution). The suite
 //! fails, naming each, when a bar of the solvers or of section 6 misses, or one that a long
 //! (`#[ignore]`d) test measured and reports as missed (its `bar: … MISSED` lines: a known
 //! miss the test carries to the report instead of asserting). `--fuzz-time S`
@@ -44,6 +46,7 @@ use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_
 use talus_scenarios::run::{BenchmarkSummary, Existing, RunOptions, Summary, run};
 use talus_scenarios::scene::Scene;
 
+use crate::backends;
 use crate::cliff::{self, CliffOptions, CliffResults};
 use crate::column;
 use crate::evolution;
@@ -135,6 +138,9 @@ pub struct Options {
     /// Leaves out the two cone-solver backends side by side.
     #[arg(long)]
     skip_solver: bool,
+    /// Leaves out the one run of each kind on Clarabel (and the column on Clarabel).
+    #[arg(long)]
+    skip_backends: bool,
     /// Leaves out the section-6 cliff run to the end of its evolution.
     #[arg(long)]
     skip_evolution: bool,
@@ -357,6 +363,8 @@ struct Measured {
     evolution: Option<evolution::Results>,
     /// The granular-column study's bars.
     column: Option<Vec<Bar>>,
+    /// One run of each kind on both backends.
+    backends: Option<Vec<backends::BackendRun>>,
     /// The ignored tests' output and whether they all passed.
     ignored: Option<(String, bool)>,
 }
@@ -479,6 +487,28 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         },
     )?;
 
+    // 6c. One run of each kind on Clarabel too, and the column on Clarabel at its coarsest
+    // resolution (`column-clarabel.md`; its bars are not the suite's).
+    let backends = unless_skipped(
+        options.skip_backends,
+        "one run of each kind on Clarabel",
+        "--skip-backends",
+        || {
+            eprintln!("one run of each kind on both backends");
+            let runs = backends::run_all(root, &out)?;
+            let coarsest = if options.quick {
+                10
+            } else {
+                *options.column_resolutions.iter().min().unwrap_or(&20)
+            };
+            let mut clarabel = column::Options::at_resolutions(vec![coarsest])?;
+            clarabel.clarabel = true;
+            clarabel.name = "column-clarabel".into();
+            column::run_study(root, &clarabel)?;
+            Ok(runs)
+        },
+    )?;
+
     // 7. The long tests kept out of the default suite (`#[ignore]`), in release.
     let ignored = unless_skipped(
         options.skip_ignored,
@@ -495,6 +525,7 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         front,
         evolution,
         column,
+        backends,
         ignored,
     })
 }
@@ -506,6 +537,7 @@ fn write_sections(out: &Path, results: &[CaseResult], m: &Measured, repeat: usiz
         cliff: m.cliff.as_ref(),
         front: m.front.as_ref(),
         evolution: m.evolution.as_ref(),
+        backends: m.backends.as_deref(),
     };
     write_results(out, results, &parts)?;
     write_report(out, results, repeat)?;
@@ -538,6 +570,13 @@ fn write_sections(out: &Path, results: &[CaseResult], m: &Measured, repeat: usiz
         None => append(
             out,
             "\n## Granular column convergence\n\nNot run (`--skip-column`).\n",
+        )?,
+    }
+    match &m.backends {
+        Some(runs) => append(out, &backends::section(runs))?,
+        None => append(
+            out,
+            "\n## Clarabel on each kind of run\n\nNot run (`--skip-backends`).\n",
         )?,
     }
     match &m.ignored {
@@ -681,10 +720,11 @@ struct Parts<'a> {
     cliff: Option<&'a CliffResults>,
     front: Option<&'a FrontResults>,
     evolution: Option<&'a evolution::Results>,
+    backends: Option<&'a [backends::BackendRun]>,
 }
 
-/// `results.json`: the sliding-block cases, then the cliff's, the weathering front's and
-/// the evolution's.
+/// `results.json`: the sliding-block cases, then the cliff's, the weathering front's, the
+/// evolution's and the runs on both backends.
 #[derive(Serialize)]
 struct Results<'a> {
     sliding_block: &'a [CaseResult],

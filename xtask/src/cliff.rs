@@ -310,6 +310,12 @@ fn max_abs(
         .try_fold(0.0_f64, |m, e| e.map(|e| m.max(e)))
 }
 
+/// The coarse bisection of the suite's cliff cases from a uniform-weathering `base`: the
+/// bisection with Δc = 100 Pa and four failures.
+pub(crate) fn bisection_scene(base: &Scene) -> Result<Scene> {
+    case_scene(base, SearchMethod::Bisection, BISECTION_DC)
+}
+
 /// The scene of one case: the fixture with the search, Δc and four failures.
 fn case_scene(base: &Scene, search: SearchMethod, dc: f64) -> Result<Scene> {
     let mut scene = base.clone();

@@ -101,9 +101,9 @@ pub struct Options {
     /// (`[solver] yield_radius_floor` of a scene; its default 10⁻⁶).
     #[arg(long, default_value_t = 1e-6)]
     pub yield_floor: f64,
-    /// Solve on the structured backend instead of Clarabel.
+    /// Solve on Clarabel instead of the structured backend (the library's default).
     #[arg(long)]
-    pub structured: bool,
+    pub clarabel: bool,
     /// The report's file stem under target/bench-suite.
     #[arg(long, default_value = "column")]
     pub name: String,
@@ -558,7 +558,7 @@ fn settings_for(options: &Options, coarsest: u32, n: u32) -> CaseSettings {
         midpoint: options.midpoint,
         friction_iterations: options.friction_iterations,
         yield_floor: options.yield_floor,
-        structured: options.structured,
+        structured: !options.clarabel,
     }
 }
 
@@ -710,7 +710,8 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
          t = {} s. Toe: the farthest x where the mesh is at least one spacing thick; \
          farthest: the farthest meshed particle; height: the highest meshed particle within \
          one spacing of the wall; at 0.05 h0 and 0.1 h0: the farthest x where the deposit is \
-         that thick (sampled every {PROFILE_STEP} m). Yield radius floor {:e} ρ g h0.\n\n",
+         that thick (sampled every {PROFILE_STEP} m). Yield radius floor {:e} ρ g h0. Solved \
+         on {}.\n\n",
         options.base,
         options.non_associated,
         options.alpha,
@@ -722,7 +723,12 @@ fn markdown(options: &Options, cases: &[ColumnCase], conv: &[Convergence], b: &[
         },
         options.friction_iterations,
         options.until,
-        options.yield_floor
+        options.yield_floor,
+        if options.clarabel {
+            "Clarabel"
+        } else {
+            "the structured backend"
+        }
     );
     md.push_str(&cases_table(cases));
     md.push_str(&changes_table(conv));

@@ -84,7 +84,7 @@ pub struct EvolutionOptions {
     #[arg(long = "evolution-reuse")]
     pub reuse: bool,
     /// The cone-solver backend of every case (`clarabel` or `structured`; default the
-    /// scenes' own, Clarabel).
+    /// scenes' own, the structured backend).
     #[arg(long = "evolution-backend")]
     pub backend: Option<String>,
 }
@@ -424,11 +424,9 @@ fn case_of(spec: &Spec, s: &Summary, dir: &Path) -> Result<Case> {
         steps: s.steps,
         solver_iterations: s.solver_iterations,
         solver_fallbacks: s.solver_fallbacks,
-        backend: (spec.scene.solver.backend)
-            .map_or("clarabel".to_owned(), |b| {
-                serde_json::to_value(b).unwrap().to_string()
-            })
-            .trim_matches('"')
+        backend: serde_json::to_value(spec.scene.solver_settings()?.backend)?
+            .as_str()
+            .unwrap_or_default()
             .to_owned(),
         active_region: spec.scene.effects.active_region,
         curve,

@@ -39,6 +39,7 @@ use std::process::Command;
 use anyhow::{Context, Result, bail};
 use clap::Parser;
 
+mod backends;
 mod bars;
 mod bench;
 mod cliff;

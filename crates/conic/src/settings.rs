@@ -143,7 +143,11 @@ pub struct Settings {
     /// backend refines to the same tolerances when it is on, and otherwise only the solves
     /// whose residual exceeds 10⁻⁷ of their right-hand side.
     pub iterative_refinement: bool,
-    /// The interior-point implementation. Default [`Backend::Clarabel`].
+    /// The interior-point implementation. Default [`Backend::Structured`]: it passes the
+    /// whole test suite, as Clarabel does, and solved the step programs of a run 1.7-2.4
+    /// times as fast from cold starts and 3.4-4.5 times warm-started, at 5,700 and 15,000
+    /// particles, and the uniform cliff's bisection 1.76 times as fast end to end
+    /// (docs/solver.md). A program without its block structure goes to Clarabel.
     pub backend: Backend,
     /// The ordering of the structured backend's reduced system. Default
     /// [`SolveOrdering::Amd`]. Clarabel ignores it.
@@ -269,7 +273,7 @@ impl SettingsBuilder {
                 threads: 1,
                 equilibrate: true,
                 iterative_refinement: false,
-                backend: Backend::Clarabel,
+                backend: Backend::Structured,
                 ordering: SolveOrdering::Amd,
                 warm_start: true,
             },

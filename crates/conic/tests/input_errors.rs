@@ -323,7 +323,7 @@ fn default_settings_are_valid_and_as_documented() {
     assert_eq!(
         (s.backend, s.ordering),
         (
-            talus_conic::Backend::Clarabel,
+            talus_conic::Backend::Structured,
             talus_conic::SolveOrdering::Amd
         )
     );

@@ -697,7 +697,7 @@ pub struct SolverParams {
     /// The interior-point backend: `"clarabel"` (Clarabel on the whole KKT system) or
     /// `"structured"` (the same method on the system reduced to the equilibrium rows, with
     /// Clarabel solving again any step it does not end as solved or certified infeasible).
-    /// Default `"clarabel"`.
+    /// Default `"structured"` ([`Settings::backend`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub backend: Option<Backend>,
     /// The ordering of the structured backend's reduced system: `"amd"` or
