@@ -36,9 +36,16 @@ pub(super) struct RunOutput {
     eps: f64,
     bar: Option<indicatif::ProgressBar>,
     /// Where standard error is not a terminal (a batch job's log), the bar is not drawn: its
-    /// state is written as a line instead, at most every [`LOG_INTERVAL`]. The template of
-    /// its message, and when the last line was written.
-    log: Option<(String, Cell<Instant>)>,
+    /// state is written as a line instead, at most every [`LOG_INTERVAL`].
+    log: Option<ProgressLog>,
+}
+
+/// The progress lines of a log: the template of the bar's message, when the last line was
+/// written, and the bar's position when this process first updated it, for the rate.
+struct ProgressLog {
+    template: String,
+    last: Cell<Instant>,
+    start: Cell<Option<(Instant, u64)>>,
 }
 
 /// The least wall time between two progress lines in a log.
@@ -46,16 +53,36 @@ const LOG_INTERVAL: Duration = Duration::from_secs(60);
 
 /// One line of a log for the progress `bar` whose message fills `template`'s `{msg}`: its
 /// name, the steps (when it counts them), the message, the wall time and the estimate left.
-fn progress_line(bar: &indicatif::ProgressBar, template: &str) -> String {
+/// The estimate is the steps left at the mean rate since `start` (when, and at which
+/// position, this process first updated the bar: a resumed run starts at its checkpoint's
+/// step), the steps' count being the run's longest (a front run to the end of its evolution
+/// usually ends sooner); "not yet known" before a step has been taken.
+fn progress_line(
+    bar: &indicatif::ProgressBar,
+    template: &str,
+    start: Option<(Instant, u64)>,
+) -> String {
     let message = template.replace("{msg}", &bar.message());
     let elapsed = indicatif::HumanDuration(bar.elapsed());
     match bar.length() {
-        Some(n) => format!(
-            "{}: {}/{n} steps, {message} ({elapsed} elapsed, about {} left)",
-            bar.prefix(),
-            bar.position(),
-            indicatif::HumanDuration(bar.eta()),
-        ),
+        Some(n) => {
+            let pos = bar.position();
+            let left =
+                start
+                    .filter(|&(_, p0)| pos > p0)
+                    .map_or("not yet known".to_owned(), |(t0, p0)| {
+                        let rate = (pos - p0) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+                        let secs = n.saturating_sub(pos) as f64 / rate;
+                        format!(
+                            "about {}",
+                            indicatif::HumanDuration(Duration::from_secs_f64(secs.min(1e9)))
+                        )
+                    });
+            format!(
+                "{}: {pos}/{n} steps, {message} ({elapsed} elapsed, {left} left at most)",
+                bar.prefix(),
+            )
+        }
         None => format!("{}: {message} ({elapsed} elapsed)", bar.prefix()),
     }
 }
@@ -269,8 +296,11 @@ impl RunOutput {
 
     /// Progress lines in place of the bar, where standard error is not a terminal.
     fn log_progress(&mut self, options: &RunOptions, message: &str) {
-        self.log = (options.progress && !std::io::stderr().is_terminal())
-            .then(|| (message.to_string(), Cell::new(Instant::now())));
+        self.log = (options.progress && !std::io::stderr().is_terminal()).then(|| ProgressLog {
+            template: message.to_string(),
+            last: Cell::new(Instant::now()),
+            start: Cell::new(None),
+        });
     }
 
     /// The progress bar, if progress is asked for, to be updated. Where standard error is not
@@ -278,11 +308,14 @@ impl RunOutput {
     /// has passed since the last.
     pub fn progress(&self) -> Option<&indicatif::ProgressBar> {
         let bar = self.bar.as_ref()?;
-        if let Some((template, last)) = &self.log
-            && last.get().elapsed() >= LOG_INTERVAL
-        {
-            last.set(Instant::now());
-            eprintln!("{}", progress_line(bar, template));
+        if let Some(log) = &self.log {
+            if log.start.get().is_none() {
+                log.start.set(Some((Instant::now(), bar.position())));
+            }
+            if log.last.get().elapsed() >= LOG_INTERVAL {
+                log.last.set(Instant::now());
+                eprintln!("{}", progress_line(bar, &log.template, log.start.get()));
+            }
         }
         Some(bar)
     }
@@ -313,19 +346,30 @@ mod tests {
         bar.set_position(300);
         bar.set_prefix("cliff");
         bar.set_message("3.000 s");
-        let line = progress_line(&bar, "t = {msg}");
+        let line = progress_line(&bar, "t = {msg}", None);
         assert!(
             line.starts_with("cliff: 300/1200 steps, t = 3.000 s ("),
             "{line}"
         );
         assert!(
-            line.contains("elapsed, about ") && line.ends_with(" left)"),
+            line.ends_with("elapsed, not yet known left at most)"),
             "{line}"
         );
+        // 100 steps in (about) 10 s since the start at step 200: 900 left, about 90 s.
+        let t0 = Instant::now() - Duration::from_secs(10);
+        let line = progress_line(&bar, "t = {msg}", Some((t0, 200)));
+        assert!(
+            line.contains("elapsed, about 1 minute left at most)")
+                || line.contains("elapsed, about 2 minutes left at most)"),
+            "{line}"
+        );
+        // A resumed run that has not stepped since: no rate yet.
+        let line = progress_line(&bar, "t = {msg}", Some((t0, 300)));
+        assert!(line.ends_with("not yet known left at most)"), "{line}");
         let spinner = indicatif::ProgressBar::hidden();
         spinner.set_prefix("walls");
         spinner.set_message("case 2 of 6");
-        let line = progress_line(&spinner, "{msg}");
+        let line = progress_line(&spinner, "{msg}", None);
         assert!(line.starts_with("walls: case 2 of 6 ("), "{line}");
         assert!(line.ends_with(" elapsed)"), "{line}");
     }
