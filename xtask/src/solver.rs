@@ -169,7 +169,8 @@ enum OrderingArg {
     NestedDissection,
 }
 
-/// Runs the solver comparison.
+/// Runs the solver comparison; with `--runs`, fails after writing the report when a speed
+/// or accuracy bar of the runs misses (as the bench suite does, [`crate::bars::verdict`]).
 pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
     let mut rows = Vec::new();
     for (name, particles, problem, mut settings) in sources(root, options)? {
@@ -187,6 +188,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
     let mut md = report(&rows);
     let out = root.join("target/bench-suite");
     std::fs::create_dir_all(&out)?;
+    let mut checked = Vec::new();
     if options.runs {
         let runs = crate::solver_runs::front_series(root, &out, options.repeats as usize)?;
         md.push_str(&crate::solver_runs::report_section(&runs));
@@ -196,6 +198,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
         for bar in bars {
             let mark = if bar.pass { "pass" } else { "MISS" };
             println!("{mark}: {} ({})", bar.name, bar.measured);
+            checked.push(bar);
         }
         std::fs::write(
             out.join("solver-runs.json"),
@@ -209,7 +212,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
     )?;
     write_figure(out.join("solver.svg"), &plot(&rows), options.png)?;
     println!("wrote {}", out.join("solver.md").display());
-    Ok(())
+    crate::bars::verdict(&checked)
 }
 
 /// The default mesh series (the section-5 cliff's first program at each of
