@@ -89,8 +89,10 @@ fn scene_of(root: &Path, fixture: &str) -> Result<Scene> {
 }
 
 /// Runs each kind on the default backend and on Clarabel, once each, into
-/// `out/backends/<fixture>-<backend>/`.
-pub fn run_all(root: &Path, out: &Path) -> Result<Vec<BackendRun>> {
+/// `out/backends/<fixture>-<backend>/`, then the granular column on Clarabel at h0/`column`
+/// (`column-clarabel.md`; its bars are not the suite's).
+pub fn run_all(root: &Path, out: &Path, column: u32) -> Result<Vec<BackendRun>> {
+    eprintln!("one run of each kind on both backends");
     let mut runs = Vec::new();
     for (kind, fixture) in KINDS {
         for backend in [Backend::Structured, Backend::Clarabel] {
@@ -126,6 +128,10 @@ pub fn run_all(root: &Path, out: &Path) -> Result<Vec<BackendRun>> {
             runs.push(r);
         }
     }
+    let mut clarabel = crate::column::Options::at_resolutions(vec![column])?;
+    clarabel.clarabel = true;
+    clarabel.name = "column-clarabel".into();
+    crate::column::run_study(root, &clarabel)?;
     Ok(runs)
 }
 

@@ -399,24 +399,30 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
     crate::bars::verdict(&bars)
 }
 
+/// The two cone-solver backends: on the isolated first programs and on the solves of a run,
+/// with the bars of both.
+fn solvers(root: &Path, out: &Path, repeat: usize) -> Result<SolverResults> {
+    eprintln!("cone solvers side by side");
+    let programs = solver::default_series(root, repeat)?;
+    eprintln!("cone solvers in a run");
+    let runs = solver_runs::front_series(root, out, repeat)?;
+    let mut bars = solver_runs::bars(&runs);
+    bars.extend(solver_runs::accuracy_bars(&runs));
+    bars.extend(solver::bars(&programs));
+    Ok(SolverResults {
+        programs,
+        runs,
+        bars,
+    })
+}
+
 /// Runs the parts after the sliding block, each unless its option skips it.
 fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> Result<Measured> {
     let out = out.to_path_buf();
     // The two cone-solver backends on the section-5 cliff's first step, 800 to 31,000
     // particles.
     let solver = unless_skipped(options.skip_solver, "cone solvers", "--skip-solver", || {
-        eprintln!("cone solvers side by side");
-        let programs = solver::default_series(root, repeat)?;
-        eprintln!("cone solvers in a run");
-        let runs = solver_runs::front_series(root, &out, repeat)?;
-        let mut bars = solver_runs::bars(&runs);
-        bars.extend(solver_runs::accuracy_bars(&runs));
-        bars.extend(solver::bars(&programs));
-        Ok(SolverResults {
-            programs,
-            runs,
-            bars,
-        })
+        solvers(root, &out, repeat)
     })?;
 
     // 4. The uniformly weathering cliff (paper section 5): mesh × search, four failures.
@@ -494,18 +500,12 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         "one run of each kind on Clarabel",
         "--skip-backends",
         || {
-            eprintln!("one run of each kind on both backends");
-            let runs = backends::run_all(root, &out)?;
             let coarsest = if options.quick {
                 10
             } else {
                 *options.column_resolutions.iter().min().unwrap_or(&20)
             };
-            let mut clarabel = column::Options::at_resolutions(vec![coarsest])?;
-            clarabel.clarabel = true;
-            clarabel.name = "column-clarabel".into();
-            column::run_study(root, &clarabel)?;
-            Ok(runs)
+            backends::run_all(root, &out, coarsest)
         },
     )?;
 
