@@ -6,14 +6,18 @@
 //! resolution (by `column-bench --clarabel`, see [`crate::column`]). The suite's other parts
 //! run on the default backend; these keep Clarabel measured on every kind of run, so that a
 //! change in either backend shows in the report. Each run once: the times are one run's, the
-//! results are what the two backends should share.
+//! results are what the two backends should share, and a bar per kind holds them to it
+//! ([`bars`]): the slide within 10⁻⁶ m, the failure cohesions within the bisection's Δc of
+//! 100 Pa, the front's final WF/H and CR/H within 10⁻³.
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
-use talus_scenarios::run::{BenchmarkSummary, Existing, RunOptions, Summary, run};
+use talus_scenarios::run::{BenchmarkSummary, Existing, RunError, RunOptions, Summary, run};
 use talus_scenarios::scene::{Backend, Scene};
+
+use crate::bench::Bar;
 
 /// (kind, fixture) of the runs.
 const KINDS: [(&str, &str); 4] = [
@@ -52,29 +56,43 @@ pub struct BackendRun {
     pub fallbacks: u64,
     /// The kind's result, in words: the slide, the failure cohesions, the front's end.
     pub result: String,
+    /// The same as numbers: the slide (m), the failure cohesions (Pa), or the front's final
+    /// WF/H and CR/H; empty for a run that stopped before it had one.
+    pub values: Vec<f64>,
 }
 
-/// The kind's result of a run, in words.
-fn result_of(s: &Summary) -> String {
+/// How far the two backends' [`BackendRun::values`] may lie apart, by kind.
+fn tolerance(kind: &str) -> f64 {
+    match kind {
+        "sliding block" => 1e-6,
+        "uniform cliff, bisection" => 100.0,
+        _ => 1e-3,
+    }
+}
+
+/// The kind's result of a run, in words and as numbers ([`BackendRun::values`]).
+fn result_of(s: &Summary) -> (String, Vec<f64>) {
     if let Some(BenchmarkSummary::SlidingBlock { slide, .. }) = &s.benchmark {
-        return format!("slide {slide:.6} m");
+        return (format!("slide {slide:.6} m"), vec![*slide]);
     }
     if let Some(f) = &s.failures {
         let c: Vec<String> = f
             .iter()
             .map(|f| format!("{:.1}", f.cohesion / 1e3))
             .collect();
-        return format!("failures at c = {} kPa", c.join(", "));
-    }
-    if let Some(f) = &s.front {
-        return format!(
-            "WF/H = {:.4}, CR/H = {}",
-            f.final_wf_over_h,
-            f.final_crest_retreat_ratio
-                .map_or("-".into(), |r| format!("{r:.4}"))
+        return (
+            format!("failures at c = {} kPa", c.join(", ")),
+            f.iter().map(|f| f.cohesion).collect(),
         );
     }
-    String::new()
+    if let Some(f) = &s.front {
+        let cr = f.final_crest_retreat_ratio.unwrap_or(f64::NAN);
+        return (
+            format!("WF/H = {:.4}, CR/H = {cr:.4}", f.final_wf_over_h),
+            vec![f.final_wf_over_h, cr],
+        );
+    }
+    (String::new(), Vec::new())
 }
 
 /// The scene of a kind: the fixture, the cliff as the bench's coarse bisection.
@@ -108,7 +126,16 @@ pub fn run_all(root: &Path, out: &Path, column: u32) -> Result<Vec<BackendRun>> 
             options.progress = false;
             options.frames = false;
             options.plots = false;
-            let s = run(&scene, &options).with_context(|| format!("{fixture} on {name}"))?;
+            // A run that stops is a row of the table (and misses its bar), not the end of
+            // the suite.
+            let s = match run(&scene, &options) {
+                Ok(s) => s,
+                Err(RunError::Stopped {
+                    summary: Some(s), ..
+                }) => *s,
+                Err(e) => return Err(e).with_context(|| format!("{fixture} on {name}")),
+            };
+            let (result, values) = result_of(&s);
             let r = BackendRun {
                 kind: kind.into(),
                 fixture: fixture.into(),
@@ -119,7 +146,8 @@ pub fn run_all(root: &Path, out: &Path, column: u32) -> Result<Vec<BackendRun>> 
                 solves: s.solves,
                 iterations: s.solver_iterations,
                 fallbacks: s.solver_fallbacks,
-                result: result_of(&s),
+                result,
+                values,
             };
             eprintln!(
                 "  {kind} on {name}: {:.1} s, {} solves, {} iterations; {}",
@@ -133,6 +161,42 @@ pub fn run_all(root: &Path, out: &Path, column: u32) -> Result<Vec<BackendRun>> 
     clarabel.name = "column-clarabel".into();
     crate::column::run_study(root, &clarabel)?;
     Ok(runs)
+}
+
+/// The bars: per kind, both runs completed with results that agree within [`tolerance`].
+pub fn bars(runs: &[BackendRun]) -> Vec<Bar> {
+    KINDS
+        .iter()
+        .map(|&(kind, _)| {
+            let of: Vec<&BackendRun> = runs.iter().filter(|r| r.kind == kind).collect();
+            let tol = tolerance(kind);
+            let name = format!("{kind}: the same result on both backends (within {tol:e})");
+            match of.as_slice() {
+                [a, b] => {
+                    let completed = a.status == "completed" && b.status == "completed";
+                    let same_len = a.values.len() == b.values.len() && !a.values.is_empty();
+                    let diff = a
+                        .values
+                        .iter()
+                        .zip(&b.values)
+                        .map(|(x, y)| (x - y).abs())
+                        .fold(0.0f64, |m, d| {
+                            if m.is_nan() || d.is_nan() {
+                                f64::NAN
+                            } else {
+                                m.max(d)
+                            }
+                        });
+                    let measured = format!(
+                        "{} against {}, largest difference {diff:.3e}",
+                        a.result, b.result
+                    );
+                    Bar::new(name, measured, completed && same_len && diff <= tol)
+                }
+                _ => Bar::new(name, "not run on both backends", false),
+            }
+        })
+        .collect()
 }
 
 /// The report's section.
@@ -168,6 +232,50 @@ mod tests {
     use super::*;
     use talus_scenarios::scene::SearchMethod;
 
+    fn row(kind: &str, backend: &str, status: &str, values: Vec<f64>) -> BackendRun {
+        BackendRun {
+            kind: kind.into(),
+            fixture: String::new(),
+            backend: backend.into(),
+            status: status.into(),
+            wall_time: 1.0,
+            solve_time: 1.0,
+            solves: 1,
+            iterations: 1,
+            fallbacks: 0,
+            result: String::new(),
+            values,
+        }
+    }
+
+    #[test]
+    fn a_bar_holds_the_two_backends_to_one_result_per_kind() {
+        let kind = KINDS[1].0;
+        let both = |a: Vec<f64>, b: Vec<f64>, status: &str| {
+            let runs = [
+                row(kind, "structured", "completed", a),
+                row(kind, "clarabel", status, b),
+            ];
+            bars(&runs)
+                .into_iter()
+                .find(|b| b.name.starts_with(kind))
+                .unwrap()
+                .pass
+        };
+        // The cohesions within the bisection's Δc = 100 Pa.
+        assert!(both(vec![1e5, 4e4], vec![1e5 + 99.0, 4e4], "completed"));
+        assert!(!both(vec![1e5, 4e4], vec![1e5 + 101.0, 4e4], "completed"));
+        // Another count of failures, a stopped run, no result, a NaN: missed.
+        assert!(!both(vec![1e5, 4e4], vec![1e5], "completed"));
+        assert!(!both(vec![1e5], vec![1e5], "stopped"));
+        assert!(!both(vec![], vec![], "completed"));
+        assert!(!both(vec![f64::NAN], vec![1.0], "completed"));
+        assert!(!both(vec![f64::NAN, 1.0], vec![1.0, 1.0], "completed"));
+        // A kind run on one backend only is missed too.
+        let one = [row(kind, "structured", "completed", vec![1.0])];
+        assert!(bars(&one).iter().all(|b| !b.pass));
+    }
+
     #[test]
     fn every_kind_has_a_fixture_that_loads_and_the_cliff_bisects() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -176,6 +284,10 @@ mod tests {
             scene.validate().unwrap_or_else(|e| panic!("{kind}: {e}"));
         }
         let cliff = scene_of(&root, "uniform-weathering-coarse").unwrap();
+        assert!(
+            cliff.solver.backend.is_none(),
+            "the fixture's own backend is the default"
+        );
         assert!(matches!(
             cliff.weathering,
             Some(talus_scenarios::scene::WeatheringSpec::Uniform {

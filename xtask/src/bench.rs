@@ -384,6 +384,7 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
         .chain(m.evolution.iter().flat_map(|e| e.bars.iter()))
         .chain(m.column.iter().flatten())
         .cloned()
+        .chain(m.backends.iter().flat_map(|runs| backends::bars(runs)))
         .collect();
     let bars = reliability_and_bars(
         root,
@@ -894,33 +895,50 @@ fn zip(x: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
     x.iter().zip(y).map(|(&a, &b)| [a, b]).collect()
 }
 
-/// Runs the workspace's ignored tests in release and gives their output.
-/// Runs the `#[ignore]`d tests in release: their output and whether they all passed (a
-/// failure is reported, after the rest of the suite has been written).
+/// Runs the `#[ignore]`d tests in release, then the hard cases of
+/// `crates/pfem/tests/large_deformation.rs` for the `bar:` lines they print: their output
+/// and whether they all passed (a failure is reported, after the rest of the suite has been
+/// written).
 fn run_ignored_tests(root: &Path) -> Result<(String, bool)> {
-    let output = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
-        .args([
-            "test",
-            "--release",
-            "--workspace",
-            "--exclude",
-            "xtask",
-            "--",
-            "--ignored",
-            "--nocapture",
-        ])
-        .current_dir(root)
-        .output()
-        .context("running the ignored tests")?;
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    if !output.status.success() {
-        eprintln!("{text}");
-    }
-    Ok((text, output.status.success()))
+    let cargo = |args: &[&str]| -> Result<(String, bool)> {
+        let output = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
+            .args(args)
+            .current_dir(root)
+            .output()
+            .context("running the ignored tests")?;
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr)
+        );
+        if !output.status.success() {
+            eprintln!("{text}");
+        }
+        Ok((text, output.status.success()))
+    };
+    let (ignored, ok) = cargo(&[
+        "test",
+        "--release",
+        "--workspace",
+        "--exclude",
+        "xtask",
+        "--",
+        "--ignored",
+        "--nocapture",
+    ])?;
+    // The hard cases' own `bar:` lines (the remeshing's energy, the heaps' symmetry), which
+    // the default suite's tests print.
+    let (hard, hard_ok) = cargo(&[
+        "test",
+        "--release",
+        "-p",
+        "talus-pfem",
+        "--test",
+        "large_deformation",
+        "--",
+        "--nocapture",
+    ])?;
+    Ok((ignored + &hard, ok && hard_ok))
 }
 
 /// Appends `text` to the report.

@@ -200,6 +200,7 @@ pub fn solver_bench(root: &Path, options: &Options) -> Result<()> {
             println!("{mark}: {} ({})", bar.name, bar.measured);
             checked.push(bar);
         }
+        md.push_str(&crate::bars::report_section(&checked));
         std::fs::write(
             out.join("solver-runs.json"),
             serde_json::to_string_pretty(&runs)?,

@@ -1,6 +1,8 @@
 //! # talus-conic
 //!
-//! A second-order cone program (SOCP) builder over the Clarabel interior-point solver.
+//! A second-order cone program (SOCP) builder and two interior-point solvers for it: a
+//! structured method on the Newton system reduced to the equality rows (the default,
+//! `structured`) and the Clarabel solver ([`Backend`]).
 //!
 //! ## Where it sits
 //!
@@ -67,10 +69,19 @@
 //! setting) is a [`ConicError`] naming what is wrong. An infeasible or unbounded program is
 //! not an error but a [`SolveStatus`].
 //!
+//! ## Backends
+//!
+//! [`Settings::backend`] chooses the implementation: [`Backend::Structured`] (the default)
+//! runs Clarabel's algorithm on the Newton system reduced block by block to the equality rows
+//! (`structured/`, docs/solver.md), for programs with small blocks of variables that only the
+//! equality rows couple, as finite-element step programs have; a program without that
+//! structure, and a structured solve that does not end as solved or certified, is solved
+//! again by [`Backend::Clarabel`], Clarabel on the whole KKT system ([`Solution::fallback`]).
+//!
 //! ## Features
 //!
-//! `faer-sparse` (default): offers [`KktSolver::Faer`], faer's sparse LDLᵀ, and makes it the
-//! default. Without it only Clarabel's QDLDL is available.
+//! `faer-sparse` (default): offers [`KktSolver::Faer`], faer's sparse LDLᵀ, and makes it
+//! Clarabel's default. Without it only Clarabel's QDLDL is available.
 
 mod builder;
 pub mod capture;

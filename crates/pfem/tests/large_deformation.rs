@@ -9,8 +9,10 @@
 //! stress is finite, no particle lies below the base by more than 1% of the spacing, and the
 //! particle count and total mass are exactly those of the start. And every case checks that
 //! no step raises the mechanical energy, kinetic, gravitational and elastic, by more than
-//! 10⁻⁴ of its start: each step's program dissipates, so energy that appears is a numerical
-//! artefact.
+//! 10⁻⁴ of its start, from the state it solved from on the cells it solved on: each step's
+//! program dissipates, so energy that appears is a numerical artefact. What the remeshing
+//! before a step adds is a bar of the bench report (`remesh_bar`), as are the bars a
+//! single trajectory cannot hold (`report_bar`).
 
 mod common;
 
@@ -234,19 +236,33 @@ fn run_measured(sim: &mut Simulation, steps: usize, label: &str, plastic: bool) 
 /// The energy bar of every hard case: no step raises the energy ([`energy`]) by more than
 /// 10⁻⁴ of its value at the start (gravity measured from the base), the size of what
 /// updating the cells to the new positions may add to it. The step is taken from the state
-/// it solved from on the cells it solved on: what the remeshing before it changes
-/// ([`Run::largest_remesh_rise`]) is printed here and held in the bench report
-/// (`remesh_energy_bars_for_the_bench_report`), because it is the remeshing's and not the
-/// step's, and because it is an event of the trajectory: in the heap on a rough base one
-/// remeshing gave a particle whose cell had been squeezed to a third of its nominal area
-/// (0.052 m², at 350 kPa) a cell of 0.14 m², adding 600 J/m (9·10⁻⁴ of the start), on some
-/// solver settings and not on others (docs/benchmarks.md, "The hard cases under
-/// perturbations").
+/// it solved from on the cells it solved on. What the remeshing before it changes is held
+/// to the same 10⁻⁴ as a bar of the bench report ([`remesh_bar`]), because it is the
+/// remeshing's and not the step's, and because it is an event of the trajectory: in the heap
+/// on a rough base one remeshing gave a particle whose cell had been squeezed to a third of
+/// its nominal area (0.052 m², at 350 kPa) a cell of 0.14 m², adding 600 J/m (9·10⁻⁴ of the
+/// start), on some solver settings and not on others (docs/benchmarks.md, "The hard cases
+/// under perturbations").
 fn check_energy_rise(label: &str, r: &Run) {
-    let (rise, at) = r.largest_remesh_rise();
-    eprintln!("{label}: largest energy rise by a remeshing {rise:.3e} J/m at t = {at:.2} s");
+    remesh_bar(label, r);
     let (rise, at) = r.largest_energy_rise();
     energy_bar(label, rise, at, r.energy[0]);
+}
+
+/// The bench report's bar on what the remeshing adds to the energy ([`Run::largest_remesh_rise`])
+/// in a hard case: at most 10⁻⁴ of the start in any one remeshing ([`report_bar`]).
+fn remesh_bar(label: &str, r: &Run) {
+    let (rise, at) = r.largest_remesh_rise();
+    report_bar(
+        &format!("no remeshing raises the energy by over 1e-4 of its start, {label}"),
+        rise <= 1e-4 * r.energy[0],
+        &format!(
+            "largest rise {rise:.3e} J/m at t = {at:.2} s, {:.1e} of the start",
+            rise / r.energy[0]
+        ),
+        "a remeshing that gives a particle squeezed onto a small cell at a high stress a \
+         cell of its nominal size raises its elastic energy with the cell",
+    );
 }
 
 fn energy_bar(label: &str, rise: f64, at: f64, e0: f64) {
@@ -553,10 +569,10 @@ fn a_cohesionless_heap_on_a_rough_base() {
 ///   of 6.8 m).
 ///
 /// A fifth bar, symmetric as the column and the base are (the two flanks within 2° of each
-/// other), is held in the bench report ([`heap_rest_bars_for_the_bench_report`]): a surface
-/// one particle rough moves the fit of a 5 m flank by about a degree, and perturbations at
-/// the solver's tolerance put the two flanks 0.7-3.8° apart (docs/benchmarks.md, "The hard
-/// cases under perturbations").
+/// other), is printed for the bench report ([`report_bar`]): a surface one particle rough
+/// moves the fit of a 5 m flank by about a degree, and perturbations at the solver's
+/// tolerance put the two flanks 0.7-3.8° apart (docs/benchmarks.md, "The hard cases under
+/// perturbations").
 fn check_heap_at_rest(label: &str, r: &Run, left: f64, right: f64, hf: f64, half: f64) {
     let phi = 30.0;
     let end = DT * r.max_speed.len() as f64;
@@ -566,6 +582,13 @@ fn check_heap_at_rest(label: &str, r: &Run, left: f64, right: f64, hf: f64, half
     eprintln!(
         "{label}: at rest from {rest:?} s, kinetic energy at {end:.1} s {ke:.3e} J/m; plastic \
          work {work:.4e} J/m of {lost:.4e} J/m lost"
+    );
+    report_bar(
+        &format!("heap symmetric at rest (flanks within 2°), {label}"),
+        (left - right).abs() <= 2.0,
+        &format!("flanks {left:.1}° and {right:.1}° at {end:.0} s"),
+        "the fit of a 5 m flank follows single surface particles, and perturbations at the \
+         solver's tolerance put the flanks 0.7-3.8° apart",
     );
     assert!(
         rest.is_some_and(|t| t <= end - 0.5 + 1e-9),
@@ -640,14 +663,13 @@ fn a_cohesionless_heap_with_lagged_pressure_cones_comes_to_rest() {
 ///   ([`a_cohesionless_heap_collapses_to_below_its_angle_of_repose`]); the lagged-pressure
 ///   heaps stop at about 3 s, so that perturbations at the solver's tolerance move them to
 ///   either side of the bar (2.9-4.4 s, see `docs/benchmarks.md`);
-/// - the lagged-pressure heaps symmetric at rest, their flanks within 2° of each other at
-///   6 s ([`check_heap_at_rest`]);
-/// - no remeshing raising the energy by more than 10⁻⁴ of its start (the energy bar of
-///   [`check_energy_rise`], which holds the steps themselves to it): a remeshing that gives
-///   a particle squeezed onto a small cell at a high stress a cell of its nominal size
-///   raises the elastic energy ½σᵀCσ A with A.
+///
+/// Two more bars of this kind are printed by the hard-case tests themselves, which the bench
+/// suite also runs for their `bar:` lines: the heaps symmetric at rest
+/// ([`check_heap_at_rest`]) and no remeshing raising the energy by more than 10⁻⁴ of its
+/// start, in every case ([`check_energy_rise`]).
 #[test]
-#[ignore = "a bench bar, reported by cargo xtask bench-suite (about 30 s)"]
+#[ignore = "a bench bar, reported by cargo xtask bench-suite (about 20 s)"]
 fn heap_rest_bars_for_the_bench_report() {
     let cases = [
         (
@@ -668,17 +690,11 @@ fn heap_rest_bars_for_the_bench_report() {
     ];
     for (law, method, what) in cases {
         let label = format!("heap, {what}");
-        let davis = method == NonAssociated::Davis;
-        // The lagged-pressure heaps as their test runs them, to 6 s.
-        let heap = collapse_heap_with(law, &label, method, if davis { 300 } else { 600 });
+        let heap = collapse_heap_with(law, &label, method, 300);
         let r = &heap.run;
-        let v = r.max_speed[299];
-        let moving = if davis {
-            format!(", {} of 139 faster than 0.05 m/s", heap.moving)
-        } else {
-            String::new()
-        };
-        let cause = if davis {
+        let v = *r.max_speed.last().unwrap();
+        let moving = heap.moving;
+        let cause = if method == NonAssociated::Davis {
             format!(
                 "the associated cone of c = 0 dissipates nothing, plastic work {:.1e} J/m of \
                  {:.3e} J/m lost",
@@ -691,29 +707,8 @@ fn heap_rest_bars_for_the_bench_report() {
         report_bar(
             &format!("heap at rest by t = 3 s, {what}"),
             v < REST_SPEED,
-            &format!("fastest particle {v:.3} m/s at 3 s{moving}"),
+            &format!("fastest particle {v:.3} m/s at 3 s, {moving} of 139 faster than 0.05 m/s"),
             &cause,
-        );
-        if !davis {
-            let (left, right) = (heap.left, heap.right);
-            report_bar(
-                &format!("heap symmetric at rest (flanks within 2°), {what}"),
-                (left - right).abs() <= 2.0,
-                &format!("flanks {left:.1}° and {right:.1}° at 6 s"),
-                "the fit of a 5 m flank follows single surface particles, and perturbations \
-                 at the solver's tolerance put the flanks 0.7-3.8° apart",
-            );
-        }
-        let (rise, at) = r.largest_remesh_rise();
-        report_bar(
-            &format!("no remeshing raises the energy by over 1e-4 of its start, heap, {what}"),
-            rise <= 1e-4 * r.energy[0],
-            &format!(
-                "largest rise {rise:.3e} J/m at t = {at:.2} s, {:.1e} of the start",
-                rise / r.energy[0]
-            ),
-            "a remeshing gives a particle squeezed onto a small cell at a high stress a cell \
-             of its nominal size, and its elastic energy grows with the cell",
         );
     }
 }
@@ -939,7 +934,12 @@ fn weak_columns(law: ContactLaw) -> Vec<(String, f64, f64, f64)> {
     let start = Instant::now();
     let (h, height, c) = (0.25, 4.0, 1e3);
     for width in [0.5, 0.25] {
-        let label = format!("weak column {width} m wide");
+        let base = if matches!(law, ContactLaw::Rough) {
+            "rough"
+        } else {
+            "frictional"
+        };
+        let label = format!("weak column {width} m wide, {base} base");
         let particles = rectangles(&[([0.0, 0.0], width, height)], h, c);
         let mut sim = scene(
             particles,
@@ -949,6 +949,7 @@ fn weak_columns(law: ContactLaw) -> Vec<(String, f64, f64, f64)> {
             c,
         );
         let r = run(&mut sim, 300, &label);
+        remesh_bar(&label, &r);
         summary(&label, &sim, &r, start);
         let p = sim.particles();
         let top = p

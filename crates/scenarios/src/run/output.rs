@@ -41,10 +41,12 @@ pub(super) struct RunOutput {
 }
 
 /// The progress lines of a log: the template of the bar's message, when the last line was
-/// written, and the bar's position when this process first updated it, for the rate.
+/// written, and when and at which position the bar was updated for the second time, for
+/// the rate (the caller sets a resumed run's position after the first update).
 struct ProgressLog {
     template: String,
     last: Cell<Instant>,
+    updates: Cell<u64>,
     start: Cell<Option<(Instant, u64)>>,
 }
 
@@ -54,9 +56,10 @@ const LOG_INTERVAL: Duration = Duration::from_secs(60);
 /// One line of a log for the progress `bar` whose message fills `template`'s `{msg}`: its
 /// name, the steps (when it counts them), the message, the wall time and the estimate left.
 /// The estimate is the steps left at the mean rate since `start` (when, and at which
-/// position, this process first updated the bar: a resumed run starts at its checkpoint's
-/// step), the steps' count being the run's longest (a front run to the end of its evolution
-/// usually ends sooner); "not yet known" before a step has been taken.
+/// position, this process began to step: a resumed run starts at its checkpoint's step),
+/// towards the steps' count, the run's longest (a front run to the end of its evolution
+/// usually ends sooner, so the estimate is of the longest it may take at that rate); "not
+/// yet known" before a step has been taken.
 fn progress_line(
     bar: &indicatif::ProgressBar,
     template: &str,
@@ -79,11 +82,26 @@ fn progress_line(
                         )
                     });
             format!(
-                "{}: {pos}/{n} steps, {message} ({elapsed} elapsed, {left} left at most)",
+                "{}: {pos}/{n} steps, {message} ({elapsed} elapsed, {left} left at the longest)",
                 bar.prefix(),
             )
         }
         None => format!("{}: {message} ({elapsed} elapsed)", bar.prefix()),
+    }
+}
+
+impl ProgressLog {
+    /// Notes an update of `bar` (the second one starts the rate) and gives the line to write,
+    /// once [`LOG_INTERVAL`] has passed since the last.
+    fn update(&self, bar: &indicatif::ProgressBar) -> Option<String> {
+        self.updates.set(self.updates.get() + 1);
+        if self.updates.get() == 2 {
+            self.start.set(Some((Instant::now(), bar.position())));
+        }
+        (self.last.get().elapsed() >= LOG_INTERVAL).then(|| {
+            self.last.set(Instant::now());
+            progress_line(bar, &self.template, self.start.get())
+        })
     }
 }
 
@@ -299,6 +317,7 @@ impl RunOutput {
         self.log = (options.progress && !std::io::stderr().is_terminal()).then(|| ProgressLog {
             template: message.to_string(),
             last: Cell::new(Instant::now()),
+            updates: Cell::new(0),
             start: Cell::new(None),
         });
     }
@@ -308,14 +327,8 @@ impl RunOutput {
     /// has passed since the last.
     pub fn progress(&self) -> Option<&indicatif::ProgressBar> {
         let bar = self.bar.as_ref()?;
-        if let Some(log) = &self.log {
-            if log.start.get().is_none() {
-                log.start.set(Some((Instant::now(), bar.position())));
-            }
-            if log.last.get().elapsed() >= LOG_INTERVAL {
-                log.last.set(Instant::now());
-                eprintln!("{}", progress_line(bar, &log.template, log.start.get()));
-            }
+        if let Some(line) = self.log.as_ref().and_then(|log| log.update(bar)) {
+            eprintln!("{line}");
         }
         Some(bar)
     }
@@ -352,20 +365,36 @@ mod tests {
             "{line}"
         );
         assert!(
-            line.ends_with("elapsed, not yet known left at most)"),
+            line.ends_with("elapsed, not yet known left at the longest)"),
             "{line}"
         );
         // 100 steps in (about) 10 s since the start at step 200: 900 left, about 90 s.
         let t0 = Instant::now() - Duration::from_secs(10);
         let line = progress_line(&bar, "t = {msg}", Some((t0, 200)));
         assert!(
-            line.contains("elapsed, about 1 minute left at most)")
-                || line.contains("elapsed, about 2 minutes left at most)"),
+            line.contains("elapsed, about 1 minute left at the longest)")
+                || line.contains("elapsed, about 2 minutes left at the longest)"),
             "{line}"
         );
         // A resumed run that has not stepped since: no rate yet.
         let line = progress_line(&bar, "t = {msg}", Some((t0, 300)));
-        assert!(line.ends_with("not yet known left at most)"), "{line}");
+        assert!(
+            line.ends_with("not yet known left at the longest)"),
+            "{line}"
+        );
+        // A resumed run: the bar is set to the checkpoint's step after its first update, and
+        // the rate counts only the steps taken since.
+        let log = ProgressLog {
+            template: "{msg}".into(),
+            last: Cell::new(Instant::now() - LOG_INTERVAL),
+            updates: Cell::new(0),
+            start: Cell::new(None),
+        };
+        bar.set_position(0);
+        assert!(log.update(&bar).is_some());
+        bar.set_position(1000);
+        assert!(log.update(&bar).is_none());
+        assert_eq!(log.start.get().map(|s| s.1), Some(1000));
         let spinner = indicatif::ProgressBar::hidden();
         spinner.set_prefix("walls");
         spinner.set_message("case 2 of 6");
