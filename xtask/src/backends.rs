@@ -8,16 +8,19 @@
 //! change in either backend shows in the report. Each run once: the times are one run's, the
 //! results are what the two backends should share, and a bar per kind holds them to it
 //! ([`bars`]): the slide within 10⁻⁶ m, the failure cohesions within the bisection's Δc of
-//! 100 Pa, the front's final WF/H and CR/H within 10⁻³.
+//! 100 Pa, the front's final WF/H and CR/H within 10⁻³. It also runs the solver issue's
+//! end-to-end bar: the fine uniform bisection (5,706 particles, four failures) on both
+//! backends, alternating, `--repeat` times, at least twice as fast on the structured one
+//! (medians, [`bisection_bar`]).
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
 use talus_scenarios::run::{BenchmarkSummary, Existing, RunError, RunOptions, Summary, run};
-use talus_scenarios::scene::{Backend, Scene};
+use talus_scenarios::scene::{Backend, Scene, SearchMethod, WeatheringSpec};
 
-use crate::bench::Bar;
+use crate::bench::{Bar, median};
 
 /// (kind, fixture) of the runs.
 const KINDS: [(&str, &str); 4] = [
@@ -106,65 +109,180 @@ fn scene_of(root: &Path, fixture: &str) -> Result<Scene> {
     }
 }
 
+/// Both backends' wall times on the fine uniform bisection, end to end, alternating.
+#[derive(Debug, Clone, Serialize)]
+pub struct BisectionSpeed {
+    /// The fixture under `fixtures/scenes`, searched by bisection.
+    pub fixture: String,
+    /// Its bracket's tolerance Δc (Pa): the two backends' failures must agree within it.
+    pub decrement: f64,
+    /// The structured backend's wall times (s), one per repeat.
+    pub structured: Vec<f64>,
+    /// Clarabel's, run after each structured one.
+    pub clarabel: Vec<f64>,
+    /// Each backend's run (the last repeat's), for its iterations and failures.
+    pub runs: Vec<BackendRun>,
+}
+
+/// What [`run_all`] measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct Backends {
+    /// One run of each kind on each backend.
+    pub runs: Vec<BackendRun>,
+    /// The fine bisection's speed-up.
+    pub bisection: BisectionSpeed,
+}
+
+/// The fine bisection of the speed bar: the section-5 cliff at its fine mesh (5,706
+/// particles), its fixture's Δc and four failures, searched by bisection.
+const FINE_BISECTION: &str = "uniform-weathering-fine";
+
+/// The least speed-up of the structured backend over Clarabel on [`FINE_BISECTION`], end to
+/// end (the solver issue's bar), on the medians of the repeats.
+const BISECTION_BAR: f64 = 2.0;
+
+/// Runs `scene` on `backend` into `out/backends/<id>-<backend>/`: the row of `kind`. A run
+/// that stops is a row (and misses its bar), not the end of the suite.
+fn run_one(
+    out: &Path,
+    kind: &str,
+    id: &str,
+    scene: &Scene,
+    backend: Backend,
+) -> Result<BackendRun> {
+    let name = match backend {
+        Backend::Structured => "structured",
+        Backend::Clarabel => "clarabel",
+    };
+    let mut scene = scene.clone();
+    scene.solver.backend = Some(backend);
+    let dir = out.join("backends").join(format!("{id}-{name}"));
+    let mut options = RunOptions::new(&dir);
+    options.existing = Existing::Replace;
+    options.progress = false;
+    options.frames = false;
+    options.plots = false;
+    let s = match run(&scene, &options) {
+        Ok(s) => s,
+        Err(RunError::Stopped {
+            summary: Some(s), ..
+        }) => *s,
+        Err(e) => return Err(e).with_context(|| format!("{id} on {name}")),
+    };
+    let (result, values) = result_of(&s);
+    let r = BackendRun {
+        kind: kind.into(),
+        fixture: id.into(),
+        backend: name.into(),
+        status: s.failure.clone().unwrap_or_else(|| s.status.clone()),
+        wall_time: s.wall_time,
+        solve_time: s.solve_time,
+        solves: s.solves,
+        iterations: s.solver_iterations,
+        fallbacks: s.solver_fallbacks,
+        result,
+        values,
+    };
+    eprintln!(
+        "  {kind} on {name}: {:.1} s, {} solves, {} iterations; {}",
+        r.wall_time, r.solves, r.iterations, r.result
+    );
+    Ok(r)
+}
+
 /// Runs each kind on the default backend and on Clarabel, once each, into
-/// `out/backends/<fixture>-<backend>/`, then the granular column on Clarabel at h0/`column`
+/// `out/backends/<fixture>-<backend>/`; then the fine bisection on both, alternating,
+/// `repeat` times; then the granular column on Clarabel at h0/`column`
 /// (`column-clarabel.md`; its bars are not the suite's).
-pub fn run_all(root: &Path, out: &Path, column: u32) -> Result<Vec<BackendRun>> {
+pub fn run_all(root: &Path, out: &Path, column: u32, repeat: usize) -> Result<Backends> {
     eprintln!("one run of each kind on both backends");
     let mut runs = Vec::new();
     for (kind, fixture) in KINDS {
+        let scene = scene_of(root, fixture)?;
         for backend in [Backend::Structured, Backend::Clarabel] {
-            let name = match backend {
-                Backend::Structured => "structured",
-                Backend::Clarabel => "clarabel",
-            };
-            let mut scene = scene_of(root, fixture)?;
-            scene.solver.backend = Some(backend);
-            let dir = out.join("backends").join(format!("{fixture}-{name}"));
-            let mut options = RunOptions::new(&dir);
-            options.existing = Existing::Replace;
-            options.progress = false;
-            options.frames = false;
-            options.plots = false;
-            // A run that stops is a row of the table (and misses its bar), not the end of
-            // the suite.
-            let s = match run(&scene, &options) {
-                Ok(s) => s,
-                Err(RunError::Stopped {
-                    summary: Some(s), ..
-                }) => *s,
-                Err(e) => return Err(e).with_context(|| format!("{fixture} on {name}")),
-            };
-            let (result, values) = result_of(&s);
-            let r = BackendRun {
-                kind: kind.into(),
-                fixture: fixture.into(),
-                backend: name.into(),
-                status: s.failure.clone().unwrap_or_else(|| s.status.clone()),
-                wall_time: s.wall_time,
-                solve_time: s.solve_time,
-                solves: s.solves,
-                iterations: s.solver_iterations,
-                fallbacks: s.solver_fallbacks,
-                result,
-                values,
-            };
-            eprintln!(
-                "  {kind} on {name}: {:.1} s, {} solves, {} iterations; {}",
-                r.wall_time, r.solves, r.iterations, r.result
-            );
-            runs.push(r);
+            runs.push(run_one(out, kind, fixture, &scene, backend)?);
         }
+    }
+    eprintln!("the fine bisection on both backends, {repeat} time(s), alternating");
+    let path = root
+        .join("fixtures/scenes")
+        .join(format!("{FINE_BISECTION}.toml"));
+    let mut scene =
+        Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
+    let decrement = match scene.weathering.as_mut() {
+        Some(WeatheringSpec::Uniform {
+            search, decrement, ..
+        }) => {
+            *search = SearchMethod::Bisection;
+            *decrement
+        }
+        _ => anyhow::bail!("{FINE_BISECTION}: not a uniform-weathering scene"),
+    };
+    let id = format!("{FINE_BISECTION}-bisection");
+    let kind = "fine uniform cliff, bisection";
+    let mut bisection = BisectionSpeed {
+        fixture: FINE_BISECTION.into(),
+        decrement,
+        structured: Vec::new(),
+        clarabel: Vec::new(),
+        runs: Vec::new(),
+    };
+    for _ in 0..repeat.max(1) {
+        let s = run_one(out, kind, &id, &scene, Backend::Structured)?;
+        let c = run_one(out, kind, &id, &scene, Backend::Clarabel)?;
+        bisection.structured.push(s.wall_time);
+        bisection.clarabel.push(c.wall_time);
+        bisection.runs = vec![s, c];
     }
     let mut clarabel = crate::column::Options::at_resolutions(vec![column])?;
     clarabel.clarabel = true;
     clarabel.name = "column-clarabel".into();
     crate::column::run_study(root, &clarabel)?;
-    Ok(runs)
+    Ok(Backends { runs, bisection })
 }
 
-/// The bars: per kind, both runs completed with results that agree within [`tolerance`].
-pub fn bars(runs: &[BackendRun]) -> Vec<Bar> {
+/// The fine bisection's speed bar: the median of Clarabel's wall times over the median of
+/// the structured backend's at least [`BISECTION_BAR`], both runs completed with the same
+/// failures (within the fixture's Δc).
+pub fn bisection_bar(b: &BisectionSpeed) -> Bar {
+    let (s, c) = (median(&b.structured), median(&b.clarabel));
+    let ratio = c / s;
+    let same = match b.runs.as_slice() {
+        [x, y] => {
+            x.status == "completed"
+                && y.status == "completed"
+                && x.values.len() == y.values.len()
+                && x.values
+                    .iter()
+                    .zip(&y.values)
+                    .all(|(p, q)| (p - q).abs() <= b.decrement)
+        }
+        _ => false,
+    };
+    Bar::new(
+        format!(
+            "the fine uniform bisection at least {BISECTION_BAR}× faster end to end on the \
+             structured backend"
+        ),
+        format!(
+            "{ratio:.2}× (medians of {}, structured {s:.1} s, Clarabel {c:.1} s){}",
+            b.structured.len(),
+            if same { "" } else { ", the failures differ" }
+        ),
+        same && ratio >= BISECTION_BAR,
+    )
+}
+
+/// The bars: per kind, both runs completed with results that agree within [`tolerance`];
+/// then the fine bisection's speed ([`bisection_bar`]).
+pub fn bars(b: &Backends) -> Vec<Bar> {
+    let mut bars = agreement_bars(&b.runs);
+    bars.push(bisection_bar(&b.bisection));
+    bars
+}
+
+/// Per kind, both runs completed with results that agree within [`tolerance`].
+fn agreement_bars(runs: &[BackendRun]) -> Vec<Bar> {
     KINDS
         .iter()
         .map(|&(kind, _)| {
@@ -200,7 +318,8 @@ pub fn bars(runs: &[BackendRun]) -> Vec<Bar> {
 }
 
 /// The report's section.
-pub fn section(runs: &[BackendRun]) -> String {
+pub fn section(b: &Backends) -> String {
+    let runs = &b.runs;
     let mut md = String::from(
         "\n## Clarabel on each kind of run\n\nThe suite runs on the default backend (the \
          structured one); one run of each kind also runs on Clarabel, next to the same run on \
@@ -209,7 +328,7 @@ pub fn section(runs: &[BackendRun]) -> String {
          | kind | fixture | backend | status | wall (s) | solve (s) | solves | iterations | \
          fallbacks | result |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    for r in runs {
+    for r in runs.iter().chain(&b.bisection.runs) {
         md.push_str(&format!(
             "| {} | `{}` | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} |\n",
             r.kind,
@@ -224,13 +343,29 @@ pub fn section(runs: &[BackendRun]) -> String {
             r.result
         ));
     }
+    let bar = bisection_bar(&b.bisection);
+    let times = |v: &[f64]| {
+        v.iter()
+            .map(|t| format!("{t:.1}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    md.push_str(&format!(
+        "\nThe fine bisection (the last rows: its last repeat) ran {} times on each backend, \
+         alternating: structured {} s, Clarabel {} s. {}: {} ({}).\n",
+        b.bisection.structured.len(),
+        times(&b.bisection.structured),
+        times(&b.bisection.clarabel),
+        bar.name,
+        bar.measured,
+        if bar.pass { "holds" } else { "**missed**" }
+    ));
     md
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use talus_scenarios::scene::SearchMethod;
 
     fn row(kind: &str, backend: &str, status: &str, values: Vec<f64>) -> BackendRun {
         BackendRun {
@@ -256,7 +391,7 @@ mod tests {
                 row(kind, "structured", "completed", a),
                 row(kind, "clarabel", status, b),
             ];
-            bars(&runs)
+            agreement_bars(&runs)
                 .into_iter()
                 .find(|b| b.name.starts_with(kind))
                 .unwrap()
@@ -273,7 +408,46 @@ mod tests {
         assert!(!both(vec![f64::NAN, 1.0], vec![1.0, 1.0], "completed"));
         // A kind run on one backend only is missed too.
         let one = [row(kind, "structured", "completed", vec![1.0])];
-        assert!(bars(&one).iter().all(|b| !b.pass));
+        assert!(agreement_bars(&one).iter().all(|b| !b.pass));
+    }
+
+    #[test]
+    fn the_bisection_bar_holds_at_twice_as_fast_with_the_same_failures() {
+        let kind = "fine uniform cliff, bisection";
+        let speed = |s: Vec<f64>, c: Vec<f64>, failures: [Vec<f64>; 2]| {
+            let [a, b] = failures;
+            BisectionSpeed {
+                fixture: FINE_BISECTION.into(),
+                decrement: 500.0,
+                structured: s,
+                clarabel: c,
+                runs: vec![
+                    row(kind, "structured", "completed", a),
+                    row(kind, "clarabel", "completed", b),
+                ],
+            }
+        };
+        let same = || [vec![1e5, 4e4], vec![1e5 + 400.0, 4e4]];
+        // Medians: 20 s against 41 s holds, against 39 s misses (one slow repeat aside).
+        assert!(
+            bisection_bar(&speed(
+                vec![20.0, 19.0, 30.0],
+                vec![41.0, 42.0, 40.0],
+                same()
+            ))
+            .pass
+        );
+        assert!(
+            !bisection_bar(&speed(
+                vec![20.0, 19.0, 30.0],
+                vec![39.0, 39.5, 60.0],
+                same()
+            ))
+            .pass
+        );
+        // Failures more than Δc apart miss even when fast.
+        let apart = [vec![1e5, 4e4], vec![1e5 + 600.0, 4e4]];
+        assert!(!bisection_bar(&speed(vec![10.0], vec![40.0], apart)).pass);
     }
 
     #[test]

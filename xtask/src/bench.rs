@@ -363,8 +363,8 @@ struct Measured {
     evolution: Option<evolution::Results>,
     /// The granular-column study's bars.
     column: Option<Vec<Bar>>,
-    /// One run of each kind on both backends.
-    backends: Option<Vec<backends::BackendRun>>,
+    /// One run of each kind on both backends, and the fine bisection's speed.
+    backends: Option<backends::Backends>,
     /// The ignored tests' output and whether they all passed.
     ignored: Option<(String, bool)>,
 }
@@ -384,7 +384,7 @@ pub fn bench_suite(root: &Path, options: &Options) -> Result<()> {
         .chain(m.evolution.iter().flat_map(|e| e.bars.iter()))
         .chain(m.column.iter().flatten())
         .cloned()
-        .chain(m.backends.iter().flat_map(|runs| backends::bars(runs)))
+        .chain(m.backends.iter().flat_map(backends::bars))
         .collect();
     let bars = reliability_and_bars(
         root,
@@ -506,7 +506,7 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
             } else {
                 *options.column_resolutions.iter().min().unwrap_or(&20)
             };
-            backends::run_all(root, &out, coarsest)
+            backends::run_all(root, &out, coarsest, repeat)
         },
     )?;
 
@@ -538,7 +538,7 @@ fn write_sections(out: &Path, results: &[CaseResult], m: &Measured, repeat: usiz
         cliff: m.cliff.as_ref(),
         front: m.front.as_ref(),
         evolution: m.evolution.as_ref(),
-        backends: m.backends.as_deref(),
+        backends: m.backends.as_ref(),
     };
     write_results(out, results, &parts)?;
     write_report(out, results, repeat)?;
@@ -721,7 +721,7 @@ struct Parts<'a> {
     cliff: Option<&'a CliffResults>,
     front: Option<&'a FrontResults>,
     evolution: Option<&'a evolution::Results>,
-    backends: Option<&'a [backends::BackendRun]>,
+    backends: Option<&'a backends::Backends>,
 }
 
 /// `results.json`: the sliding-block cases, then the cliff's, the weathering front's, the
