@@ -108,11 +108,10 @@ fn settlement(sim: &Simulation, slab: &[usize], top: &[[f64; 2]]) -> f64 {
 
 /// The slab's response to the block landing matches the whole program's: its settlement
 /// under the block within 1% at every step after the landing, or within 5% more than that
-/// of a whole run from positions 10⁻⁶ m apart, which itself must stay within 2% (the
-/// landing decides co-circular diagonals, see below: on one trajectory, the structured
-/// backend's warm-started one, the region run and that whole run differ from the whole run
-/// by 1.230% and 1.231%, on others by 0.78-0.83%, each pair within 0.2% of each other;
-/// docs/benchmarks.md, "The hard cases under perturbations"). The region holds the still
+/// of a whole run from positions 10⁻⁶ m apart, which itself must stay within 2%: the
+/// landing decides co-circular diagonals (see below), so that the whole program is
+/// determined only to that run's difference (docs/benchmarks.md, "The hard cases under
+/// perturbations"). The region holds the still
 /// slab while the block falls and wakes it where the block lands, and neither run creates
 /// energy. The largest difference of a single particle's displacement is reported, with that
 /// of a second whole-program run from positions moved by 10⁻⁶ m: the landing amplifies such

@@ -88,10 +88,8 @@ fn slide_of_the_block(young: f64, poisson: f64, steps: usize) -> Slide {
             // The cone program to gaps of 10⁻¹⁰ and residuals of 10⁻⁹ rather than the
             // default 10⁻⁹ and 10⁻⁸: the stiffest block settles by 3·10⁻⁸ m while it slides
             // 1.2 m, so a bar at 1% of its settlement asks each step's solution for
-            // 2.5·10⁻¹⁰ of its size. At the default tolerances that drop came out 0.9736 δ
-            // (Clarabel), 0.9283 δ (Clarabel at three times them) and 0.9628 δ (the
-            // structured backend, warm-started), against 0.9769 δ at E = 10⁷-10⁹ Pa; at these,
-            // 0.9770 δ and 0.9769 δ.
+            // 2.5·10⁻¹⁰ of its size (docs/benchmarks.md, "The hard cases under
+            // perturbations").
             p.step.solver = talus_conic::Settings::builder()
                 .tol_gap_abs(1e-10)
                 .tol_gap_rel(1e-10)

@@ -238,11 +238,10 @@ fn run_measured(sim: &mut Simulation, steps: usize, label: &str, plastic: bool) 
 /// updating the cells to the new positions may add to it. The step is taken from the state
 /// it solved from on the cells it solved on. What the remeshing before it changes is held
 /// to the same 10⁻⁴ as a bar of the bench report ([`remesh_bar`]), because it is the
-/// remeshing's and not the step's, and because it is an event of the trajectory: in the heap
-/// on a rough base one remeshing gave a particle whose cell had been squeezed to a third of
-/// its nominal area (0.052 m², at 350 kPa) a cell of 0.14 m², adding 600 J/m (9·10⁻⁴ of the
-/// start), on some solver settings and not on others (docs/benchmarks.md, "The hard cases
-/// under perturbations").
+/// remeshing's and not the step's, and because it is an event of the trajectory: a
+/// remeshing that gives a particle squeezed onto a small cell at a high stress a cell of its
+/// nominal size raises its elastic energy with the cell, on some solver settings and not on
+/// others (docs/benchmarks.md, "The hard cases under perturbations").
 fn check_energy_rise(label: &str, r: &Run) {
     remesh_bar(label, r);
     let (rise, at) = r.largest_energy_rise();
