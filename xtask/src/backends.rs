@@ -8,7 +8,8 @@
 //! change in either backend shows in the report. Each run once: the times are one run's, the
 //! results are what the two backends should share, and a bar per kind holds them to it
 //! ([`bars`]): the slide within 10⁻⁶ m, the failure cohesions within the bisection's Δc of
-//! 100 Pa, the front's final WF/H and CR/H within 10⁻³. It also runs the solver issue's
+//! 100 Pa, the front's final WF/H and CR/H, its landslides' count and the first one's WF/H
+//! within 10⁻³ (on the continuous clock WF/H is the clock's, so the onset is what tells). It also runs the solver issue's
 //! end-to-end bar: the fine uniform bisection (5,706 particles, four failures) on both
 //! backends, alternating, `--repeat` times, at least twice as fast on the structured one
 //! (medians, [`bisection_bar`]).
@@ -60,7 +61,8 @@ pub struct BackendRun {
     /// The kind's result, in words: the slide, the failure cohesions, the front's end.
     pub result: String,
     /// The same as numbers: the slide (m), the failure cohesions (Pa), or the front's final
-    /// WF/H and CR/H; empty for a run that stopped before it had one.
+    /// WF/H and CR/H, its landslides' count and the first one's WF/H; empty for a run that
+    /// stopped before it had one, or could not run.
     pub values: Vec<f64>,
 }
 
@@ -90,9 +92,14 @@ fn result_of(s: &Summary) -> (String, Vec<f64>) {
     }
     if let Some(f) = &s.front {
         let cr = f.final_crest_retreat_ratio.unwrap_or(f64::NAN);
+        let first = f.landslides.first().map_or(f64::NAN, |l| l.wf_over_h);
         return (
-            format!("WF/H = {:.4}, CR/H = {cr:.4}", f.final_wf_over_h),
-            vec![f.final_wf_over_h, cr],
+            format!(
+                "WF/H = {:.4}, CR/H = {cr:.4}, {} landslide(s) from WF/H = {first:.4}",
+                f.final_wf_over_h,
+                f.landslides.len()
+            ),
+            vec![f.final_wf_over_h, cr, f.landslides.len() as f64, first],
         );
     }
     (String::new(), Vec::new())
@@ -120,8 +127,9 @@ pub struct BisectionSpeed {
     pub structured: Vec<f64>,
     /// Clarabel's, run after each structured one.
     pub clarabel: Vec<f64>,
-    /// Each backend's run (the last repeat's), for its iterations and failures.
-    pub runs: Vec<BackendRun>,
+    /// Each repeat's pair of runs (structured, then Clarabel), for their statuses,
+    /// iterations and failures.
+    pub runs: Vec<[BackendRun; 2]>,
 }
 
 /// What [`run_all`] measured.
@@ -142,7 +150,7 @@ const FINE_BISECTION: &str = "uniform-weathering-fine";
 const BISECTION_BAR: f64 = 2.0;
 
 /// Runs `scene` on `backend` into `out/backends/<id>-<backend>/`: the row of `kind`. A run
-/// that stops is a row (and misses its bar), not the end of the suite.
+/// that stops, or cannot run, is a row (and misses its bar), not the end of the suite.
 fn run_one(
     out: &Path,
     kind: &str,
@@ -167,7 +175,22 @@ fn run_one(
         Err(RunError::Stopped {
             summary: Some(s), ..
         }) => *s,
-        Err(e) => return Err(e).with_context(|| format!("{id} on {name}")),
+        Err(e) => {
+            eprintln!("  {kind} on {name}: {e}");
+            return Ok(BackendRun {
+                kind: kind.into(),
+                fixture: id.into(),
+                backend: name.into(),
+                status: format!("failed ({e})"),
+                wall_time: f64::NAN,
+                solve_time: f64::NAN,
+                solves: 0,
+                iterations: 0,
+                fallbacks: 0,
+                result: String::new(),
+                values: Vec::new(),
+            });
+        }
     };
     let (result, values) = result_of(&s);
     let r = BackendRun {
@@ -232,7 +255,7 @@ pub fn run_all(root: &Path, out: &Path, column: u32, repeat: usize) -> Result<Ba
         let c = run_one(out, kind, &id, &scene, Backend::Clarabel)?;
         bisection.structured.push(s.wall_time);
         bisection.clarabel.push(c.wall_time);
-        bisection.runs = vec![s, c];
+        bisection.runs.push([s, c]);
     }
     let mut clarabel = crate::column::Options::at_resolutions(vec![column])?;
     clarabel.clarabel = true;
@@ -242,23 +265,21 @@ pub fn run_all(root: &Path, out: &Path, column: u32, repeat: usize) -> Result<Ba
 }
 
 /// The fine bisection's speed bar: the median of Clarabel's wall times over the median of
-/// the structured backend's at least [`BISECTION_BAR`], both runs completed with the same
-/// failures (within the fixture's Δc).
+/// the structured backend's at least [`BISECTION_BAR`], every run completed, and each pair
+/// with the same failures (at least one, within the fixture's Δc).
 pub fn bisection_bar(b: &BisectionSpeed) -> Bar {
     let (s, c) = (median(&b.structured), median(&b.clarabel));
     let ratio = c / s;
-    let same = match b.runs.as_slice() {
-        [x, y] => {
-            x.status == "completed"
-                && y.status == "completed"
+    let completed = b.runs.iter().flatten().all(|r| r.status == "completed");
+    let same = !b.runs.is_empty()
+        && b.runs.iter().all(|[x, y]| {
+            !x.values.is_empty()
                 && x.values.len() == y.values.len()
                 && x.values
                     .iter()
                     .zip(&y.values)
                     .all(|(p, q)| (p - q).abs() <= b.decrement)
-        }
-        _ => false,
-    };
+        });
     Bar::new(
         format!(
             "the fine uniform bisection at least {BISECTION_BAR}× faster end to end on the \
@@ -267,9 +288,15 @@ pub fn bisection_bar(b: &BisectionSpeed) -> Bar {
         format!(
             "{ratio:.2}× (medians of {}, structured {s:.1} s, Clarabel {c:.1} s){}",
             b.structured.len(),
-            if same { "" } else { ", the failures differ" }
+            if !completed {
+                ", a run did not complete"
+            } else if !same {
+                ", the failures differ"
+            } else {
+                ""
+            }
         ),
-        same && ratio >= BISECTION_BAR,
+        completed && same && ratio >= BISECTION_BAR,
     )
 }
 
@@ -324,11 +351,16 @@ pub fn section(b: &Backends) -> String {
         "\n## Clarabel on each kind of run\n\nThe suite runs on the default backend (the \
          structured one); one run of each kind also runs on Clarabel, next to the same run on \
          the default (`xtask/src/backends.rs`; the granular column on Clarabel is in \
-         `column-clarabel.md`). One run each: the times are single runs.\n\n\
+         `column-clarabel.md`), then the fine bisection on both, alternating, for the \
+         solver's end-to-end bar. One run each but for the fine bisection: those times are \
+         single runs.\n\n\
          | kind | fixture | backend | status | wall (s) | solve (s) | solves | iterations | \
          fallbacks | result |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    for r in runs.iter().chain(&b.bisection.runs) {
+    for r in runs
+        .iter()
+        .chain(b.bisection.runs.last().into_iter().flatten())
+    {
         md.push_str(&format!(
             "| {} | `{}` | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} |\n",
             r.kind,
@@ -351,7 +383,7 @@ pub fn section(b: &Backends) -> String {
             .join(", ")
     };
     md.push_str(&format!(
-        "\nThe fine bisection (the last rows: its last repeat) ran {} times on each backend, \
+        "\nThe fine bisection (the last rows: its last repeat) ran {} time(s) on each backend, \
          alternating: structured {} s, Clarabel {} s. {}: {} ({}).\n",
         b.bisection.structured.len(),
         times(&b.bisection.structured),
@@ -421,10 +453,10 @@ mod tests {
                 decrement: 500.0,
                 structured: s,
                 clarabel: c,
-                runs: vec![
+                runs: vec![[
                     row(kind, "structured", "completed", a),
                     row(kind, "clarabel", "completed", b),
-                ],
+                ]],
             }
         };
         let same = || [vec![1e5, 4e4], vec![1e5 + 400.0, 4e4]];
@@ -445,9 +477,16 @@ mod tests {
             ))
             .pass
         );
-        // Failures more than Δc apart miss even when fast.
+        // Failures more than Δc apart, or none, miss even when fast.
         let apart = [vec![1e5, 4e4], vec![1e5 + 600.0, 4e4]];
         assert!(!bisection_bar(&speed(vec![10.0], vec![40.0], apart)).pass);
+        assert!(!bisection_bar(&speed(vec![10.0], vec![40.0], [vec![], vec![]])).pass);
+        // An earlier repeat that stopped misses, whatever the last pair says.
+        let mut two = speed(vec![10.0, 10.0], vec![40.0, 40.0], same());
+        let mut stopped = two.runs[0].clone();
+        stopped[1].status = "stopped".into();
+        two.runs.insert(0, stopped);
+        assert!(!bisection_bar(&two).pass);
     }
 
     #[test]

@@ -23,8 +23,9 @@
 //! section-5 cliff's first step from 800 to 31,000 particles, [`crate::solver`], and on every
 //! solve of the section-6 front's first dynamic steps at 5,706 and 15,448 particles, which the
 //! speed bars read, [`crate::solver_runs`]); `--skip-backends` (leaves out the one run of
-//! each kind on Clarabel next to the default backend, [`crate::backends`], and the granular
-//! column on Clarabel at its coarsest resolution). The suite
+//! each kind on Clarabel next to the default backend, [`crate::backends`], the fine
+//! bisection on both against the solver's 2× bar, and the granular column on Clarabel at
+//! its coarsest resolution). The suite
 //! fails, naming each, when a bar of the solvers or of section 6 misses, or one that a long
 //! (`#[ignore]`d) test measured and reports as missed (its `bar: … MISSED` lines: a known
 //! miss the test carries to the report instead of asserting). `--fuzz-time S`

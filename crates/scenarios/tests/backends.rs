@@ -2,8 +2,10 @@
 //! (the structured one), so that the default suite keeps both backends on every kind of run
 //! and holds them to one answer: the sliding block (its slide within 10⁻⁶ m), the uniform
 //! cliff's bisection (its first failure's cohesion within the bisection's Δc), and the
-//! weathering front on the continuous and on the paused clock (the final WF/H and CR/H within
-//! 10⁻³). The bench suite runs the same kinds to their ends (`xtask/src/backends.rs`).
+//! weathering front on the continuous and on the paused clock (the same landslides, the
+//! first starting at the same WF/H, and the final WF/H and CR/H, within 10⁻³: on the
+//! continuous clock WF/H is the clock's, so the onset is what tells). The bench suite runs
+//! the same kinds to their ends (`xtask/src/backends.rs`).
 
 use std::path::PathBuf;
 
@@ -82,9 +84,22 @@ fn the_cliff_fails_at_one_cohesion_on_either_backend() {
     );
 }
 
-/// The front's final WF/H and CR/H on both backends, within 10⁻³.
+/// The front's landslides (their count, the first one's WF/H) and its final WF/H and CR/H on
+/// both backends, within 10⁻³.
 fn same_front(name: &str, scene: &Scene) {
     let (s, c) = both(scene, name);
+    let slides = |s: &Summary| {
+        let l = &s.front.as_ref().unwrap().landslides;
+        (l.len(), l.first().map(|l| l.wf_over_h))
+    };
+    let ((na, fa), (nb, fb)) = (slides(&s), slides(&c));
+    assert!(na > 0, "{name}: no landslide to compare");
+    assert_eq!(na, nb, "{name}: {na} landslides against {nb}");
+    let (fa, fb) = (fa.unwrap(), fb.unwrap());
+    assert!(
+        (fa - fb).abs() <= 1e-3,
+        "{name}: the first landslide at WF/H = {fa} against {fb}"
+    );
     let end = |s: &Summary| {
         let f = s.front.as_ref().unwrap();
         (f.final_wf_over_h, f.final_crest_retreat_ratio.unwrap())
