@@ -896,27 +896,31 @@ fn zip(x: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
     x.iter().zip(y).map(|(&a, &b)| [a, b]).collect()
 }
 
+/// Runs cargo with `args` in `root` (`what` names the run in an error): its standard output
+/// and error together, and whether it succeeded; the output is also printed on a failure.
+pub(crate) fn cargo_output(root: &Path, args: &[&str], what: &str) -> Result<(String, bool)> {
+    let output = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
+        .args(args)
+        .current_dir(root)
+        .output()
+        .with_context(|| format!("running {what}"))?;
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    if !output.status.success() {
+        eprintln!("{text}");
+    }
+    Ok((text, output.status.success()))
+}
+
 /// Runs the `#[ignore]`d tests in release, then the hard cases of
 /// `crates/pfem/tests/large_deformation.rs` for the `bar:` lines they print: their output
 /// and whether they all passed (a failure is reported, after the rest of the suite has been
 /// written).
 fn run_ignored_tests(root: &Path) -> Result<(String, bool)> {
-    let cargo = |args: &[&str]| -> Result<(String, bool)> {
-        let output = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
-            .args(args)
-            .current_dir(root)
-            .output()
-            .context("running the ignored tests")?;
-        let text = format!(
-            "{}{}",
-            String::from_utf8_lossy(&output.stdout),
-            String::from_utf8_lossy(&output.stderr)
-        );
-        if !output.status.success() {
-            eprintln!("{text}");
-        }
-        Ok((text, output.status.success()))
-    };
+    let cargo = |args: &[&str]| cargo_output(root, args, "the ignored tests");
     let (ignored, ok) = cargo(&[
         "test",
         "--release",

@@ -14,7 +14,7 @@
 use std::path::Path;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 use crate::bars::Bar;
 use crate::fuzz::{History, Target, TargetRun, run_target};
@@ -35,7 +35,6 @@ pub struct BadInputs {
 
 /// Runs the scene tests that assert refusals (in the xtask's own profile) and counts them.
 pub fn bad_inputs(root: &Path) -> Result<BadInputs> {
-    let cargo = std::env::var("CARGO").unwrap_or("cargo".into());
     let mut refused = 0;
     let mut passed = true;
     let mut failed = Vec::new();
@@ -53,32 +52,20 @@ pub fn bad_inputs(root: &Path) -> Result<BadInputs> {
         ],
     ];
     for args in runs {
-        let mut cmd = std::process::Command::new(&cargo);
-        cmd.args(["test", "-p", "talus-scenarios"]);
+        let mut all = vec!["test", "-p", "talus-scenarios"];
         if !cfg!(debug_assertions) {
-            cmd.arg("--release");
+            all.push("--release");
         }
-        let output = cmd
-            .args(args)
-            .args(["--nocapture", "--test-threads", "1"])
-            .current_dir(root)
-            .output()
-            .context("running the bad-input tests")?;
-        let text = format!(
-            "{}{}",
-            String::from_utf8_lossy(&output.stdout),
-            String::from_utf8_lossy(&output.stderr)
-        );
+        all.extend_from_slice(args);
+        all.extend(["--nocapture", "--test-threads", "1"]);
+        let (text, ok) = crate::bench::cargo_output(root, &all, "the bad-input tests")?;
         refused += text.lines().filter(|l| l.starts_with(REFUSED)).count();
-        passed &= output.status.success();
+        passed &= ok;
         failed.extend(
             text.lines()
                 .filter_map(|l| l.strip_prefix("test ")?.strip_suffix(" ... FAILED"))
                 .map(str::to_owned),
         );
-        if !output.status.success() {
-            eprintln!("{text}");
-        }
     }
     Ok(BadInputs {
         refused,
