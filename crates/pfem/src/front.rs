@@ -35,9 +35,7 @@ use crate::simulation::Simulation;
 pub struct MotionThresholds {
     /// A dynamic phase starts when some particle is faster than this (m/s). Default 0.5 m/s:
     /// a free fall reaches it in 0.05 s at g = 10 m/s², while the creep of a weathered face
-    /// under the speed-up stays below it (a single crest particle of the coarse section-6
-    /// cliff crept off at up to 0.39 m/s, decelerating, and with a 0.2 m/s threshold it alone
-    /// held the run in a "dynamic" phase for over a second).
+    /// under the speed-up stays below it (docs/scenes.md, `[weathering]`).
     pub start_speed: f64,
     /// A dynamic phase ends when every particle has been slower than this (m/s) for
     /// `quiet_time`. Default 0.05 m/s, a tenth of the start speed.
@@ -424,11 +422,6 @@ impl FrontWeathering {
     /// The depth of each particle (m).
     pub fn depths(&self) -> &[f64] {
         &self.depth
-    }
-
-    /// The intact cohesion of each particle (Pa).
-    pub fn intact_cohesion(&self) -> &[f64] {
-        &self.intact
     }
 
     /// Writes the damage D and the cohesion c0 (1 − D) at real time `t_real` (s) onto the

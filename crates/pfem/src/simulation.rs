@@ -1,6 +1,7 @@
 //! The PFEM cycle (paper section 3; DESIGN.md §3): remesh when asked, build the smoothing
 //! cells, detect contacts, solve one cone program, check it, update the particles.
 
+use std::ops::{Add, Sub};
 use std::time::Instant;
 
 use talus_conic::{SolveStatus, Start, StartUse};
@@ -147,40 +148,37 @@ pub struct RunStats {
 impl RunStats {
     /// The sum of two tallies of work, counters and timers alike.
     pub fn plus(&self, other: &RunStats) -> RunStats {
-        RunStats {
-            steps: self.steps + other.steps,
-            solves: self.solves + other.solves,
-            retried_steps: self.retried_steps + other.retried_steps,
-            solver_iterations: self.solver_iterations + other.solver_iterations,
-            solver_fallbacks: self.solver_fallbacks + other.solver_fallbacks,
-            remeshes: self.remeshes + other.remeshes,
-            assembly_time: self.assembly_time + other.assembly_time,
-            solve_time: self.solve_time + other.solve_time,
-            remesh_time: self.remesh_time + other.remesh_time,
-            remesh_area_change: self.remesh_area_change + other.remesh_area_change,
-            remesh_area_variation: self.remesh_area_variation + other.remesh_area_variation,
-            warm_starts: self.warm_starts + other.warm_starts,
-            warm_restarts: self.warm_restarts + other.warm_restarts,
-        }
+        self.zip(other, u64::add, f64::add)
     }
 
     /// The work done since `earlier`, a snapshot of the same run (counters and timers
     /// subtracted).
     pub fn since(&self, earlier: &RunStats) -> RunStats {
+        self.zip(earlier, u64::sub, f64::sub)
+    }
+
+    /// Each counter of `self` and `other` combined by `count`, each timer and area by `real`.
+    fn zip(
+        &self,
+        other: &RunStats,
+        count: impl Fn(u64, u64) -> u64,
+        real: impl Fn(f64, f64) -> f64,
+    ) -> RunStats {
+        let (a, b) = (self, other);
         RunStats {
-            steps: self.steps - earlier.steps,
-            solves: self.solves - earlier.solves,
-            retried_steps: self.retried_steps - earlier.retried_steps,
-            solver_iterations: self.solver_iterations - earlier.solver_iterations,
-            solver_fallbacks: self.solver_fallbacks - earlier.solver_fallbacks,
-            remeshes: self.remeshes - earlier.remeshes,
-            assembly_time: self.assembly_time - earlier.assembly_time,
-            solve_time: self.solve_time - earlier.solve_time,
-            remesh_time: self.remesh_time - earlier.remesh_time,
-            remesh_area_change: self.remesh_area_change - earlier.remesh_area_change,
-            remesh_area_variation: self.remesh_area_variation - earlier.remesh_area_variation,
-            warm_starts: self.warm_starts - earlier.warm_starts,
-            warm_restarts: self.warm_restarts - earlier.warm_restarts,
+            steps: count(a.steps, b.steps),
+            solves: count(a.solves, b.solves),
+            retried_steps: count(a.retried_steps, b.retried_steps),
+            solver_iterations: count(a.solver_iterations, b.solver_iterations),
+            solver_fallbacks: count(a.solver_fallbacks, b.solver_fallbacks),
+            remeshes: count(a.remeshes, b.remeshes),
+            assembly_time: real(a.assembly_time, b.assembly_time),
+            solve_time: real(a.solve_time, b.solve_time),
+            remesh_time: real(a.remesh_time, b.remesh_time),
+            remesh_area_change: real(a.remesh_area_change, b.remesh_area_change),
+            remesh_area_variation: real(a.remesh_area_variation, b.remesh_area_variation),
+            warm_starts: count(a.warm_starts, b.warm_starts),
+            warm_restarts: count(a.warm_restarts, b.warm_restarts),
         }
     }
 }
@@ -258,32 +256,12 @@ pub struct SimulationState {
 /// A running simulation: the particles, what acts on them, and the current mesh.
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    particles: Particles,
     materials: Vec<MaterialParams>,
     boundaries: Vec<RigidBoundary>,
-    effects: Effects,
     params: SimulationParams,
-    /// The triangles of the current mesh (indices into the particles).
-    triangles: Vec<[usize; 3]>,
     cells: SmoothingCells,
-    time: f64,
-    stats: RunStats,
-    boundary_forces: Vec<[f64; 2]>,
-    /// The particles' positions at the last remesh (for [`Remeshing::WhenMoved`]).
-    ///
-    /// [`Remeshing::WhenMoved`]: crate::Remeshing::WhenMoved
-    meshed_at: Vec<[f64; 2]>,
-    /// The mesh area before and after the last remesh.
-    last_remesh_area: Option<[f64; 2]>,
-    /// Each particle's acceleration over the last dynamic (sub-)step, (v_{n+1} − v_n)/Δt
-    /// (m/s²): the friction fixed point's first slip estimates extrapolate with it.
-    acceleration: Vec<[f64; 2]>,
-    /// The active region's memory between steps.
-    region: RegionState,
-    /// The active region's counters.
-    region_stats: RegionStats,
-    /// The last solved program's point: the next solve starts from it.
-    solver_start: Option<Start>,
+    /// Everything the later steps read but what the scene gives and the cells.
+    state: SimulationState,
     /// The step under way: what its region did, and which particles its programs solved
     /// (`None`: all, a whole sub-step).
     step_region: Option<(RegionReport, Option<Vec<bool>>)>,
@@ -375,46 +353,36 @@ impl Simulation {
             };
         }
         let n_boundaries = boundaries.len();
-        Ok(Self {
+        let state = SimulationState {
             meshed_at: particles.position.clone(),
             last_remesh_area: None,
             acceleration: vec![[0.0; 2]; particles.len()],
             region: RegionState::default(),
             region_stats: RegionStats::default(),
             solver_start: None,
-            step_region: None,
             particles,
-            materials,
-            boundaries,
             effects,
-            params,
             triangles: mesh.triangles().to_vec(),
-            cells,
             time: 0.0,
             stats: RunStats {
                 remeshes: 1,
                 ..RunStats::default()
             },
             boundary_forces: vec![[0.0; 2]; n_boundaries],
+        };
+        Ok(Self {
+            materials,
+            boundaries,
+            params,
+            cells,
+            state,
+            step_region: None,
         })
     }
 
     /// The state between steps (see [`SimulationState`]), e.g. for a checkpoint.
     pub fn state(&self) -> SimulationState {
-        SimulationState {
-            particles: self.particles.clone(),
-            effects: self.effects,
-            triangles: self.triangles.clone(),
-            time: self.time,
-            stats: self.stats,
-            boundary_forces: self.boundary_forces.clone(),
-            meshed_at: self.meshed_at.clone(),
-            last_remesh_area: self.last_remesh_area,
-            acceleration: self.acceleration.clone(),
-            region: self.region.clone(),
-            region_stats: self.region_stats,
-            solver_start: self.solver_start.clone(),
-        }
+        self.state.clone()
     }
 
     /// Puts this simulation (built from the same scene) into `state`, taken from it or
@@ -475,31 +443,20 @@ impl Simulation {
             state.triangles.clone(),
         ))?;
         self.cells = cells;
-        self.particles = state.particles;
-        self.effects = state.effects;
-        self.triangles = state.triangles;
-        self.time = state.time;
-        self.stats = state.stats;
-        self.boundary_forces = state.boundary_forces;
-        self.meshed_at = state.meshed_at;
-        self.last_remesh_area = state.last_remesh_area;
-        self.acceleration = state.acceleration;
-        self.region = state.region;
-        self.region_stats = state.region_stats;
-        self.solver_start = state.solver_start;
+        self.state = state;
         self.step_region = None;
         Ok(())
     }
 
     /// The particles.
     pub fn particles(&self) -> &Particles {
-        &self.particles
+        &self.state.particles
     }
 
     /// Mutable access to the particles (e.g. to lower cohesion between steps). Masses must
     /// not be changed.
     pub fn particles_mut(&mut self) -> &mut Particles {
-        &mut self.particles
+        &mut self.state.particles
     }
 
     /// The materials.
@@ -512,14 +469,6 @@ impl Simulation {
         &self.boundaries
     }
 
-    /// Switches between dynamic and quasi-static steps from the next step on, e.g. a
-    /// geostatic (quasi-static) first state followed by a dynamic run. The particles'
-    /// velocities are kept; a caller starting a dynamic run from rest after a quasi-static
-    /// state sets them to zero (see [`Simulation::set_at_rest`]).
-    pub fn set_inertia(&mut self, inertia: crate::effects::Inertia) {
-        self.effects.inertia = inertia;
-    }
-
     /// Puts the body into its geostatic state before a dynamic run: one quasi-static step
     /// (equilibrium under gravity with the current strengths, free particles held), then
     /// back to the scene's inertia with the particles at rest, their displacements set to
@@ -529,16 +478,16 @@ impl Simulation {
     /// A cliff loaded by gravity all at once in a dynamic step would ring elastically and
     /// start with velocities that have nothing to do with weathering.
     pub fn geostatic_start(&mut self) -> Result<StepReport, PfemError> {
-        let inertia = self.effects.inertia;
-        self.effects.inertia = crate::effects::Inertia::QuasiStatic;
+        let inertia = self.state.effects.inertia;
+        self.state.effects.inertia = crate::effects::Inertia::QuasiStatic;
         let report = self.step();
-        self.effects.inertia = inertia;
+        self.state.effects.inertia = inertia;
         let report = report?;
         self.set_at_rest();
-        for d in &mut self.particles.displacement {
+        for d in &mut self.state.particles.displacement {
             *d = [0.0; 2];
         }
-        self.time = 0.0;
+        self.state.time = 0.0;
         Ok(report)
     }
 
@@ -547,11 +496,11 @@ impl Simulation {
     /// the particles are left at rest and the clock where it was, as a state between
     /// dynamic phases takes no simulated time (the event clock of a weathering front).
     pub fn quasi_static_state(&mut self) -> Result<StepReport, PfemError> {
-        let (inertia, time) = (self.effects.inertia, self.time);
-        self.effects.inertia = crate::effects::Inertia::QuasiStatic;
+        let (inertia, time) = (self.state.effects.inertia, self.state.time);
+        self.state.effects.inertia = crate::effects::Inertia::QuasiStatic;
         let report = self.step();
-        self.effects.inertia = inertia;
-        self.time = time;
+        self.state.effects.inertia = inertia;
+        self.state.time = time;
         let report = report?;
         self.set_at_rest();
         Ok(report)
@@ -561,14 +510,14 @@ impl Simulation {
     /// quasi-static geostatic state that starts a dynamic run (the velocity that state's
     /// elastic settling leaves, Δu/Δt with a Δt that only labels the state, is not a motion).
     pub fn set_at_rest(&mut self) {
-        for v in &mut self.particles.velocity {
+        for v in &mut self.state.particles.velocity {
             *v = [0.0; 2];
         }
     }
 
     /// The effects switched on.
     pub fn effects(&self) -> &Effects {
-        &self.effects
+        &self.state.effects
     }
 
     /// The parameters.
@@ -578,7 +527,7 @@ impl Simulation {
 
     /// The triangles of the current mesh.
     pub fn triangles(&self) -> &[[usize; 3]] {
-        &self.triangles
+        &self.state.triangles
     }
 
     /// The smoothing cells of the current mesh.
@@ -588,33 +537,36 @@ impl Simulation {
 
     /// The current mesh, at the particles' positions.
     pub fn mesh(&self) -> TriMesh {
-        TriMesh::from_parts(self.particles.position.clone(), self.triangles.clone())
+        TriMesh::from_parts(
+            self.state.particles.position.clone(),
+            self.state.triangles.clone(),
+        )
     }
 
     /// The simulated time (s).
     pub fn time(&self) -> f64 {
-        self.time
+        self.state.time
     }
 
     /// Counters and timers so far.
     pub fn stats(&self) -> &RunStats {
-        &self.stats
+        &self.state.stats
     }
 
     /// The active region's counters so far.
     pub fn region_stats(&self) -> &RegionStats {
-        &self.region_stats
+        &self.state.region_stats
     }
 
     /// Asks the next dynamic step to solve the whole program (a phase change: motion
     /// starts or ends). Does nothing without an active region.
     pub fn request_whole_step(&mut self) {
-        self.region.whole_next = true;
+        self.state.region.whole_next = true;
     }
 
     /// The force each rigid boundary exerted on the body in the last step (N/m).
     pub fn boundary_forces(&self) -> &[[f64; 2]] {
-        &self.boundary_forces
+        &self.state.boundary_forces
     }
 
     /// The area of the current mesh (m² per metre), the sum of the cell areas.
@@ -632,14 +584,19 @@ impl Simulation {
     /// `PrimalInfeasible` when no statically admissible stress field exists.
     pub fn step(&mut self) -> Result<StepReport, PfemError> {
         // Phase 1: remesh when the scene asks for it.
-        let remeshes = self.stats.remeshes;
-        let fallbacks = self.stats.solver_fallbacks;
-        if self.stats.steps > 0 && self.effects.remesh_before(self.stats.steps, self.moved()) {
+        let remeshes = self.state.stats.remeshes;
+        let fallbacks = self.state.stats.solver_fallbacks;
+        if self.state.stats.steps > 0
+            && self
+                .state
+                .effects
+                .remesh_before(self.state.stats.steps, self.moved())
+        {
             self.remesh()?;
         }
         let dt = self.params.step.dt;
         let mut report = StepReport {
-            time: self.time,
+            time: self.state.time,
             min_dt: dt,
             substeps: 0,
             iterations: 0,
@@ -660,21 +617,23 @@ impl Simulation {
             }
             left = cover.rest;
         }
-        report.remeshes = self.stats.remeshes - remeshes;
-        report.solver_fallbacks = self.stats.solver_fallbacks - fallbacks;
+        report.remeshes = self.state.stats.remeshes - remeshes;
+        report.solver_fallbacks = self.state.stats.solver_fallbacks - fallbacks;
         if report.remeshes > 0 {
-            report.remesh_area = self.last_remesh_area;
+            report.remesh_area = self.state.last_remesh_area;
         }
         if report.substeps > 1 {
-            self.stats.retried_steps += 1;
+            self.state.stats.retried_steps += 1;
         }
         if let (Some(rp), Some((r, solved))) = (self.params.region, self.step_region.take()) {
-            self.region.record(&self.particles, &rp, solved.as_deref());
+            self.state
+                .region
+                .record(&self.state.particles, &rp, solved.as_deref());
             report.region = Some(r);
         }
-        self.stats.steps += 1;
-        report.time = self.time;
-        report.boundary_forces = self.boundary_forces.clone();
+        self.state.stats.steps += 1;
+        report.time = self.state.time;
+        report.boundary_forces = self.state.boundary_forces.clone();
         Ok(report)
     }
 
@@ -682,7 +641,7 @@ impl Simulation {
     /// weathering-limited conditions) and remeshes the rest. The others keep their state and
     /// masses; their indices close up in order.
     pub fn remove_particles(&mut self, remove: &[usize]) -> Result<(), PfemError> {
-        let mut gone = vec![false; self.particles.len()];
+        let mut gone = vec![false; self.state.particles.len()];
         for &k in remove {
             if k >= gone.len() {
                 return Err(invalid(
@@ -695,10 +654,10 @@ impl Simulation {
         if gone.iter().all(|&g| g) {
             return Err(invalid("remove", "would remove every particle"));
         }
-        self.particles.retain(|k| !gone[k]);
-        self.region = RegionState::default();
+        self.state.particles.retain(|k| !gone[k]);
+        self.state.region = RegionState::default();
         let mut k = 0;
-        self.acceleration.retain(|_| {
+        self.state.acceleration.retain(|_| {
             k += 1;
             !gone[k - 1]
         });
@@ -721,7 +680,7 @@ impl Simulation {
         points: Vec<[f64; 2]>,
         known_boundary: &[[usize; 2]],
     ) -> Result<Simulation, PfemError> {
-        let old = &self.particles;
+        let old = &self.state.particles;
         let nearest = nearest_points(&old.position, &points);
         let pick = |k: usize| nearest[k];
         let n = points.len();
@@ -748,15 +707,15 @@ impl Simulation {
             particles,
             self.materials.clone(),
             self.boundaries.clone(),
-            self.effects,
+            self.state.effects,
             self.params.clone(),
             known_boundary,
         )?;
-        sim.time = self.time;
-        sim.stats = self.stats;
-        sim.stats.remeshes += 1;
-        sim.stats.remesh_time += start.elapsed().as_secs_f64();
-        sim.boundary_forces = self.boundary_forces.clone();
+        sim.state.time = self.state.time;
+        sim.state.stats = self.state.stats;
+        sim.state.stats.remeshes += 1;
+        sim.state.stats.remesh_time += start.elapsed().as_secs_f64();
+        sim.state.boundary_forces = self.state.boundary_forces.clone();
         Ok(sim)
     }
 
@@ -765,20 +724,22 @@ impl Simulation {
     pub fn remesh(&mut self) -> Result<(), PfemError> {
         let start = Instant::now();
         let mesh = alpha_shape(
-            &self.particles.position,
-            &self.particles.spacing,
+            &self.state.particles.position,
+            &self.state.particles.spacing,
             self.params.alpha,
         )?;
         let before = self.cells.total_area();
         self.cells = SmoothingCells::new(&mesh)?;
-        self.triangles = mesh.triangles().to_vec();
+        self.state.triangles = mesh.triangles().to_vec();
         let after = self.cells.total_area();
-        self.last_remesh_area = Some([before, after]);
-        self.stats.remesh_area_change += after - before;
-        self.stats.remesh_area_variation += (after - before).abs();
-        self.meshed_at.clone_from(&self.particles.position);
-        self.stats.remeshes += 1;
-        self.stats.remesh_time += start.elapsed().as_secs_f64();
+        self.state.last_remesh_area = Some([before, after]);
+        self.state.stats.remesh_area_change += after - before;
+        self.state.stats.remesh_area_variation += (after - before).abs();
+        self.state
+            .meshed_at
+            .clone_from(&self.state.particles.position);
+        self.state.stats.remeshes += 1;
+        self.state.stats.remesh_time += start.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -786,13 +747,13 @@ impl Simulation {
     /// the last remesh.
     pub fn moved(&self) -> bool {
         let f = self.params.remesh_distance;
-        let p = &self.particles;
-        if self.meshed_at.len() != p.len() {
+        let p = &self.state.particles;
+        if self.state.meshed_at.len() != p.len() {
             return true;
         }
         p.position
             .iter()
-            .zip(&self.meshed_at)
+            .zip(&self.state.meshed_at)
             .zip(&p.spacing)
             .any(|((x, x0), h)| {
                 let d = [x[0] - x0[0], x[1] - x0[1]];
@@ -803,7 +764,7 @@ impl Simulation {
     /// The mesh area (m² per metre) just before and just after the last remesh, if the
     /// simulation has remeshed since it was set up.
     pub fn last_remesh_area(&self) -> Option<[f64; 2]> {
-        self.last_remesh_area
+        self.state.last_remesh_area
     }
 
     /// Covers `dt` of the step from the current state: in one sub-step, or, when that cannot
@@ -844,7 +805,7 @@ impl Simulation {
         };
         if !self.can_halve(dt) {
             return Err(PfemError::StepFailed {
-                time: self.time,
+                time: self.state.time,
                 dt,
                 halvings: depth,
                 reason: failure,
@@ -872,7 +833,7 @@ impl Simulation {
     /// How many more times a sub-step of size `dt` may be halved before it is smaller than
     /// Δt/2^`max_halvings` (0 where [`Self::can_halve`] says no).
     fn halvings_left(&self, dt: f64) -> u32 {
-        if self.effects.inertia == crate::effects::Inertia::QuasiStatic {
+        if self.state.effects.inertia == crate::effects::Inertia::QuasiStatic {
             return 0;
         }
         let smallest = self.params.step.dt * 0.5f64.powi(self.params.max_halvings as i32);
@@ -890,7 +851,7 @@ impl Simulation {
     fn solve(&mut self, dt: f64) -> Result<(StepResult, Option<StepFailure>), PfemError> {
         let contacts = self.contacts(dt);
         match self.params.region {
-            Some(rp) if self.effects.inertia == crate::effects::Inertia::Dynamic => {
+            Some(rp) if self.state.effects.inertia == crate::effects::Inertia::Dynamic => {
                 self.solve_with_region(dt, contacts, &rp)
             }
             _ => {
@@ -931,16 +892,17 @@ impl Simulation {
             let mut result = solve_step(&input)?;
             // The next solve starts where this one ended, or cold after one that did not
             // end solved (a start next to an inadmissible state is a poor one).
-            self.solver_start = result.start.take();
+            self.state.solver_start = result.start.take();
             iterations += 1;
             iterations_total += result.iterations;
-            self.stats.solves += 1;
-            self.stats.solver_iterations += u64::from(result.iterations);
-            self.stats.solver_fallbacks += u64::from(result.solver_fallback);
-            self.stats.warm_starts += u64::from(result.solver_start == StartUse::Warm);
-            self.stats.warm_restarts += u64::from(result.solver_start == StartUse::WarmDiscarded);
-            self.stats.assembly_time += result.assembly_time;
-            self.stats.solve_time += result.solve_time;
+            self.state.stats.solves += 1;
+            self.state.stats.solver_iterations += u64::from(result.iterations);
+            self.state.stats.solver_fallbacks += u64::from(result.solver_fallback);
+            self.state.stats.warm_starts += u64::from(result.solver_start == StartUse::Warm);
+            self.state.stats.warm_restarts +=
+                u64::from(result.solver_start == StartUse::WarmDiscarded);
+            self.state.stats.assembly_time += result.assembly_time;
+            self.state.stats.solve_time += result.solve_time;
             result.iterations = iterations_total;
             if result.status != SolveStatus::Solved {
                 let status = result.status;
@@ -1013,7 +975,7 @@ impl Simulation {
             let t = c.tangent();
             let slip = (t[0] * du[0] + t[1] * du[1]).abs();
             let error = slip - c.slip_estimate;
-            let tolerance = self.params.slip_tolerance * self.particles.spacing[c.particle];
+            let tolerance = self.params.slip_tolerance * self.state.particles.spacing[c.particle];
             // A contact that the step leaves open is at its fixed point whatever its
             // estimate. The gap after the step is g = g0 + nᵀΔu = z_p + μ(slip − ŝ)
             // (step.rs, module docs): where g − μ(slip − ŝ) > 0 the contact carries
@@ -1022,8 +984,7 @@ impl Simulation {
             // as long as g ≥ 0, since ŝ enters it only as the cost μŝ p of a p that is
             // zero. A particle of the debris in flight near the base is such a contact:
             // its slip, the tangential motion of a particle that touches nothing, is no
-            // reason to re-solve (on the 1.38 m cliff, 33 of the 38 steps re-solved in
-            // its first 3 s, the first landslide's, were of this kind).
+            // reason to re-solve.
             let gap = c.gap + c.normal[0] * du[0] + c.normal[1] * du[1];
             if gap >= 0.0 && gap - mu * error > tolerance {
                 previous[i] = Some((c.slip_estimate, slip));
@@ -1051,29 +1012,29 @@ impl Simulation {
     /// prediction turns a triangle over (the step then solves on the cells at x_n).
     fn midpoint_cells(&self, dt: f64) -> Option<SmoothingCells> {
         if !self.params.midpoint_configuration
-            || self.effects.inertia != crate::effects::Inertia::Dynamic
+            || self.state.effects.inertia != crate::effects::Inertia::Dynamic
         {
             return None;
         }
-        let p = &self.particles;
+        let p = &self.state.particles;
         let mid: Vec<[f64; 2]> = p
             .position
             .iter()
             .zip(&p.velocity)
             .map(|(x, v)| [x[0] + 0.5 * v[0] * dt, x[1] + 0.5 * v[1] * dt])
             .collect();
-        SmoothingCells::new(&TriMesh::from_parts(mid, self.triangles.clone())).ok()
+        SmoothingCells::new(&TriMesh::from_parts(mid, self.state.triangles.clone())).ok()
     }
 
     /// What the active region reads of the current state.
     fn region_context(&self) -> RegionContext<'_> {
         RegionContext {
-            particles: &self.particles,
+            particles: &self.state.particles,
             cells: &self.cells,
             materials: &self.materials,
             boundaries: &self.boundaries,
             step: &self.params.step,
-            gravity: self.effects.gravity,
+            gravity: self.state.effects.gravity,
         }
     }
 
@@ -1089,26 +1050,26 @@ impl Simulation {
         rp: &RegionParams,
     ) -> Result<(StepResult, Option<StepFailure>), PfemError> {
         let start = Instant::now();
-        let n = self.particles.len();
-        let mut region = select(&self.region_context(), &self.region, rp);
-        self.region_stats.selections += 1;
-        self.region_stats.seeds.add(&region.seeds);
-        let (_, total) = region.dofs(&self.particles);
-        if self.region.wants_whole(n, rp) {
+        let n = self.state.particles.len();
+        let mut region = select(&self.region_context(), &self.state.region, rp);
+        self.state.region_stats.selections += 1;
+        self.state.region_stats.seeds.add(&region.seeds);
+        let (_, total) = region.dofs(&self.state.particles);
+        if self.state.region.wants_whole(n, rp) {
             // The check: the particles this region would hold, in the state reached.
-            if self.region.since_moved.len() == n {
+            if self.state.region.since_moved.len() == n {
                 let held = region.held();
                 let balance = out_of_balance(
                     &self.region_context(),
                     &held,
-                    &self.particles.stress,
+                    &self.state.particles.stress,
                     &contacts,
                     dt,
                     rp.balance_tolerance,
                 );
-                self.region_stats.unbalanced_at_checks += balance.unbalanced.len() as u64;
-                self.region_stats.worst_at_checks =
-                    self.region_stats.worst_at_checks.max(balance.worst);
+                self.state.region_stats.unbalanced_at_checks += balance.unbalanced.len() as u64;
+                self.state.region_stats.worst_at_checks =
+                    self.state.region_stats.worst_at_checks.max(balance.worst);
             }
             return self.solve_whole(dt, contacts, total, 0, start);
         }
@@ -1116,7 +1077,7 @@ impl Simulation {
         let mut iterations = 0u32;
         loop {
             let held = region.held();
-            let (dofs, _) = region.dofs(&self.particles);
+            let (dofs, _) = region.dofs(&self.state.particles);
             let (mut result, failure) = if region.is_empty() {
                 (self.still_result(), None)
             } else {
@@ -1130,7 +1091,7 @@ impl Simulation {
             iterations += result.iterations;
             result.iterations = iterations;
             if failure.is_some() {
-                self.region_stats.region_time += start.elapsed().as_secs_f64();
+                self.state.region_stats.region_time += start.elapsed().as_secs_f64();
                 return Ok((result, failure));
             }
             let balance = out_of_balance(
@@ -1150,7 +1111,7 @@ impl Simulation {
                     b[0] += f[0];
                     b[1] += f[1];
                 }
-                let st = &mut self.region_stats;
+                let st = &mut self.state.region_stats;
                 st.region_steps += 1;
                 st.still_steps += u64::from(region.is_empty());
                 st.resolves += u64::from(resolves);
@@ -1168,9 +1129,9 @@ impl Simulation {
                 return Ok((result, None));
             }
             if resolves >= rp.max_resolves {
-                self.region_stats.resolves += u64::from(resolves);
-                self.region_stats.fallbacks += 1;
-                self.region_stats.region_time += start.elapsed().as_secs_f64();
+                self.state.region_stats.resolves += u64::from(resolves);
+                self.state.region_stats.fallbacks += 1;
+                self.state.region_stats.region_time += start.elapsed().as_secs_f64();
                 return self.solve_whole(dt, contacts, total, resolves, Instant::now());
             }
             region.wake(&self.cells, &balance.unbalanced, rp.rings);
@@ -1188,7 +1149,7 @@ impl Simulation {
         start: Instant,
     ) -> Result<(StepResult, Option<StepFailure>), PfemError> {
         let (result, failure) = self.solve_program(dt, contacts, &[], &[])?;
-        let st = &mut self.region_stats;
+        let st = &mut self.state.region_stats;
         st.whole_steps += 1;
         st.whole_dofs += total as u64;
         st.whole_time += start.elapsed().as_secs_f64();
@@ -1210,7 +1171,7 @@ impl Simulation {
     fn note_region(&mut self, mut report: RegionReport, region: Option<&Region>) {
         let (previous, solved) = match self.step_region.take() {
             Some((r, solved)) => (r.resolves, solved),
-            None => (0, Some(vec![false; self.particles.len()])),
+            None => (0, Some(vec![false; self.state.particles.len()])),
         };
         report.resolves += previous;
         let solved = match (solved, region) {
@@ -1227,13 +1188,13 @@ impl Simulation {
 
     /// The result of a sub-step in which nothing moves: Δu = 0, every stress kept.
     fn still_result(&self) -> StepResult {
-        let n = self.particles.len();
+        let n = self.state.particles.len();
         let areas = self.cells.areas();
         let stress = (0..n)
             .map(|k| {
-                let rho = self.materials[self.particles.material[k]].density();
-                if crate::step::carries_stress(areas[k], self.particles.mass[k], rho) {
-                    self.particles.stress[k]
+                let rho = self.materials[self.state.particles.material[k]].density();
+                if crate::step::carries_stress(areas[k], self.state.particles.mass[k], rho) {
+                    self.state.particles.stress[k]
                 } else {
                     [0.0; 3]
                 }
@@ -1259,7 +1220,8 @@ impl Simulation {
     /// positive); `None` when the steps write none.
     fn initial_mean_stress(&self) -> Option<Vec<f64>> {
         self.fixed_pressure().then(|| {
-            self.particles
+            self.state
+                .particles
                 .stress
                 .iter()
                 .map(|s| 0.5 * (s[0] + s[1]))
@@ -1273,7 +1235,7 @@ impl Simulation {
         matches!(
             self.params.non_associated,
             NonAssociated::FixedPressure | NonAssociated::LaggedPressure
-        ) && self.effects.plasticity
+        ) && self.state.effects.plasticity
             && self
                 .materials
                 .iter()
@@ -1291,12 +1253,12 @@ impl Simulation {
         let floor = 1e-3 * self.params.step.scaling.stress();
         let areas = self.cells.areas();
         let mut worst = 0.0f64;
-        for k in 0..self.particles.len() {
-            let density = self.materials[self.particles.material[k]].density();
-            if !crate::step::carries_stress(areas[k], self.particles.mass[k], density) {
+        for k in 0..self.state.particles.len() {
+            let density = self.materials[self.state.particles.material[k]].density();
+            if !crate::step::carries_stress(areas[k], self.state.particles.mass[k], density) {
                 continue;
             }
-            let Some(mc) = self.materials[self.particles.material[k]].mohr_coulomb() else {
+            let Some(mc) = self.materials[self.state.particles.material[k]].mohr_coulomb() else {
                 continue;
             };
             if mc.is_associated() {
@@ -1304,7 +1266,7 @@ impl Simulation {
             }
             let (sp, cp) = (mc.sin_friction(), mc.cos_friction());
             let sq = mc.dilation_rad().sin();
-            let c = self.particles.cohesion[k];
+            let c = self.state.particles.cohesion[k];
             let apex = talus_material::apex_mean_stress(c, sp, cp);
             let s = stress[k];
             let m = 0.5 * (s[0] + s[1]);
@@ -1327,27 +1289,28 @@ impl Simulation {
     /// first slip estimate (the tangential motion of the last step, extrapolated in a dynamic
     /// step). Empty unless the contact effect is on.
     pub fn contacts(&self, dt: f64) -> Vec<Contact> {
-        if !self.effects.contact {
+        if !self.state.effects.contact {
             return Vec::new();
         }
         // How far a particle may travel in the step, twice over: its last motion, plus the
         // fall under gravity in a dynamic step (a quasi-static step has no such scale: its
         // Δt is a load parameter, not a time).
-        let dynamic = self.effects.inertia == crate::effects::Inertia::Dynamic;
+        let dynamic = self.state.effects.inertia == crate::effects::Inertia::Dynamic;
         let g = if dynamic {
             self.params.step.gravity[0].hypot(self.params.step.gravity[1])
         } else {
             0.0
         };
         let reach: Vec<f64> = self
+            .state
             .particles
             .velocity
             .iter()
             .map(|v| 2.0 * (v[0].hypot(v[1]) * dt + 0.5 * g * dt * dt))
             .collect();
         let mut contacts = detect_contacts(
-            &self.particles.position,
-            &self.particles.spacing,
+            &self.state.particles.position,
+            &self.state.particles.spacing,
             &reach,
             &self.cells,
             &self.boundaries,
@@ -1358,11 +1321,14 @@ impl Simulation {
         // equilibrium row, and its cost g0 p would be unbounded below for g0 < 0.
         contacts.retain(|c| {
             let k = c.particle;
-            let fixed = self.particles.fixed[k];
+            let fixed = self.state.particles.fixed[k];
             let normal_free = (0..2).any(|d| !fixed[d] && c.normal[d].abs() > 1e-12);
-            let density = self.materials[self.particles.material[k]].density();
-            let stressed =
-                crate::step::carries_stress(self.cells.areas()[k], self.particles.mass[k], density);
+            let density = self.materials[self.state.particles.material[k]].density();
+            let stressed = crate::step::carries_stress(
+                self.cells.areas()[k],
+                self.state.particles.mass[k],
+                density,
+            );
             normal_free && (dynamic || stressed)
         });
         // The first slip estimate: the tangential motion of the step, |tᵀΔu| with
@@ -1378,11 +1344,12 @@ impl Simulation {
         // accelerations), v_n alone.
         let th2 = self.params.step.theta2;
         for c in &mut contacts {
-            let v = self.particles.velocity[c.particle];
+            let v = self.state.particles.velocity[c.particle];
             let t = c.tangent();
             let vt = t[0] * v[0] + t[1] * v[1];
             let vt = if dynamic {
                 let a = self
+                    .state
                     .acceleration
                     .get(c.particle)
                     .copied()
@@ -1391,7 +1358,7 @@ impl Simulation {
                 let ahead = vt + th2 * at * dt;
                 let before = vt - at * dt;
                 let mu = self.boundaries[c.boundary].law().friction_coefficient();
-                let floor = self.params.slip_tolerance * self.particles.spacing[c.particle];
+                let floor = self.params.slip_tolerance * self.state.particles.spacing[c.particle];
                 let sliding = mu * vt.abs() * dt > floor
                     && mu * before.abs() * dt > floor
                     && before * vt > 0.0;
@@ -1417,17 +1384,17 @@ impl Simulation {
         mean_stress: Option<&'a [f64]>,
     ) -> StepInput<'a> {
         StepInput {
-            particles: &self.particles,
+            particles: &self.state.particles,
             cells: &self.cells,
             contacts,
             materials: &self.materials,
             boundaries: &self.boundaries,
-            effects: &self.effects,
+            effects: &self.state.effects,
             params,
             held,
             stress_nodes: &[],
             mean_stress,
-            start: self.solver_start.as_ref(),
+            start: self.state.solver_start.as_ref(),
         }
     }
 
@@ -1435,16 +1402,16 @@ impl Simulation {
     /// (connected component) with no fixed direction and no potential contact, which nothing
     /// supports. Empty for a dynamic step, or when every part is supported.
     pub fn unsupported(&self, contacts: &[Contact]) -> Result<Vec<bool>, PfemError> {
-        if self.effects.inertia == crate::effects::Inertia::Dynamic {
+        if self.state.effects.inertia == crate::effects::Inertia::Dynamic {
             return Ok(Vec::new());
         }
         let components = talus_geometry::connected_components(&TriMesh::from_parts(
-            self.particles.position.clone(),
-            self.triangles.clone(),
+            self.state.particles.position.clone(),
+            self.state.triangles.clone(),
         ))?;
         let mut supported = vec![false; components.count];
         let of = &components.of_point;
-        for (k, f) in self.particles.fixed.iter().enumerate() {
+        for (k, f) in self.state.particles.fixed.iter().enumerate() {
             if let Some(c) = of[k]
                 && (f[0] || f[1])
             {
@@ -1497,11 +1464,10 @@ impl Simulation {
         // turned inside out is a failed sub-step, retried smaller: the step's small-strain
         // increment has moved a particle across its triangle. Where the scene remeshes and
         // the sub-step cannot be halved any more, the particles are meshed anew where they
-        // now are. (Accepting such steps at once, as talus did, let a thin weak column gain
-        // 393 J/m, 1% of its energy, in one step: a squashed cell grew 97-fold and the stress
-        // carried to it held that much more than the program had seen.)
+        // now are (docs/formulation.md, "Retries": why such a step is not accepted at once).
         let start = Instant::now();
         let moved: Vec<[f64; 2]> = self
+            .state
             .particles
             .position
             .iter()
@@ -1510,23 +1476,26 @@ impl Simulation {
             .collect();
         let cells = match SmoothingCells::new(&TriMesh::from_parts(
             moved.clone(),
-            self.triangles.clone(),
+            self.state.triangles.clone(),
         )) {
             Ok(cells) => Some(cells),
             Err(talus_smoothing::SmoothingError::NonPositiveArea { triangle, .. }) => {
-                let never = self.effects.remeshing == crate::effects::Remeshing::Never;
+                let never = self.state.effects.remeshing == crate::effects::Remeshing::Never;
                 // A sub-step that turned only slivers over is accepted, with a remesh: see
                 // `only_slivers_inverted`.
                 let slivers = only_slivers_inverted(
-                    &self.particles.position,
+                    &self.state.particles.position,
                     &r.delta_u,
-                    &self.triangles,
-                    &self.particles.spacing,
+                    &self.state.triangles,
+                    &self.state.particles.spacing,
                 );
                 if never || (!slivers && halvings_left > 0) {
-                    self.stats.remesh_time += start.elapsed().as_secs_f64();
-                    let s =
-                        inversion_fraction(&self.particles.position, &r.delta_u, &self.triangles);
+                    self.state.stats.remesh_time += start.elapsed().as_secs_f64();
+                    let s = inversion_fraction(
+                        &self.state.particles.position,
+                        &r.delta_u,
+                        &self.state.triangles,
+                    );
                     return Ok(Applied::Failed {
                         failure: StepFailure::InvertedTriangle { triangle },
                         halvings: halvings_needed(s).clamp(1, halvings_left.max(1)),
@@ -1536,21 +1505,21 @@ impl Simulation {
             }
             Err(e) => return Err(e.into()),
         };
-        self.stats.remesh_time += start.elapsed().as_secs_f64();
+        self.state.stats.remesh_time += start.elapsed().as_secs_f64();
 
         // Phase 2: commit.
         let th2 = self.params.step.theta2;
-        let midpoint = if self.effects.plasticity {
+        let midpoint = if self.state.effects.plasticity {
             self.midpoint_cells(dt)
         } else {
             None
         };
-        let p = &mut self.particles;
+        let p = &mut self.state.particles;
         let n = p.len();
         // Plastic strain increments: Δεᵖ = B̄Δu − CΔσ at plastic cells, on the cells the
         // step solved on, and their work σ_{n+1} · Δεᵖ.
         let mut plastic_work = 0.0;
-        if self.effects.plasticity {
+        if self.state.effects.plasticity {
             let solved_on = midpoint.as_ref().unwrap_or(&self.cells);
             let du: Vec<f64> = r.delta_u.iter().flat_map(|d| [d[0], d[1]]).collect();
             for k in 0..n {
@@ -1574,21 +1543,21 @@ impl Simulation {
                     solved_on.areas()[k] * (0..3).map(|i| r.stress[k][i] * ep[i]).sum::<f64>();
             }
         }
-        self.acceleration.resize(n, [0.0; 2]);
+        self.state.acceleration.resize(n, [0.0; 2]);
         for k in 0..n {
             let du = r.delta_u[k];
             for d in 0..2 {
                 // θ2 v_{n+1} + (1 − θ2) v_n = Δu/Δt (eq. 2).
                 let v = (du[d] / dt - (1.0 - th2) * p.velocity[k][d]) / th2;
-                self.acceleration[k][d] = (v - p.velocity[k][d]) / dt;
+                self.state.acceleration[k][d] = (v - p.velocity[k][d]) / dt;
                 p.velocity[k][d] = v;
                 p.displacement[k][d] += du[d];
             }
             p.stress[k] = r.stress[k];
         }
         p.position = moved;
-        self.boundary_forces = r.boundary_forces.clone();
-        self.time += dt;
+        self.state.boundary_forces = r.boundary_forces.clone();
+        self.state.time += dt;
         // Phase 3: the cells follow the particles (an updated Lagrangian mesh), or the
         // particles are meshed anew.
         let remeshed = cells.is_none();

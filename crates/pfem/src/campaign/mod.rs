@@ -36,7 +36,6 @@ mod weathering;
 pub(crate) use debris::uniform_spacing;
 pub use debris::{Debris, Keep, Remove, Resurface, reseeded};
 pub use failure::{CrestIndex, FailureDetector, Inadmissibility, Judgement};
-use search::EventSearch;
 pub use search::Search;
 pub use sink::{Failure, Onset, Sink, StateEvent};
 pub use weathering::{Front, NoWeathering, UniformWeathering, Weathering, yield_onset_cohesion};
@@ -126,6 +125,14 @@ impl CampaignState {
         w.steps -= self.trial_steps;
         w
     }
+
+    /// Adds the counters of the search under way to the totals and zeroes them.
+    fn close_search(&mut self) {
+        self.total_states += self.states;
+        self.total_skipped += self.skipped;
+        self.states = 0;
+        self.skipped = 0;
+    }
 }
 
 /// A campaign: its parts, its search and its state. With the `serde` feature it is
@@ -162,6 +169,19 @@ enum Next {
     Failed(Box<Found>),
     /// The campaign ends without a new state.
     End(End),
+}
+
+impl Next {
+    /// A state the run keeps, with no phase change, not the last of the run.
+    fn kept(report: StepReport, failure_index: Option<f64>, end: Option<End>) -> Self {
+        Next::Kept {
+            report,
+            failure_index,
+            change: None,
+            last: false,
+            end,
+        }
+    }
 }
 
 /// A failure found, before its mass is handled: the simulation at the onset and the
@@ -228,20 +248,7 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
                 Search::Bisection { tolerance, floor } => {
                     self.next_bisection(sim, tolerance, floor, sink)?
                 }
-                Search::Event {
-                    increment,
-                    tolerance,
-                    until,
-                    count,
-                } => {
-                    let search = EventSearch {
-                        increment,
-                        tolerance,
-                        until,
-                        count,
-                    };
-                    self.next_event(sim, search, sink)?
-                }
+                Search::Event { .. } => self.next_event(sim, sink)?,
             };
             // Phases 4-5: debris and events.
             match next {
@@ -292,11 +299,7 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
 
     /// Closes the counters of the search under way.
     fn finish(&mut self, end: End) -> End {
-        let s = &mut self.state;
-        s.total_states += s.states;
-        s.total_skipped += s.skipped;
-        s.states = 0;
-        s.skipped = 0;
+        self.state.close_search();
         end
     }
 
@@ -345,10 +348,7 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
         s.level = level;
         s.failures += 1;
         s.searching = false;
-        s.total_states += s.states;
-        s.total_skipped += s.skipped;
-        s.states = 0;
-        s.skipped = 0;
+        s.close_search();
         Ok(self
             .max_failures
             .is_some_and(|m| s.failures >= m)

@@ -252,13 +252,7 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
                     self.state.level = floor;
                     End::Stable
                 });
-                Ok(Next::Kept {
-                    report,
-                    failure_index: index,
-                    change: None,
-                    last: false,
-                    end,
-                })
+                Ok(Next::kept(report, index, end))
             }
         }
     }
@@ -336,13 +330,7 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
                 if !top {
                     self.state.level = floor;
                 }
-                return Ok(Next::Kept {
-                    report: s.report,
-                    failure_index: s.index,
-                    change: None,
-                    last: false,
-                    end: (!top).then_some(End::Stable),
-                });
+                return Ok(Next::kept(s.report, s.index, (!top).then_some(End::Stable)));
             }
             Err(cand) => cand,
         };
@@ -388,20 +376,7 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
     ) -> Result<Found, crate::PfemError> {
         match failing {
             Some(f) => {
-                let mechanism = f
-                    .particles()
-                    .position
-                    .iter()
-                    .zip(&stood.particles().position)
-                    .map(|(x, y)| [x[0] - y[0], x[1] - y[1]])
-                    .collect();
-                let plastic_increment = f
-                    .particles()
-                    .plastic_strain
-                    .iter()
-                    .zip(&stood.particles().plastic_strain)
-                    .map(|(a, b)| a - b)
-                    .collect();
+                let (mechanism, plastic_increment) = change_from(&f, &stood);
                 Ok(Found {
                     sim: f,
                     level,
@@ -415,19 +390,40 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
                 if weather {
                     self.weathering.weather_to(&mut stood, level)?;
                 }
-                let (mechanism, work) = collapse_mechanism(&stood)?;
-                self.state.extra_work = self.state.extra_work.plus(&work);
-                let n = mechanism.len();
+                let (mechanism, plastic_increment) = self.collapse(&stood)?;
                 Ok(Found {
                     sim: stood,
                     level,
                     criterion,
                     mechanism,
-                    plastic_increment: vec![0.0; n],
+                    plastic_increment,
                 })
             }
         }
     }
+
+    /// The collapse mechanism of `sim` and no plastic increment, its work counted as
+    /// dropped.
+    fn collapse(&mut self, sim: &Simulation) -> Result<Change, crate::PfemError> {
+        let (mechanism, work) = collapse_mechanism(sim)?;
+        self.state.extra_work = self.state.extra_work.plus(&work);
+        let n = mechanism.len();
+        Ok((mechanism, vec![0.0; n]))
+    }
+}
+
+/// A failure's mechanism (each particle's displacement) and plastic strain increment.
+type Change = (Vec<[f64; 2]>, Vec<f64>);
+
+/// The displacement and plastic strain increment of each particle of `f` from `base`.
+fn change_from(f: &Simulation, base: &Simulation) -> Change {
+    let (p, q) = (f.particles(), base.particles());
+    let mechanism = p.position.iter().zip(&q.position);
+    let plastic = p.plastic_strain.iter().zip(&q.plastic_strain);
+    (
+        mechanism.map(|(x, y)| [x[0] - y[0], x[1] - y[1]]).collect(),
+        plastic.map(|(a, b)| a - b).collect(),
+    )
 }
 
 impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
@@ -448,18 +444,26 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
     pub(super) fn next_event<K: Sink<W>>(
         &mut self,
         sim: &mut Simulation,
-        search: EventSearch,
         sink: &mut K,
     ) -> Result<Next, CampaignError<K::Error>> {
+        let Search::Event {
+            increment,
+            tolerance,
+            until,
+            count,
+        } = self.search
+        else {
+            unreachable!("the event strategy runs for Search::Event only")
+        };
         if self.weathering.in_motion() {
-            return self.next_motion_step(sim, search.count);
+            return self.next_motion_step(sim, count);
         }
         let first = self.state.first;
         self.state.first = false;
         let level = if first {
             self.weathering.level()
         } else {
-            self.state.next_level.min(search.until)
+            self.state.next_level.min(until)
         };
         let base_level = if first { level } else { self.state.level };
         let before = sim.clone();
@@ -468,24 +472,19 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
         match verdict {
             Verdict::Stood { report, index } => {
                 self.weathering.keep_level(level)?;
-                let next = level + search.increment;
+                let next = level + increment;
                 if !(next > level) {
                     return Err(crate::error::invalid(
                         "search.increment",
-                        format!("{:e} does not raise the level {level:e}", search.increment),
+                        format!("{increment:e} does not raise the level {level:e}"),
                     )
                     .into());
                 }
                 let s = &mut self.state;
                 s.level = level;
                 s.next_level = next;
-                Ok(Next::Kept {
-                    report,
-                    failure_index: index,
-                    change: None,
-                    last: false,
-                    end: (level >= search.until).then_some(End::Level),
-                })
+                let end = (level >= until).then_some(End::Level);
+                Ok(Next::kept(report, index, end))
             }
             Verdict::Failed {
                 criterion,
@@ -506,7 +505,7 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
                     failing,
                     criterion,
                 };
-                let found = self.bracket_onset(sim, base_level, fail, search.tolerance, sink)?;
+                let found = self.bracket_onset(sim, base_level, fail, tolerance, sink)?;
                 Ok(Next::Failed(Box::new(found)))
             }
         }
@@ -527,12 +526,8 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
         let change = self.weathering.observe(sim, dt);
         if change == Some(crate::front::PhaseChange::MotionEnded) {
             // A new weathering phase: the detector takes its reference afresh.
-            let s = &mut self.state;
-            s.searching = false;
-            s.total_states += s.states;
-            s.total_skipped += s.skipped;
-            s.states = 0;
-            s.skipped = 0;
+            self.state.searching = false;
+            self.state.close_search();
         }
         let last = self.state.steps >= count;
         Ok(Next::Kept {
@@ -598,18 +593,9 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
         let (mechanism, plastic_increment) = match fail.failing {
             Some(f) => {
                 self.drop_work(&f, base);
-                let p = (f.particles(), base.particles());
-                let mechanism = p.0.position.iter().zip(&p.1.position);
-                let mechanism = mechanism.map(|(x, y)| [x[0] - y[0], x[1] - y[1]]).collect();
-                let plastic = p.0.plastic_strain.iter().zip(&p.1.plastic_strain);
-                (mechanism, plastic.map(|(a, b)| a - b).collect())
+                change_from(&f, base)
             }
-            None => {
-                let (mechanism, work) = collapse_mechanism(&onset)?;
-                self.state.extra_work = self.state.extra_work.plus(&work);
-                let n = mechanism.len();
-                (mechanism, vec![0.0; n])
-            }
+            None => self.collapse(&onset)?,
         };
         Ok(Found {
             sim: onset,
@@ -619,15 +605,6 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
             plastic_increment,
         })
     }
-}
-
-/// The parameters of [`Search::Event`], for its strategy.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct EventSearch {
-    pub increment: f64,
-    pub tolerance: f64,
-    pub until: f64,
-    pub count: u64,
 }
 
 /// A bisection trial that stood: its state, report and index.

@@ -237,13 +237,10 @@ const NONE: usize = usize::MAX;
 /// energy ½ A_k Δσᵀ C Δσ and the internal force A_k B̄_kᵀ σ_k). Where the particles that
 /// span a cell lie almost on top of each other (debris in flight meets no mesh until it is
 /// meshed again, and two grains may land on the same spot), A_k is next to nothing and σ_k is
-/// not determined: the interior-point method leaves it deep inside its cone, along the axis.
-/// A thin column that fell over met a cell of 3.4·10⁻²⁰ m² with a particle of nominal area
-/// 0.026 m², whose stress came out at −2.1 MPa isotropic (the column's weight makes 40 kPa);
-/// on the cell of normal size it had after the step that stress held 9.4 kJ/m of elastic
-/// energy, a quarter of all the energy the fall dissipated, released as a kick. Below 10⁻⁶
-/// of the nominal area (the grains within a thousandth of a spacing) the particle is treated
-/// as in no triangle: it moves with its inertia and carries no stress.
+/// not determined: the interior-point method leaves it deep inside its cone, along the axis,
+/// and the next step releases the energy it holds as a kick (docs/formulation.md, "Debris at
+/// rest"). Below 10⁻⁶ of the nominal area (the grains within a thousandth of a spacing) the
+/// particle is treated as in no triangle: it moves with its inertia and carries no stress.
 const DEGENERATE_CELL: f64 = 1e-6;
 
 /// Whether a particle of `mass` (kg/m) and material `density` (kg/m³) with cell `area`
