@@ -109,7 +109,7 @@ pub fn delaunay_with_merge_distance(
     let flushed = |index: usize| [flush(points[index][0]), flush(points[index][1])];
 
     // 0. All on one line: no triangles, and spade's insertion of exactly collinear points is
-    //    quadratic (8,000 points on a vertical line took 7 s), so the line is handled here.
+    //    quadratic (docs/fuzzing.md), so the line is handled here.
     if let Some(representative) = merged_on_a_line(points, &flushed, merge_distance) {
         return Ok(Triangulation {
             triangles: Vec::new(),

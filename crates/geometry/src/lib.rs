@@ -48,6 +48,26 @@
 //! # Ok::<(), talus_geometry::GeometryError>(())
 //! ```
 
+/// The conversions of a validated vertex list `$t` (its `new` and its `vertices` field) from
+/// and into a `Vec<Point>`, for serde's `try_from` and `into`.
+macro_rules! vertex_list {
+    ($t:ty) => {
+        impl TryFrom<Vec<$crate::Point>> for $t {
+            type Error = $crate::GeometryError;
+            fn try_from(vertices: Vec<$crate::Point>) -> Result<Self, $crate::GeometryError> {
+                Self::new(vertices)
+            }
+        }
+
+        impl From<$t> for Vec<$crate::Point> {
+            fn from(p: $t) -> Self {
+                p.vertices
+            }
+        }
+    };
+}
+pub(crate) use vertex_list;
+
 pub mod alpha;
 pub mod delaunay;
 pub mod error;

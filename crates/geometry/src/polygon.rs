@@ -104,18 +104,7 @@ impl Polygon {
     }
 }
 
-impl TryFrom<Vec<Point>> for Polygon {
-    type Error = GeometryError;
-    fn try_from(vertices: Vec<Point>) -> Result<Self, GeometryError> {
-        Self::new(vertices)
-    }
-}
-
-impl From<Polygon> for Vec<Point> {
-    fn from(p: Polygon) -> Self {
-        p.vertices
-    }
-}
+crate::vertex_list!(Polygon);
 
 /// Axis-aligned bounding box `(min, max)` of a non-empty point slice (empty: infinities).
 pub(crate) fn bounding_box(points: &[Point]) -> (Point, Point) {

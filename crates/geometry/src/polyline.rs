@@ -202,31 +202,8 @@ impl Polyline {
     }
 }
 
-impl TryFrom<Vec<Point>> for Polyline {
-    type Error = GeometryError;
-    fn try_from(vertices: Vec<Point>) -> Result<Self, GeometryError> {
-        Self::new(vertices)
-    }
-}
-
-impl From<Polyline> for Vec<Point> {
-    fn from(p: Polyline) -> Self {
-        p.vertices
-    }
-}
-
-impl TryFrom<Vec<Point>> for GraphPolyline {
-    type Error = GeometryError;
-    fn try_from(vertices: Vec<Point>) -> Result<Self, GeometryError> {
-        Self::new(vertices)
-    }
-}
-
-impl From<GraphPolyline> for Vec<Point> {
-    fn from(p: GraphPolyline) -> Self {
-        p.vertices
-    }
-}
+crate::vertex_list!(Polyline);
+crate::vertex_list!(GraphPolyline);
 
 /// The unit normal to the right of the direction `a → b`.
 fn right_normal(a: Point, b: Point) -> Point {
