@@ -201,15 +201,8 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(code) => return code,
             };
-            let needs = match scene.resources() {
-                Ok(needs) => needs,
-                Err(e) => return scene_failure(&path, &[e.located_in(&text)]),
-            };
-            let refusals = scene.resource_refusals(&needs, &limits.resource_limits());
-            if !refusals.is_empty() {
-                let located: Vec<SceneError> =
-                    refusals.into_iter().map(|e| e.located_in(&text)).collect();
-                return scene_failure(&path, &located);
+            if let Err(problems) = needs(&scene, &text, &limits) {
+                return scene_failure(&path, &problems);
             }
             let mut options = RunOptions::new(out);
             options.capture_programs = capture_programs;
@@ -305,21 +298,28 @@ fn check(path: &Path, limits: Limits) -> ExitCode {
         Ok(s) => s,
         Err(problems) => return check_failure(path, &problems),
     };
-    let needs = match scene.resources() {
+    let needs = match needs(&scene, &text, &limits) {
         Ok(n) => n,
-        Err(e) => return check_failure(path, &[e.located_in(&text)]),
+        Err(problems) => return check_failure(path, &problems),
     };
-    let refusals = scene.resource_refusals(&needs, &limits.resource_limits());
-    if !refusals.is_empty() {
-        let located: Vec<SceneError> = refusals.into_iter().map(|e| e.located_in(&text)).collect();
-        return check_failure(path, &located);
-    }
     println!(
         "{}: valid. {}",
         path.display(),
         describe(&scene, &needs, limits)
     );
     ExitCode::SUCCESS
+}
+
+/// What a run of the valid `scene` (read from `text`) needs, or why `limits` refuse it,
+/// each problem located in the text.
+fn needs(scene: &Scene, text: &str, limits: &Limits) -> Result<Resources, Vec<SceneError>> {
+    let needs = scene.resources().map_err(|e| vec![e.located_in(text)])?;
+    let refusals = scene.resource_refusals(&needs, &limits.resource_limits());
+    if refusals.is_empty() {
+        Ok(needs)
+    } else {
+        Err(refusals.into_iter().map(|e| e.located_in(text)).collect())
+    }
 }
 
 /// What `check` says of a valid scene.

@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 use talus_pfem::campaign::{Campaign, End, Keep, NoWeathering, Search, Sink, StateEvent};
+use talus_pfem::reduction::FailureCriterion;
 use talus_pfem::{PfemError, Simulation};
 
 use crate::output::{FieldData, Frame, LinePlot, OutputError, Series, Style, write_figure};
@@ -36,6 +37,7 @@ pub use front::{
 };
 pub use recession::{
     FailureSummary, RECESSION_COLUMNS, RecessionSummary, ReferenceComparison, outline,
+    reference_sequence,
 };
 
 /// Errors of a run.
@@ -752,6 +754,15 @@ pub(crate) fn ending(
             checkpoint: out_dir.join(CHECKPOINT),
         }),
         None => Ok(summary),
+    }
+}
+
+/// The name of a failure criterion in `summary.json`, and the failure index it reached.
+pub(crate) fn criterion_name(c: &FailureCriterion) -> (&'static str, Option<f64>) {
+    match *c {
+        FailureCriterion::Displacement { index } => ("displacement", Some(index)),
+        FailureCriterion::NoAdmissibleState { .. } => ("no-admissible-state", None),
+        FailureCriterion::MeshInverted { .. } => ("mesh-inverted", None),
     }
 }
 

@@ -707,10 +707,8 @@ pub struct SolverParams {
     /// Whether the structured backend starts each solve from the last solved program's
     /// point when the new one has its sizes ([`Settings::warm_start`]). Default `true`,
     /// except for a uniform-weathering scene with `search = "bisection"`, whose trials jump
-    /// between distant cohesions: there a warm start took 2.4 times the cold start's
-    /// iterations (the default cliff: 1,454 against 607), where the coarse short paused front
-    /// took 38% fewer and the stepping search of the same cliff 58% fewer (docs/solver.md).
-    /// Clarabel ignores it.
+    /// between distant cohesions, where a warm start costs more iterations than a cold one
+    /// (docs/scenes.md, docs/solver.md). Clarabel ignores it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub warm_start: Option<bool>,
     /// The smallest sub-step is Δt/2^`max_halvings`: a step that does not converge, or that
@@ -983,18 +981,11 @@ impl Scene {
     /// The bodies' height H (m; their bounding box in y, 1 if flat) and the largest density
     /// ρ_max (kg/m³) of a body's material: the weight scale ρ_max g H of the defaults.
     fn height_and_density(&self) -> (f64, f64) {
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        let mut density: f64 = 0.0;
-        for body in &self.bodies {
-            for v in &body.polygon {
-                lo = lo.min(v[1]);
-                hi = hi.max(v[1]);
-            }
-            if let Some(m) = self.material_index(&body.material) {
-                density = density.max(self.materials[m].density);
-            }
-        }
+        let (lo, hi) = self.vertical_extent();
+        let density = (self.bodies.iter())
+            .filter_map(|b| self.material_index(&b.material))
+            .map(|m| self.materials[m].density)
+            .fold(0.0, f64::max);
         let height = if hi > lo { hi - lo } else { 1.0 };
         (height, density)
     }

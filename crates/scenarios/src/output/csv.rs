@@ -32,13 +32,11 @@ impl CsvWriter {
     /// Column names must be non-empty, unique, without surrounding spaces and without
     /// commas, quotes or line breaks.
     pub fn create(path: impl AsRef<Path>, columns: &[&str]) -> Result<Self> {
-        if columns.is_empty() {
-            return Err(OutputError::InvalidName {
-                what: "column",
-                name: String::new(),
-                reason: "no columns given",
-            });
-        }
+        super::name_refused(
+            "column",
+            "",
+            columns.is_empty().then_some("no columns given"),
+        )?;
         let mut seen = HashSet::new();
         for &name in columns {
             let reason = if name.is_empty() {
@@ -52,13 +50,7 @@ impl CsvWriter {
             } else {
                 None
             };
-            if let Some(reason) = reason {
-                return Err(OutputError::InvalidName {
-                    what: "column",
-                    name: name.to_owned(),
-                    reason,
-                });
-            }
+            super::name_refused("column", name, reason)?;
         }
         let path = path.as_ref().to_owned();
         let mut file = File::create(&path).map_err(io_error(&path))?;

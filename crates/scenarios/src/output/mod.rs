@@ -167,6 +167,21 @@ pub(crate) fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> OutputErro
     }
 }
 
+/// The refusal of the name `name` of a `what` for `reason`, if there is one.
+pub(crate) fn name_refused(
+    what: &'static str,
+    name: &str,
+    reason: Option<&'static str>,
+) -> Result<(), OutputError> {
+    reason.map_or(Ok(()), |reason| {
+        Err(OutputError::InvalidName {
+            what,
+            name: name.to_owned(),
+            reason,
+        })
+    })
+}
+
 /// Writes `bytes` to `path` through a temporary file beside it and a rename, so that readers
 /// see either the old file or the new one, never a half-written one.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {

@@ -36,13 +36,7 @@ impl PvdWriter {
         } else {
             None
         };
-        if let Some(reason) = reason {
-            return Err(OutputError::InvalidName {
-                what: "frame prefix",
-                name: prefix.to_owned(),
-                reason,
-            });
-        }
+        super::name_refused("frame prefix", prefix, reason)?;
         let dir = dir.into();
         fs::create_dir_all(&dir).map_err(io_error(&dir))?;
         let writer = Self {

@@ -141,13 +141,7 @@ impl Frame {
             } else {
                 None
             };
-            if let Some(reason) = reason {
-                return Err(OutputError::InvalidName {
-                    what: "field",
-                    name: f.name.clone(),
-                    reason,
-                });
-            }
+            super::name_refused("field", &f.name, reason)?;
             if f.data.len() != points {
                 return Err(OutputError::FieldLength {
                     field: f.name.clone(),

@@ -180,6 +180,40 @@ pub(crate) fn read<R: DeserializeOwned>(dir: &Path) -> Result<(Header, Body<R>),
     Ok((header, body))
 }
 
+/// The checkpoint in the folder of a `kind` run of `scene` (`front` or `plain`), resumed:
+/// `sim` restored to it, the outputs with `columns` as they were, and the runner's part `R`
+/// with the run's start, shifted back so that the wall clock goes on from the checkpoint's.
+pub(crate) fn resume<R: DeserializeOwned>(
+    scene: &Scene,
+    options: &RunOptions,
+    sim: &mut talus_pfem::Simulation,
+    kind: &str,
+    columns: &[&str],
+) -> Result<(R, super::RunOutput, Instant), RunError> {
+    let out = &options.out_dir;
+    let (header, body): (Header, Body<R>) = read(out)?;
+    let path = out.join(CHECKPOINT);
+    if header.kind != kind {
+        return Err(error(
+            &path,
+            format!("is of a {} run, not a {kind} run", header.kind),
+        ));
+    }
+    sim.restore(body.sim)
+        .map_err(|e| error(&path, format!("does not fit the scene: {e}")))?;
+    let wall = Instant::now()
+        .checked_sub(Duration::from_secs_f64(header.wall_time))
+        .unwrap_or_else(Instant::now);
+    let output = super::RunOutput::resume(
+        options,
+        columns,
+        body.output,
+        scene.output.frame_interval,
+        scene.time.dt,
+    )?;
+    Ok((body.run, output, wall))
+}
+
 /// Why the checkpoint of `header` cannot resume a run of `scene` with `options` (`None`:
 /// it can).
 pub(crate) fn mismatch(header: &Header, scene: &Scene, options: &RunOptions) -> Option<String> {

@@ -19,7 +19,7 @@
 //! Fisher-Lehmann model, the drift bars, the mass and area balance and the run's cost.
 
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use talus_pfem::campaign::{
@@ -28,7 +28,7 @@ use talus_pfem::campaign::{
 };
 use talus_pfem::front::{ClockMode, FrontClock, FrontParams, FrontWeathering, Phase, PhaseChange};
 use talus_pfem::geometry::Polyline;
-use talus_pfem::reduction::{FailureCriterion, crest, undisturbed_crest};
+use talus_pfem::reduction::{crest, undisturbed_crest};
 use talus_pfem::{PfemError, Simulation, StepReport};
 
 use super::checkpoint::{self, Body, Header, Schedule};
@@ -459,28 +459,19 @@ struct Goal {
 impl Goal {
     /// The goal of a front scene's `[weathering]`.
     fn of(scene: &Scene) -> Self {
-        match &scene.weathering {
+        let (until, cap) = match &scene.weathering {
             Some(WeatheringSpec::Front {
                 until, until_cap, ..
-            }) => match until {
-                Some(Until::WfOverH(x)) => Goal {
-                    until: Some(*x),
-                    to_end: false,
-                },
-                Some(Until::End) => Goal {
-                    until: *until_cap,
-                    to_end: true,
-                },
-                None => Goal {
-                    until: None,
-                    to_end: false,
-                },
-            },
-            _ => Goal {
-                until: None,
-                to_end: false,
-            },
-        }
+            }) => (*until, *until_cap),
+            _ => (None, None),
+        };
+        let to_end = until == Some(Until::End);
+        let until = match until {
+            Some(Until::WfOverH(x)) => Some(x),
+            _ if to_end => cap,
+            _ => None,
+        };
+        Goal { until, to_end }
     }
 }
 
@@ -738,8 +729,7 @@ impl FrontSink<'_> {
         if let Some(n) = self.ended.take().filter(|_| self.options.plots) {
             // The landslide's end (figs. 12-13 at the end of each landslide); its state is
             // the landslide's `end_state`.
-            let label = format!("end{n:02}");
-            write_snapshot(&self.options.out_dir, sim, &label, g.height, self.png)?;
+            self.snapshot(sim, &format!("end{n:02}"))?;
         }
         for (label, time) in due {
             let (mut state, _) = g.measure(sim, clock, self.tracker.area0);
@@ -748,20 +738,20 @@ impl FrontSink<'_> {
             }
             self.tracker.snapshots.push(state);
             if self.options.plots {
-                write_snapshot(&self.options.out_dir, sim, &label, g.height, self.png)?;
+                self.snapshot(sim, &label)?;
             }
         }
         if self.options.plots && last && self.snapshots.last().is_none_or(|&s| (s - t).abs() > eps)
         {
-            write_snapshot(
-                &self.options.out_dir,
-                sim,
-                &snapshot_label(t),
-                g.height,
-                self.png,
-            )?;
+            self.snapshot(sim, &snapshot_label(t))?;
         }
         Ok(())
+    }
+
+    /// The profile and damage plots of `sim` labelled `label` ([`write_snapshot`]).
+    fn snapshot(&self, sim: &Simulation, label: &str) -> Result<(), RunError> {
+        let height = self.geometry.height;
+        write_snapshot(&self.options.out_dir, sim, label, height, self.png)
     }
 
     /// The row and the snapshot of the geostatic state, output since `t_out` counted.
@@ -774,14 +764,7 @@ impl FrontSink<'_> {
         let pen0 = self.tracker.max_penetration;
         self.write_row(sim, clock, None, pen0)?;
         if self.options.plots {
-            let g = &self.geometry;
-            write_snapshot(
-                &self.options.out_dir,
-                sim,
-                &snapshot_label(0.0),
-                g.height,
-                self.png,
-            )?;
+            self.snapshot(sim, &snapshot_label(0.0))?;
         }
         self.tracker.output_time += t_out.elapsed().as_secs_f64();
         Ok(())
@@ -840,11 +823,7 @@ impl Sink<Front> for FrontSink<'_> {
     /// The event clock's onset: a landslide begins at the onset's front.
     fn onset(&mut self, failure: &Failure, sim: &Simulation) -> Result<(), RunError> {
         let g = &self.geometry;
-        let (criterion, failure_index) = match failure.criterion {
-            FailureCriterion::Displacement { index } => ("displacement", Some(index)),
-            FailureCriterion::NoAdmissibleState { .. } => ("no-admissible-state", None),
-            FailureCriterion::MeshInverted { .. } => ("mesh-inverted", None),
-        };
+        let (criterion, failure_index) = super::criterion_name(&failure.criterion);
         self.max_speed_in_motion = 0.0;
         self.tracker.motions.push(MotionSummary {
             start: sim.time(),
@@ -1243,31 +1222,8 @@ fn resume<'a>(
     options: &'a RunOptions,
     mut sim: Simulation,
 ) -> Result<Started<'a>, RunError> {
-    let out = &options.out_dir;
-    let (header, body): (Header, Body<FrontRun<FrontCampaign>>) = checkpoint::read(out)?;
-    let path = out.join(checkpoint::CHECKPOINT);
-    if header.kind != "front" {
-        return Err(RunError::Checkpoint {
-            path,
-            reason: format!("is of a {} run, not a front run", header.kind),
-        });
-    }
-    sim.restore(body.sim).map_err(|e| RunError::Checkpoint {
-        path: path.clone(),
-        reason: format!("does not fit the scene: {e}"),
-    })?;
-    // The wall clock goes on from the checkpoint's.
-    let wall = Instant::now()
-        .checked_sub(Duration::from_secs_f64(header.wall_time))
-        .unwrap_or_else(Instant::now);
-    let output = RunOutput::resume(
-        options,
-        FRONT_COLUMNS,
-        body.output,
-        scene.output.frame_interval,
-        scene.time.dt,
-    )?;
-    let FrontRun { campaign, sink } = body.run;
+    let (run, output, wall) = checkpoint::resume(scene, options, &mut sim, "front", FRONT_COLUMNS)?;
+    let FrontRun { campaign, sink }: FrontRun<FrontCampaign> = run;
     let clock = match &campaign {
         FrontCampaign::Steps(c) => c.weathering.clock.params().clock,
         FrontCampaign::Event(c) => c.weathering.clock.params().clock,
@@ -1455,18 +1411,7 @@ fn write_deposit_plot(
         .unwrap_or_default();
     // The model's core up to the run's scree top, in the scene's frame (its origin at the
     // original toe).
-    let fl: Vec<[f64; 2]> = deposit
-        .fisher_lehmann
-        .as_ref()
-        .ok()
-        .map(|m| {
-            let top = deposit.scree_top.clamp(0.0, height);
-            m.core_profile_up_to(top, 64)
-                .into_iter()
-                .map(|q| [deposit.toe[0] + q[0], deposit.toe[1] + q[1]])
-                .collect()
-        })
-        .unwrap_or_default();
+    let fl = deposit.fisher_lehmann_profile(64);
     let plot = LinePlot::new(
         format!("final deposit ({}), H = {height} m", scene.info.name),
         "x (m)",

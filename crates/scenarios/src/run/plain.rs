@@ -1,14 +1,12 @@
 //! Checkpoints of a plain run (no weathering, time steps): what its sink keeps, the loop
 //! that writes a checkpoint at each pause, and the resume.
 
-use std::time::{Duration, Instant};
-
 use serde::{Deserialize, Serialize};
 use talus_pfem::campaign::{Campaign, CampaignError, End, Keep, NoWeathering};
 use talus_pfem::{PfemError, Simulation};
 
-use super::checkpoint::{self, Body, Header};
-use super::{Probe, RunError, RunOptions, RunOutput, StepSink};
+use super::checkpoint::{self, Body};
+use super::{Probe, RunError, RunOptions, StepSink};
 use crate::scene::Scene;
 
 /// A plain run's campaign.
@@ -123,30 +121,8 @@ pub(super) fn resume(
     columns: &[&str],
     probe: Probe,
 ) -> Result<(PlainCampaign, StepSink, f64), RunError> {
-    let out = &options.out_dir;
-    let (header, body): (Header, Body<PlainRun<PlainCampaign>>) = checkpoint::read(out)?;
-    let path = out.join(checkpoint::CHECKPOINT);
-    if header.kind != "plain" {
-        return Err(RunError::Checkpoint {
-            path,
-            reason: format!("is of a {} run, not a plain run", header.kind),
-        });
-    }
-    sim.restore(body.sim).map_err(|e| RunError::Checkpoint {
-        path: path.clone(),
-        reason: format!("does not fit the scene: {e}"),
-    })?;
-    let output = RunOutput::resume(
-        options,
-        columns,
-        body.output,
-        scene.output.frame_interval,
-        scene.time.dt,
-    )?;
-    let wall = Instant::now()
-        .checked_sub(Duration::from_secs_f64(header.wall_time))
-        .unwrap_or_else(Instant::now);
-    let PlainRun { campaign, sink: s } = body.run;
+    let (run, output, wall) = checkpoint::resume(scene, options, sim, "plain", columns)?;
+    let PlainRun { campaign, sink: s }: PlainRun<PlainCampaign> = run;
     let mut sink = StepSink::new(scene, options, output, probe, columns.len(), wall);
     sink.probe.remember(s.probe);
     sink.next_row = s.next_row;

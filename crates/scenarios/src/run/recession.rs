@@ -132,19 +132,20 @@ pub struct RecessionSummary {
     pub reference_wall_time: Option<f64>,
 }
 
-/// The limit-analysis sequence of the scene's cliff, mirrored into the scene's frame (the
-/// cliff faces −x there, +x in the limit analysis), or `None` without the benchmark.
-fn reference(
+/// The limit-analysis sequence of `failures` failures of the scene's cliff of `height`
+/// whose face is at x = `face_x`, with the wall time it took (s), or `None` without the
+/// uniform-weathering benchmark. The limit analysis's cliff faces +x with its crest at
+/// x = 0, the scene's faces −x: a point (x, y) of it is (`face_x` − x, y) in the scene.
+pub fn reference_sequence(
     scene: &Scene,
     height: f64,
     face_x: f64,
     failures: usize,
-    unit_weight: f64,
-    friction_deg: f64,
 ) -> Result<Option<(Vec<FailureStep>, f64)>, RunError> {
     let Some(Benchmark::UniformWeathering { lower_end }) = scene.benchmark else {
         return Ok(None);
     };
+    let (unit_weight, friction_deg) = strength_of(scene);
     let start = Instant::now();
     let max_x = scene
         .bodies
@@ -247,7 +248,7 @@ pub(super) fn run_recession(
         .recession_params()?
         .expect("called for uniform-weathering scenes");
     let out = options.out_dir.as_path();
-    let (unit_weight, friction_deg) = strength_of(scene);
+    let (unit_weight, _) = strength_of(scene);
     let gamma_h = unit_weight * params.height;
     // The initial crest: the free-surface particle on the top level furthest towards −x.
     let Some([crest0, _]) = crest(&sim, params.top_level, params.level_tolerance) else {
@@ -256,14 +257,7 @@ pub(super) fn run_recession(
             params.top_level
         )));
     };
-    let reference = reference(
-        scene,
-        params.height,
-        crest0,
-        params.max_failures,
-        unit_weight,
-        friction_deg,
-    )?;
+    let reference = reference_sequence(scene, params.height, crest0, params.max_failures)?;
 
     let mut output = RunOutput::create(options, RECESSION_COLUMNS, &sim, 0.0, scene.time.dt)?;
     output.spinner(options, &scene.info.name);
@@ -330,14 +324,7 @@ pub(super) fn run_recession(
         )?;
     }
     sink.output.summary(&summary)?;
-    match stopped {
-        Some(source) => Err(RunError::Stopped {
-            time: sim.time(),
-            source,
-            summary: Some(Box::new(summary)),
-        }),
-        None => Ok(summary),
-    }
+    super::ending(summary, stopped, false, sim.time(), out)
 }
 
 /// The recession part of the summary of a run of `params` that ended with `end` (`None`:
@@ -526,11 +513,7 @@ fn failure_summary(
 ) -> FailureSummary {
     let cr = f.crest_after.map(|c| c[0] - crest0);
     let ratio = cr.map(|c| c / height);
-    let (criterion, index) = match f.criterion {
-        FailureCriterion::Displacement { index } => ("displacement", Some(index)),
-        FailureCriterion::NoAdmissibleState { .. } => ("no-admissible-state", None),
-        FailureCriterion::MeshInverted { .. } => ("mesh-inverted", None),
-    };
+    let (criterion, index) = super::criterion_name(&f.criterion);
     let reference = reference
         .and_then(|seq| seq.get(f.index - 1))
         .map(|r| ReferenceComparison {

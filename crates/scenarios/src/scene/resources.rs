@@ -12,13 +12,10 @@ pub const MAX_STEPS: u64 = 10_000_000;
 /// the solver's fixed workspaces (measured 9.8 MB: see [`BYTES_PER_PARTICLE`]).
 pub const BASE_MEMORY: u64 = 16 << 20;
 
-/// The peak memory of a run per particle (bytes), above [`BASE_MEMORY`]. Measured as the
-/// peak resident set of uniform-weathering bisection runs of the default cliff to its first
-/// failure (the heaviest kind: the base state, a trial and a failing state are held at once
-/// beside the solver's factorisation): 77.3 MB at 4,834 particles and 273.3 MB at 18,868,
-/// 14.0 kB a particle above 9.8 MB; the estimate allows 16 KiB. The factorisation's fill
-/// grows a little faster than the particles (as N log N for a planar mesh), so far above
-/// 10⁵ particles the estimate may be low by a few tens of percent.
+/// The peak memory of a run per particle (bytes), above [`BASE_MEMORY`]: measured 14.0 kB on
+/// the heaviest kind of run, a uniform-weathering bisection (docs/scenes.md). The
+/// factorisation's fill grows a little faster than the particles (as N log N for a planar
+/// mesh), so far above 10⁵ particles the estimate may be low by a few tens of percent.
 pub const BYTES_PER_PARTICLE: u64 = 16 << 10;
 
 /// What a run may use: its memory and whether it may take more than [`MAX_STEPS`] steps.
