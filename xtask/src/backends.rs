@@ -16,9 +16,9 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::Serialize;
-use talus_scenarios::run::{BenchmarkSummary, Existing, RunError, RunOptions, Summary, run};
+use talus_scenarios::run::{BenchmarkSummary, RunError, Summary, run};
 use talus_scenarios::scene::{Backend, Scene, SearchMethod, WeatheringSpec};
 
 use crate::bench::{Bar, median};
@@ -38,7 +38,7 @@ const KINDS: [(&str, &str); 4] = [
 ];
 
 /// One kind's run on one backend.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct BackendRun {
     /// The benchmark kind.
     pub kind: String,
@@ -107,8 +107,7 @@ fn result_of(s: &Summary) -> (String, Vec<f64>) {
 
 /// The scene of a kind: the fixture, the cliff as the bench's coarse bisection.
 fn scene_of(root: &Path, fixture: &str) -> Result<Scene> {
-    let path = root.join("fixtures/scenes").join(format!("{fixture}.toml"));
-    let scene = Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
+    let scene = crate::bench::load(root, fixture)?;
     if fixture.starts_with("uniform-weathering") {
         crate::cliff::bisection_scene(&scene)
     } else {
@@ -165,12 +164,7 @@ fn run_one(
     let mut scene = scene.clone();
     scene.solver.backend = Some(backend);
     let dir = out.join("backends").join(format!("{id}-{name}"));
-    let mut options = RunOptions::new(&dir);
-    options.existing = Existing::Replace;
-    options.progress = false;
-    options.frames = false;
-    options.plots = false;
-    let s = match run(&scene, &options) {
+    let s = match run(&scene, &crate::bench::case_options(&dir, false)) {
         Ok(s) => s,
         Err(RunError::Stopped {
             summary: Some(s), ..
@@ -184,11 +178,7 @@ fn run_one(
                 status: format!("failed ({e})"),
                 wall_time: f64::NAN,
                 solve_time: f64::NAN,
-                solves: 0,
-                iterations: 0,
-                fallbacks: 0,
-                result: String::new(),
-                values: Vec::new(),
+                ..BackendRun::default()
             });
         }
     };
@@ -227,11 +217,7 @@ pub fn run_all(root: &Path, out: &Path, column: u32, repeat: usize) -> Result<Ba
         }
     }
     eprintln!("the fine bisection on both backends, {repeat} time(s), alternating");
-    let path = root
-        .join("fixtures/scenes")
-        .join(format!("{FINE_BISECTION}.toml"));
-    let mut scene =
-        Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
+    let mut scene = crate::bench::load(root, FINE_BISECTION)?;
     let decrement = match scene.weathering.as_mut() {
         Some(WeatheringSpec::Uniform {
             search, decrement, ..

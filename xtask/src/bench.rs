@@ -6,38 +6,15 @@
 //! the two cores. The uniformly weathering cliff ([`crate::cliff`]) runs each case once (the
 //! coarse bisection `--repeat` times).
 //!
-//! Options: `--repeat N`; `--quick` (fewer sliding-block spacings, one run each, the cliff's
-//! coarse mesh only); `--skip-cliff`; `--cliff-very-fine-stepping` (adds the very fine
-//! stepping cases of the cliff, hours); `--skip-ignored` (leaves out the `#[ignore]`d tests,
-//! ~20 minutes); `--skip-front` (leaves out the weathering front of [`crate::front`], three
-//! runs of about an hour each, with `--quick` three coarse runs of 4 s, 10-15 minutes each);
-//! `--front-coarse` (the front's three κ on the coarse mesh for the full 16 s instead of the
-//! fine mesh); `--front-reuse` (read a front case's completed earlier run from its folder
-//! under `target/bench-suite/front/` instead of running it again); `--front-jobs N` (run N
-//! front cases at a time; each solve uses one core, so 2 on two cores saves a third of the
-//! time, with each run's wall time measured beside another); `--front-cost-runs N` (run the
-//! fine κ = 1.0 × 10¹⁰ front case N times in all, the repeats alone after the other cases,
-//! and hold the median of its wall times against the cost goal); `--skip-evolution` (leaves
-//! out the section-6 cliff run to the end of its evolution of [`crate::evolution`], and its
-//! `--evolution-…` options); `--skip-solver` (leaves out the two cone-solver backends on the
-//! section-5 cliff's first step from 800 to 31,000 particles, [`crate::solver`], and on every
-//! solve of the section-6 front's first dynamic steps at 5,706 and 15,448 particles, which the
-//! speed bars read, [`crate::solver_runs`]); `--skip-backends` (leaves out the one run of
-//! each kind on Clarabel next to the default backend, [`crate::backends`], the fine
-//! bisection on both against the solver's 2× bar, and the granular column on Clarabel at
-//! its coarsest resolution). The suite
-//! fails, naming each, when a bar of the solvers or of section 6 misses, or one that a long
-//! (`#[ignore]`d) test measured and reports as missed (its `bar: … MISSED` lines: a known
-//! miss the test carries to the report instead of asserting). `--fuzz-time S`
-//! (each fuzz target for S seconds, default 30; 0 leaves fuzzing out) and
-//! `--skip-bad-inputs` (leaves out the bad-input tests) for the reliability table
-//! ([`crate::reliability`]).
+//! The options ([`Options`], `cargo xtask bench-suite --help`) leave parts out
+//! (`--skip-…`), shrink them all (`--quick`) or size one part; docs/benchmarks.md says what
+//! each part runs and what it costs.
 //!
 //! The exit status is 0 exactly when every bar the suite checks holds ([`crate::bars`]): the
 //! solvers', section 6's, the cliff's and the front's acceptance bars (the last two not in
-//! `--quick`), each `#[ignore]`d test, the bad-input tests and the fuzz targets. On a failure
-//! the error lists each failed bar by name with its measured value, after the whole report
-//! has been written.
+//! `--quick`), each `#[ignore]`d test and the bars it reports as missed (its `bar: … MISSED`
+//! lines), the bad-input tests and the fuzz targets. On a failure the error lists each
+//! failed bar by name with its measured value, after the whole report has been written.
 
 use std::path::{Path, PathBuf};
 
@@ -174,9 +151,21 @@ fn positive(value: &str) -> Result<usize, String> {
     }
 }
 
-fn load(root: &Path, name: &str) -> Result<Scene> {
+/// The fixture scene `fixtures/scenes/{name}.toml`.
+pub(crate) fn load(root: &Path, name: &str) -> Result<Scene> {
     let path = root.join("fixtures/scenes").join(format!("{name}.toml"));
     Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))
+}
+
+/// The options of a bench run into `dir`: it replaces its own earlier run, shows no
+/// progress, writes no frames, and its plots if `plots`.
+pub(crate) fn case_options(dir: impl Into<PathBuf>, plots: bool) -> RunOptions {
+    let mut options = RunOptions::new(dir);
+    options.existing = Existing::Replace;
+    options.progress = false;
+    options.frames = false;
+    options.plots = plots;
+    options
 }
 
 /// The median of `v` (the mean of the middle two for an even count).
@@ -203,12 +192,7 @@ fn measure(
     let dir = out.join("cases").join(id);
     let mut summaries: Vec<Summary> = Vec::new();
     for r in 0..repeat {
-        let mut options = RunOptions::new(&dir);
-        // A bench case replaces its own earlier run.
-        options.existing = Existing::Replace;
-        options.progress = false;
-        options.frames = false;
-        options.plots = r == 0;
+        let options = case_options(&dir, r == 0);
         let s = run(scene, &options).with_context(|| format!("running case {id}"))?;
         summaries.push(s);
     }
@@ -706,11 +690,7 @@ fn ignored_bars(text: &str) -> Vec<Bar> {
         .filter_map(|l| {
             let (rest, verdict) = l.rsplit_once(": ")?;
             let (name, measured) = rest.rsplit_once(": ")?;
-            Some(Bar {
-                name: name.to_string(),
-                measured: measured.to_string(),
-                pass: verdict == "held",
-            })
+            Some(Bar::new(name, measured, verdict == "held"))
         })
         .collect()
 }

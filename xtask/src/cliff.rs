@@ -13,19 +13,18 @@
 //! bisection, so that the report shows the fine against very fine agreement with both. When
 //! the fixture already keeps, that case would repeat its bisection and is skipped.
 
-use crate::bench::median;
+use crate::bench::{case_options, load, median};
 use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
-use talus_scenarios::limit_analysis::{Profile, SearchOptions, failure_sequence};
 use talus_scenarios::output::{
     BLACK, LinePlot, PALETTE, Series, Style, read_csv, staircase, write_figure,
 };
-use talus_scenarios::run::{Existing, FailureSummary, RunError, RunOptions, Summary, run};
+use talus_scenarios::run::{FailureSummary, RunError, Summary, reference_sequence, run};
 use talus_scenarios::scene::Resurface;
-use talus_scenarios::scene::{Benchmark, DebrisParams, Scene, SearchMethod, WeatheringSpec};
+use talus_scenarios::scene::{DebrisParams, Scene, SearchMethod, WeatheringSpec};
 
 /// How many failures each case runs to.
 const FAILURES: usize = 4;
@@ -67,7 +66,7 @@ pub struct CliffOptions {
 }
 
 /// One measured cliff case.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct CliffCase {
     /// The case's identifier (also its folder under `cases/`).
     pub id: String,
@@ -358,13 +357,9 @@ fn measure(
     };
     let mut stopped = None;
     for r in 0..repeat {
-        let mut options = RunOptions::new(&dir);
-        // A bench case replaces its own earlier run.
-        options.existing = Existing::Replace;
+        let mut options = case_options(&dir, r == 0);
         // A spinner on a terminal only; these runs take minutes.
         options.progress = true;
-        options.frames = false;
-        options.plots = r == 0;
         let start = Instant::now();
         match run(scene, &options) {
             Ok(s) => summaries.push(s),
@@ -387,23 +382,9 @@ fn measure(
         resurface: resurface_name(resurface_of(scene)).into(),
         runs: summaries.len() + usize::from(stopped.is_some()),
         status: "completed".into(),
-        stop_reason: None,
-        end: None,
-        failures: Vec::new(),
-        states: 0,
-        skipped_states: 0,
-        solves: 0,
-        solver_iterations: 0,
-        final_particles: 0,
         wall_time: f64::NAN,
-        wall_times: Vec::new(),
         solve_time: f64::NAN,
-        reference_wall_time: None,
-        max_cohesion_error_first_two: None,
-        max_crest_error_first_two: None,
-        max_cohesion_error: None,
-        max_crest_error: None,
-        scale: None,
+        ..CliffCase::default()
     };
     if let Some((reason, wall)) = stopped
         && summaries.is_empty()
@@ -549,12 +530,15 @@ fn mesh_cases(
     cases: &mut Vec<CliffCase>,
     skipped: &mut Vec<SkippedCase>,
 ) -> Result<()> {
-    let path = root.join("fixtures/scenes").join(format!("{fixture}.toml"));
-    let base = Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
+    let base = load(root, fixture)?;
     let t = Instant::now();
-    let sim = base
-        .build()
-        .with_context(|| format!("building {}", path.display()))?;
+    let sim = base.build().with_context(|| {
+        format!(
+            "building {}",
+            root.join(format!("fixtures/scenes/{fixture}.toml"))
+                .display()
+        )
+    })?;
     let initial = (sim.particles().len(), sim.triangles().len());
     drop(sim);
     eprintln!(
@@ -909,9 +893,6 @@ fn agreement_table(md: &mut String, a: &[Agreement]) {
 /// cliff faces −x with its crest at the left end of the body's top; the limit analysis's
 /// faces +x with its crest at x = 0), as the run's own reference is set up.
 fn reference_profile(scene: &Scene, failures: usize) -> Result<Option<Vec<[f64; 2]>>> {
-    let Some(Benchmark::UniformWeathering { lower_end }) = scene.benchmark else {
-        return Ok(None);
-    };
     let points: Vec<[f64; 2]> = scene
         .bodies
         .iter()
@@ -928,28 +909,8 @@ fn reference_profile(scene: &Scene, failures: usize) -> Result<Option<Vec<[f64; 
         .filter(|p| (p[1] - top).abs() < 1e-9)
         .map(|p| p[0])
         .fold(f64::INFINITY, f64::min);
-    let max_x = points
-        .iter()
-        .map(|p| p[0])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let material = scene
-        .materials
-        .iter()
-        .find(|m| m.mohr_coulomb.is_some())
-        .context("a strength material")?;
-    let friction = material
-        .mohr_coulomb
-        .as_ref()
-        .context("found")?
-        .friction_deg;
-    let unit_weight = material.density * scene.gravity[0].hypot(scene.gravity[1]);
-    let profile = Profile::vertical_cliff(height, (max_x - crest0).max(height), 2.0 * height)?;
-    let options = SearchOptions {
-        lower_end,
-        ..SearchOptions::default()
-    };
-    let seq = failure_sequence(&profile, friction, unit_weight, failures, &options)?;
-    Ok(seq.last().map(|s| {
+    let seq = reference_sequence(scene, height, crest0, failures)?.map(|s| s.0);
+    Ok(seq.as_ref().and_then(|s| s.last()).map(|s| {
         s.profile
             .vertices()
             .iter()
@@ -1162,9 +1123,7 @@ fn profiles_plot(root: &Path, out: &Path, bisections: &[&CliffCase], png: bool) 
         fixture.get_or_insert(c.scene.clone());
     }
     if let Some(fixture) = fixture {
-        let path = root.join("fixtures/scenes").join(format!("{fixture}.toml"));
-        let scene =
-            Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
+        let scene = load(root, &fixture)?;
         // The limit analysis's ground runs 2H out from the toe: show 10 m of it.
         let max_x = plot
             .series

@@ -31,7 +31,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_figure};
-use talus_scenarios::run::{Existing, RunError, RunOptions, Summary, run};
+use talus_scenarios::run::{RunError, Summary, run};
 use talus_scenarios::scene::{Scene, Until, WeatheringSpec};
 
 use crate::bench::Bar;
@@ -105,7 +105,7 @@ pub struct Spec {
 }
 
 /// One measured case, as `case.json` holds it.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Case {
     /// The case's identifier.
     pub id: String,
@@ -237,9 +237,7 @@ fn spec(
         bail!("--evolution-dts: {dt} is not a positive time step");
     }
     let name = fixture(h, time_scale);
-    let path = root.join("fixtures/scenes").join(format!("{name}.toml"));
-    let mut scene =
-        Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
+    let mut scene = crate::bench::load(root, &name)?;
     scene.bodies[0].spacing = h;
     scene.time.dt = dt;
     if let Some(wf) = options.until {
@@ -360,12 +358,7 @@ fn measure(dir: &Path, spec: &Spec, reuse: bool) -> Result<Case> {
         spec.time_scale
             .map_or("event clock".to_owned(), |k| format!("paused, κ = {k:.2e}"))
     );
-    let mut options = RunOptions::new(dir);
-    options.existing = Existing::Replace;
-    options.progress = false;
-    options.frames = false;
-    options.plots = true;
-    let case = match run(&spec.scene, &options) {
+    let case = match run(&spec.scene, &crate::bench::case_options(dir, true)) {
         Ok(summary) => case_of(spec, &summary, dir)?,
         Err(RunError::Stopped {
             summary: Some(summary),
@@ -440,32 +433,15 @@ fn stopped(spec: &Spec, reason: String) -> Case {
         spacing: spec.spacing,
         time_scale: spec.time_scale,
         dt: spec.dt,
-        particles: 0,
         status: "stopped".into(),
         stop_reason: Some(reason),
-        end: None,
-        landslides: 0,
-        final_wf_over_h: None,
-        final_crest_retreat_ratio: None,
-        at_rest: false,
-        scree_angle_deg: None,
-        face_parallel_at_every_end: None,
-        core_distance_mean_over_h: None,
-        particle_counts: [0, 0],
         mass_change: f64::NAN,
         final_penetration_ratio: f64::NAN,
         undisturbed_drift: f64::NAN,
-        undisturbed_within_bar: false,
         unexplained_drift: f64::NAN,
-        unexplained_within_bar: false,
         wall_time: f64::NAN,
         solve_time: f64::NAN,
-        steps: 0,
-        solver_iterations: 0,
-        solver_fallbacks: 0,
-        backend: String::new(),
-        active_region: false,
-        curve: Vec::new(),
+        ..Case::default()
     }
 }
 
@@ -500,11 +476,8 @@ pub fn bars(cases: &[Case]) -> Vec<Bar> {
                 Some(c) => (format!("{}: {}", c.status, reason(c)), false),
                 None => ("not run".into(), false),
             };
-            bars.push(Bar {
-                name: format!("{h} m event: wall time under {:.0} min", limit / 60.0),
-                measured,
-                pass,
-            });
+            let name = format!("{h} m event: wall time under {:.0} min", limit / 60.0);
+            bars.push(Bar::new(name, measured, pass));
         }
     }
     bars
@@ -557,31 +530,24 @@ fn kappa_bar(h: f64, x: Option<&Case>, y: Option<&Case>) -> Bar {
             false,
         ),
     };
-    Bar {
-        name: format!("{name} within {CREST_BAR} over WF/H < {WF_LIMIT}"),
+    Bar::new(
+        format!("{name} within {CREST_BAR} over WF/H < {WF_LIMIT}"),
         measured,
         pass,
-    }
+    )
 }
 
 /// The end-of-evolution bars of one case, onto `bars`.
 fn end_bars(c: &Case, bars: &mut Vec<Bar>) {
     let who = format!("{} m {}", c.spacing, clock(c));
     if c.status != "completed" {
-        bars.push(Bar {
-            name: format!("{who}: completed"),
-            measured: format!("{}: {}", c.status, reason(c)),
-            pass: false,
-        });
+        let measured = format!("{}: {}", c.status, reason(c));
+        bars.push(Bar::new(format!("{who}: completed"), measured, false));
         return;
     }
     let end = c.end.as_deref().unwrap_or("-");
     let mut bar = |what: &str, measured: String, pass: bool| {
-        bars.push(Bar {
-            name: format!("{who}: {what}"),
-            measured,
-            pass,
-        });
+        bars.push(Bar::new(format!("{who}: {what}"), measured, pass));
     };
     bar(
         "the end of the evolution reached, at rest",

@@ -25,9 +25,7 @@ use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use talus_scenarios::deposit::DepositSummary;
 use talus_scenarios::output::{LinePlot, PALETTE, Series, Style, read_csv, write_figure};
-use talus_scenarios::run::{
-    BalanceSummary, CostSummary, Existing, RunError, RunOptions, SnapshotSummary, Summary, run,
-};
+use talus_scenarios::run::{BalanceSummary, CostSummary, RunError, SnapshotSummary, Summary, run};
 use talus_scenarios::scene::{Scene, WeatheringSpec};
 
 /// The three speed-up ratios κ of the paper's fig. 11.
@@ -311,10 +309,7 @@ fn kappa_label(k: f64) -> String {
 /// The cases: the three fine fixtures, or (`quick`) the coarse fixture at the three κ and
 /// 4 s simulated.
 pub fn cases(root: &Path, quick: bool, coarse: bool) -> Result<Vec<FrontSpec>> {
-    let load = |name: &str| {
-        let path = root.join("fixtures/scenes").join(format!("{name}.toml"));
-        Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))
-    };
+    let load = |name: &str| crate::bench::load(root, name);
     let mut specs = Vec::new();
     if quick || coarse {
         let base = load(COARSE_FIXTURE)?;
@@ -571,13 +566,7 @@ fn measure(out: &Path, spec: &FrontSpec, reuse: bool) -> Result<FrontCase> {
         scene.bodies[0].spacing,
         scene.time.duration
     );
-    let mut options = RunOptions::new(&dir);
-    // A bench case replaces its own earlier run.
-    options.existing = Existing::Replace;
-    options.progress = false;
-    options.frames = false;
-    options.plots = true;
-    let summary = match run(scene, &options) {
+    let summary = match run(scene, &crate::bench::case_options(&dir, true)) {
         Ok(s) => s,
         Err(RunError::Stopped {
             time,

@@ -1,37 +1,22 @@
-//! Project chores for talus, run as `cargo xtask <command>`.
+//! Project chores for talus, run as `cargo xtask <command>`; `cargo xtask <command> --help`
+//! lists a command's options, each bench module's documentation what it runs and writes.
 //!
 //! - `ci`: the same steps as `.ci/run` (fmt, clippy, docs, each base layer alone, tests).
-//! - `solver-bench [--repeats N] [--spacings H,…] [--programs DIR] [--png] [SCENE …]`: both
-//!   cone-solver backends on each scene's first step program (at each spacing) and on
-//!   captured programs, side by side; writes `target/bench-suite/solver.md`, `solver.json`
-//!   and `solver.svg` (and `solver.png` with `--png`).
-//! - `region-bench [--fixture NAME …] [--duration S] [--reuse-whole]`: the paused front run
-//!   with and without the active region of dynamic steps, side by side; writes
-//!   `target/bench-suite/region.md` and `region.json`.
-//! - `fuzz [--time S] [--seed N] [--cases N] [--target scene|polygon|cloud] [--case-limit S]`:
-//!   seeded fuzzing of the scene reader, polygon filling and the mesher, `S` seconds per
-//!   target (default 60); appends to `target/fuzz/history.jsonl` and exits non-zero on a
-//!   finding, naming its seed (see [`fuzz`]).
-//! - `evolution-bench [--evolution-meshes H,…] [--evolution-dts DT,…] [--evolution-until WF/H]
-//!   [--evolution-reuse] [--evolution-backend B] [--png]`: the section-6 cliff to the end of
-//!   its evolution on the paused and event clocks, with its bars and what accuracy costs;
-//!   writes `target/bench-suite/evolution.md`, `evolution.json` and plots.
-//! - `column-bench [--aspects A,…] [--resolutions N,…] [--until S]
-//!   [--non-associated lagged_pressure|davis|fixed_pressure] [--base rough|smooth|DEG]
-//!   [--alpha A] [--dt DT] [--dt-with-spacing] [--midpoint] [--name NAME] [--reuse]`: the
-//!   granular-column convergence study (a cohesionless column of height 4 m and aspect
-//!   ratios h0/d0 collapsing against a smooth wall on a rough base, at spacings h0/N); writes
-//!   `target/bench-suite/column.md` and `column.json` and exits non-zero when the run-out or
-//!   the height at the wall changes by 5% or more between the two finest spacings.
 //! - `layers`: checks that no talus crate depends on one above it (DESIGN.md §1).
-//! - `bench-suite [--repeat N] [--quick] [--skip-cliff] [--cliff-very-fine-stepping]
-//!   [--skip-ignored] [--skip-front] [--front-coarse] [--front-reuse] [--front-jobs N]
-//!   [--skip-evolution] [--evolution-…] [--skip-column] [--column-resolutions N,…]
-//!   [--fuzz-time S] [--skip-bad-inputs] [--png]`: every
-//!   benchmark at several accuracy levels, the uniformly weathering cliff and
-//!   the weathering front included; writes `target/bench-suite/report.md`, `results.json` and
-//!   plots of error against wall time (SVG, and PNG too with `--png`), with a reliability
-//!   table; exits 0 exactly when every bar it checks holds, else names each failed bar.
+//! - `bench-suite`: every benchmark at several accuracy levels, the uniformly weathering
+//!   cliff and the weathering front included, into `target/bench-suite/report.md` and
+//!   `results.json` with plots and a reliability table; exits 0 exactly when every bar it
+//!   checks holds, else names each failed bar (`bench.rs`).
+//! - `solver-bench`: both cone-solver backends on the same step programs (`solver.rs`).
+//! - `region-bench`: the paused front run with and without the active region of dynamic
+//!   steps (`region.rs`).
+//! - `evolution-bench`: the section-6 cliff to the end of its evolution on the paused and
+//!   event clocks, with its bars (`evolution.rs`).
+//! - `column-bench`: the granular-column convergence study; exits non-zero when the run-out
+//!   or the height at the wall changes by 5% or more between the two finest spacings
+//!   (`column.rs`).
+//! - `fuzz`: seeded fuzzing of the scene reader, polygon filling and the mesher; exits
+//!   non-zero on a finding, naming its seed (`fuzz.rs`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

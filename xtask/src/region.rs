@@ -15,7 +15,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use talus_scenarios::output::read_csv;
-use talus_scenarios::run::{Existing, RunOptions, run};
+use talus_scenarios::run::run;
 use talus_scenarios::scene::{Scene, WeatheringSpec};
 
 /// `region-bench` options.
@@ -83,9 +83,7 @@ pub fn region_bench(root: &Path, options: &Options) -> Result<()> {
     std::fs::create_dir_all(&out)?;
     let mut cases = Vec::new();
     for fixture in &options.fixtures {
-        let path = root.join("fixtures/scenes").join(format!("{fixture}.toml"));
-        let scene =
-            Scene::from_file(&path).with_context(|| format!("loading {}", path.display()))?;
+        let scene = crate::bench::load(root, fixture)?;
         let scene = paused(scene, options.duration);
         let spacing = scene.bodies.first().map_or(f64::NAN, |b| b.spacing);
         let dir = out.join("region").join(fixture);
@@ -126,12 +124,7 @@ fn paused(mut scene: Scene, duration: Option<f64>) -> Scene {
 fn one_run(scene: &Scene, on: bool, dir: &Path) -> Result<RegionRun> {
     let mut scene = scene.clone();
     scene.effects.active_region = on;
-    let mut options = RunOptions::new(dir);
-    // A bench case replaces its own earlier run.
-    options.existing = Existing::Replace;
-    options.progress = false;
-    options.frames = false;
-    options.plots = false;
+    let options = crate::bench::case_options(dir, false);
     println!(
         "region-bench: {} with active_region = {on} ...",
         scene.info.name

@@ -18,7 +18,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use talus_scenarios::output::read_csv;
-use talus_scenarios::run::{Existing, RunOptions, Summary, run};
+use talus_scenarios::run::{Summary, run};
 use talus_scenarios::scene::{Backend, Scene};
 
 use crate::bench::{Bar, median};
@@ -164,11 +164,7 @@ fn measure(
 ) -> Result<RunTiming> {
     let run_once = |way: Option<Way>| -> Result<Summary> {
         let scene = scene_for(root, spacing, duration, way)?;
-        let mut options = RunOptions::new(case_dir(out, spacing, way));
-        options.existing = Existing::Replace;
-        options.progress = false;
-        options.frames = false;
-        options.plots = false;
+        let options = crate::bench::case_options(case_dir(out, spacing, way), false);
         let label = way.map_or("tight reference", Way::label);
         run(&scene, &options).with_context(|| format!("running the front at {spacing} m ({label})"))
     };
