@@ -318,32 +318,17 @@ impl FrontClock {
     /// those faster than `stop_speed` cover no more than `start_area`.
     pub fn observe_body(&mut self, speeds: &[f64], areas: &[f64], dt: f64) -> Option<PhaseChange> {
         let m = self.params.motion;
-        let moving = |v: f64| -> f64 {
-            speeds
-                .iter()
-                .zip(areas)
-                .filter(|&(&s, &a)| s > v && a > 0.0)
+        // The area of the meshed particles whose speed is `fast`.
+        let area = |fast: &dyn Fn(f64) -> bool| -> f64 {
+            (speeds.iter().zip(areas))
+                .filter(|&(&s, &a)| fast(s) && a > 0.0)
                 .map(|(_, &a)| a)
                 .sum()
         };
-        let starting = moving(m.start_speed) > m.start_area;
+        let starting = area(&|s| s > m.start_speed) > m.start_area;
         // Quiet: the particles at or above the stop speed cover no more than the area (with
-        // no area, there are none).
-        let loud: f64 = speeds
-            .iter()
-            .zip(areas)
-            .filter(|&(&s, &a)| s >= m.stop_speed && a > 0.0)
-            .map(|(_, &a)| a)
-            .sum();
-        let any_loud = speeds
-            .iter()
-            .zip(areas)
-            .any(|(&s, &a)| s >= m.stop_speed && a > 0.0);
-        let quiet = if m.start_area == 0.0 {
-            !any_loud
-        } else {
-            loud <= m.start_area
-        };
+        // no area, there are none: a sum of positive areas is positive).
+        let quiet = area(&|s| s >= m.stop_speed) <= m.start_area;
         self.switch(starting, quiet, dt)
     }
 
@@ -352,15 +337,7 @@ impl FrontClock {
     fn switch(&mut self, starting: bool, quiet: bool, dt: f64) -> Option<PhaseChange> {
         let m = self.params.motion;
         match self.phase {
-            Phase::Weathering => {
-                if starting {
-                    self.phase = Phase::Dynamic;
-                    self.quiet_for = 0.0;
-                    self.motions += 1;
-                    return Some(PhaseChange::MotionStarted);
-                }
-                None
-            }
+            Phase::Weathering => starting.then(|| self.start_motion()),
             Phase::Dynamic => {
                 if quiet {
                     self.quiet_for += dt;

@@ -114,10 +114,7 @@ impl RegionParams {
 
     /// The first of [`Self::problems`], if any.
     pub fn validate(&self) -> Result<(), PfemError> {
-        match self.problems().into_iter().next() {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
+        self.problems().into_iter().next().map_or(Ok(()), Err)
     }
 }
 
