@@ -1425,6 +1425,7 @@ impl Simulation {
             effects: &self.effects,
             params,
             held,
+            held_motion: &[],
             stress_nodes: &[],
             mean_stress,
             start: self.solver_start.as_ref(),

@@ -4,7 +4,7 @@
 
 use talus_conic::{ConBlock, ProblemBuilder, SolveOrdering};
 
-use super::{NONE, Plan, StepLayout};
+use super::{NONE, Plan, StepLayout, prescribed_motion};
 use crate::error::PfemError;
 
 /// The equilibrium rows.
@@ -90,4 +90,41 @@ pub(super) fn assemble(
         }
     }
     Ok(())
+}
+
+/// The work of the held particles' prescribed motion on the stresses in the program,
+/// −Δuᵀ A_k B̄_kᵀ σ_k (eq. A5 with Δu given on rows the program does not have), scaled by
+/// 1/(S L²) as the objective is. Its stationarity in σ_k adds the motion's strain to that
+/// of the free rows' Δu = −z L: C A_k Δσ_k = A_k B̄_k Δu. Nothing without
+/// [`crate::StepInput::held_motion`].
+pub(super) fn assemble_held_motion(
+    b: &mut ProblemBuilder,
+    plan: &Plan<'_>,
+    layout: &StepLayout,
+) -> Result<(), PfemError> {
+    let input = plan.input;
+    let Some(sv) = layout.stress else {
+        return Ok(());
+    };
+    if input.held_motion.is_empty() {
+        return Ok(());
+    }
+    let l2 = plan.l_ref * plan.l_ref;
+    let mut err = None;
+    input.cells.for_each_internal_force_entry(|dof, col, w| {
+        let (k, comp) = (col / 3, col % 3);
+        if plan.row_of[dof] != NONE || plan.cell_of[k] == NONE || err.is_some() {
+            return;
+        }
+        if let Some(m) = prescribed_motion(input, dof / 2, dof % 2)
+            && m != 0.0
+            && let Err(e) = b.add_linear(sv, 3 * plan.cell_of[k] + comp, -w * m / l2)
+        {
+            err = Some(e);
+        }
+    });
+    match err {
+        Some(e) => Err(e.into()),
+        None => Ok(()),
+    }
 }

@@ -145,6 +145,14 @@ pub struct StepInput<'a> {
     /// quasi-static step, which it cannot carry, and in a dynamic step with an active region
     /// ([`crate::region`]) every particle outside the region.
     pub held: &'a [bool],
+    /// The displacement Δu over the step of each held particle (m), one per particle, or
+    /// empty for Δu = 0. A held particle with a prescribed Δu has no equilibrium rows; its
+    /// motion strains the cells it reaches, as a prescribed displacement does: the program
+    /// gains the work −Δuᵀ A_k B̄_kᵀ σ_k of the stresses it touches (eq. A5), and a particle
+    /// that keeps σ_n outside the program ([`Self::stress_nodes`]) takes the elastic
+    /// stress σ_n + D ε̄_k(Δu). The active region's `hold = "predicted"` prescribes
+    /// Δu = v_n Δt ([`crate::region`]).
+    pub held_motion: &'a [[f64; 2]],
     /// The particles whose stress blocks enter the program, one flag per particle, or empty
     /// for all. A particle that carries stress but is not listed keeps its stress σ_n: it
     /// has no variables, and its internal force A_k B̄_kᵀ σ_n,k goes to the right-hand side of
@@ -398,6 +406,18 @@ fn check_input(input: &StepInput<'_>) -> Result<(), PfemError> {
             format!("one flag per particle: {} for {n}", input.held.len()),
         ));
     }
+    if !input.held_motion.is_empty() && input.held_motion.len() != n {
+        return Err(invalid(
+            "held_motion",
+            format!(
+                "one displacement per particle: {} for {n}",
+                input.held_motion.len()
+            ),
+        ));
+    }
+    if input.held_motion.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(invalid("held_motion", "a displacement is not finite"));
+    }
     if !input.stress_nodes.is_empty() && input.stress_nodes.len() != n {
         return Err(invalid(
             "stress_nodes",
@@ -456,6 +476,7 @@ pub fn assemble(input: &StepInput<'_>) -> Result<(talus_conic::Problem, StepLayo
     };
     elastic::assemble(&mut b, &plan, &layout)?;
     equilibrium::assemble(&mut b, &plan, &layout)?;
+    equilibrium::assemble_held_motion(&mut b, &plan, &layout)?;
     inertia::assemble(&mut b, &plan, &layout)?;
     contact::assemble(&mut b, &plan, &layout)?;
     plasticity::assemble(&mut b, &plan, &layout)?;
@@ -502,6 +523,15 @@ fn contact_force_factor(input: &StepInput<'_>) -> f64 {
     }
 }
 
+/// The prescribed displacement of particle `k` in direction `d` ([`StepInput::held_motion`]):
+/// `Some` for a held particle with a motion given, free in that direction.
+pub(crate) fn prescribed_motion(input: &StepInput<'_>, k: usize, d: usize) -> Option<f64> {
+    let held = input.held.get(k).copied().unwrap_or(false);
+    (held && !input.particles.fixed[k][d])
+        .then(|| input.held_motion.get(k).map(|m| m[d]))
+        .flatten()
+}
+
 /// Maps a solution back to SI quantities on the particles.
 fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> StepResult {
     let n = input.particles.len();
@@ -518,10 +548,12 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
             let row = layout.row_of[2 * k + d];
             if row != NONE {
                 delta_u[k][d] = -z[row] * scaling.length();
+            } else if let Some(m) = prescribed_motion(input, k, d) {
+                delta_u[k][d] = m;
             }
         }
     }
-    // Particles outside the program keep σ_n.
+    // Particles outside the program keep σ_n, strained elastically by a prescribed motion.
     let mut stress: Vec<[f64; 3]> = (0..n)
         .map(|k| {
             if layout.frozen[k] {
@@ -531,6 +563,18 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
             }
         })
         .collect();
+    if !input.held_motion.is_empty() {
+        let u: Vec<f64> = delta_u.iter().flatten().copied().collect();
+        for k in (0..n).filter(|&k| layout.frozen[k]) {
+            let e = input.cells.strain(k, &u);
+            let d = input.materials[input.particles.material[k]]
+                .elastic()
+                .stiffness();
+            for r in 0..3 {
+                stress[k][r] += (0..3).map(|q| d[r][q] * e[q]).sum::<f64>();
+            }
+        }
+    }
     if let Some(sv) = layout.stress {
         let x = solution.primal(sv);
         for k in 0..n {
