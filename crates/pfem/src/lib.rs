@@ -39,7 +39,7 @@ pub use boundary::{Contact, ContactLaw, RigidBoundary};
 pub use effects::{Effects, Inertia, Remeshing};
 pub use error::{PfemError, StepFailure};
 pub use particles::Particles;
-pub use region::{RegionParams, RegionReport, RegionStats, SeedCounts};
+pub use region::{Hold, RegionParams, RegionReport, RegionStats, SeedCounts};
 pub use scaling::Scaling;
 pub use simulation::{
     NonAssociated, RunStats, Simulation, SimulationParams, SimulationState, StepReport,

@@ -36,6 +36,25 @@ use crate::error::{PfemError, invalid};
 use crate::particles::Particles;
 use crate::step::{StepParams, carries_stress};
 
+/// How a particle outside the region moves over a step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Hold {
+    /// At rest, Δu = 0: its row then lacks m v_n/Δt, so a particle cannot be held while it
+    /// moves faster than about `balance_tolerance` · g · Δt, and the region seeds every
+    /// particle faster than [`RegionParams::speed`].
+    #[default]
+    Rest,
+    /// At its predicted motion, Δu = v_n Δt ([`crate::StepInput::held_motion`]): it keeps
+    /// its velocity, its row lacks only m times its true acceleration, and the region seeds
+    /// the particles whose velocity changed in a step by more than
+    /// [`RegionParams::acceleration`] · g · Δt. The stresses outside the program take the
+    /// motion elastically, and one that the motion carries past its yield surface wakes.
+    /// Every particle with a potential contact that it moves towards is in the region.
+    Predicted,
+}
+
 /// The parameters of the active region, each with its default.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -61,6 +80,12 @@ pub struct RegionParams {
     /// The most re-solves of one sub-step with a grown region; then the whole program is
     /// solved. Default 3.
     pub max_resolves: u32,
+    /// How the particles outside the region move. Default [`Hold::Rest`].
+    pub hold: Hold,
+    /// With [`Hold::Predicted`], a particle moves when its velocity changed in a step by
+    /// more than this fraction of g Δt (≥ 0). Default 5·10⁻³, half the balance tolerance:
+    /// the row of a particle held at its predicted motion lacks m times its acceleration.
+    pub acceleration: f64,
 }
 
 impl Default for RegionParams {
@@ -73,6 +98,8 @@ impl Default for RegionParams {
             balance_tolerance: 1e-2,
             whole_every: 25,
             max_resolves: 3,
+            hold: Hold::Rest,
+            acceleration: 5e-3,
         }
     }
 }
@@ -101,6 +128,12 @@ impl RegionParams {
                     "must be positive and finite, got {}",
                     self.balance_tolerance
                 ),
+            ));
+        }
+        if !(self.acceleration >= 0.0 && self.acceleration.is_finite()) {
+            p.push(invalid(
+                "effects.region.acceleration",
+                format!("must be non-negative and finite, got {}", self.acceleration),
             ));
         }
         if self.whole_every == 0 {
@@ -152,6 +185,10 @@ pub struct RegionState {
     /// Whether the next dynamic step solves the whole program (a phase change, a change
     /// of the particles, the first dynamic step).
     pub whole_next: bool,
+    /// Each particle's velocity after the last step recorded (m/s), against which
+    /// [`Hold::Predicted`] measures a change; empty otherwise.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub last_velocity: Vec<[f64; 2]>,
 }
 
 impl RegionState {
@@ -164,22 +201,34 @@ impl RegionState {
             || self.since_whole + 1 >= params.whole_every
     }
 
-    /// Records a step taken: the particles' speeds after it, and the cohesion of those in
-    /// its program (`solved`, one flag per particle; `None` for all).
+    /// Records a step taken: the particles' speeds after it (with [`Hold::Predicted`], the
+    /// change of their velocities against `g_dt`, g Δt), and the cohesion of those in its
+    /// program (`solved`, one flag per particle; `None` for all).
     pub fn record(
         &mut self,
         particles: &Particles,
         params: &RegionParams,
+        g_dt: f64,
         solved: Option<&[bool]>,
     ) {
         let n = particles.len();
+        let predicted = params.hold == Hold::Predicted;
         if self.since_moved.len() != n || self.solved_cohesion.len() != n {
             self.since_moved = vec![u32::MAX; n];
             self.solved_cohesion.clone_from(&particles.cohesion);
+            self.last_velocity.clear();
         }
+        let history = predicted && self.last_velocity.len() == n;
         for k in 0..n {
             let v = particles.velocity[k];
-            self.since_moved[k] = if v[0].hypot(v[1]) > params.speed {
+            let moved = if history {
+                let w = self.last_velocity[k];
+                (v[0] - w[0]).hypot(v[1] - w[1]) > params.acceleration * g_dt
+            } else {
+                // At rest, or no velocity to compare with yet: the speed decides.
+                v[0].hypot(v[1]) > params.speed
+            };
+            self.since_moved[k] = if moved {
                 0
             } else {
                 self.since_moved[k].saturating_add(1)
@@ -187,6 +236,9 @@ impl RegionState {
             if solved.is_none_or(|s| s[k]) {
                 self.solved_cohesion[k] = particles.cohesion[k];
             }
+        }
+        if predicted {
+            self.last_velocity.clone_from(&particles.velocity);
         }
         match solved {
             None => self.since_whole = 0,
@@ -341,8 +393,8 @@ pub fn select(ctx: &RegionContext<'_>, state: &RegionState, params: &RegionParam
         }
         counts.particles += 1;
         let v = p.velocity[k];
-        let moving = v[0].hypot(v[1]) > params.speed
-            || state.since_moved.get(k).is_none_or(|&s| s < params.linger);
+        let fast = params.hold == Hold::Rest && v[0].hypot(v[1]) > params.speed;
+        let moving = fast || state.since_moved.get(k).is_none_or(|&s| s < params.linger);
         let weakened = state
             .solved_cohesion
             .get(k)
@@ -407,14 +459,16 @@ fn nearest_contact_force(an: f64, at: f64, mu: f64, k: f64) -> (f64, f64) {
     best
 }
 
-/// The residual force of every held particle's equilibrium rows (eq. 19 with Δu = 0) from
-/// the stresses `stress` after a sub-step of size `dt`, against `tolerance` times its weight:
-/// r = θ1 Bᵀσ_{n+1} + (1 − θ1) Bᵀσ_n − m g − m v_n/(θ2 Δt) − (n p + t q), the contact force of
-/// `contacts` (those the particle touches) the admissible one nearest to balancing it.
-/// Fixed directions carry reactions and are not counted.
+/// The residual force of every held particle's equilibrium rows (eq. 19 with Δu given: zero,
+/// or `motion` where it is not empty) from the stresses `stress` after a sub-step of size
+/// `dt`, against `tolerance` times its weight: r = θ1 Bᵀσ_{n+1} + (1 − θ1) Bᵀσ_n − m g
+/// − m v_n/(θ2 Δt) + m Δu/(θ2 Δt²) − (n p + t q), the contact force of `contacts` (those the
+/// particle touches) the admissible one nearest to balancing it. Fixed directions carry
+/// reactions and are not counted.
 pub fn out_of_balance(
     ctx: &RegionContext<'_>,
     held: &[bool],
+    motion: &[[f64; 2]],
     stress: &[[f64; 3]],
     contacts: &[Contact],
     dt: f64,
@@ -463,7 +517,9 @@ pub fn out_of_balance(
         let mut r = [0.0; 2];
         for d in 0..2 {
             let old = f_old.as_ref().map_or(0.0, |f| (1.0 - th1) * f[2 * k + d]);
-            r[d] = th1 * f_new[2 * k + d] + old - m * g[d] - m * p.velocity[k][d] / (th2 * dt);
+            let inertia = motion.get(k).map_or(0.0, |u| m * u[d] / (th2 * dt * dt));
+            r[d] = th1 * f_new[2 * k + d] + old - m * g[d] - m * p.velocity[k][d] / (th2 * dt)
+                + inertia;
         }
         // The contacts take what they can: r = a − (n p + t q), (p, q) admissible, where the
         // row reads Bᵀσ + R − (n p + t q) = f̂ with R = 0.

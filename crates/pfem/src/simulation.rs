@@ -15,8 +15,8 @@ use crate::effects::Effects;
 use crate::error::{PfemError, StepFailure, invalid};
 use crate::particles::Particles;
 use crate::region::{
-    Region, RegionContext, RegionParams, RegionReport, RegionState, RegionStats, out_of_balance,
-    select,
+    Hold, Region, RegionContext, RegionParams, RegionReport, RegionState, RegionStats, near_yield,
+    out_of_balance, select,
 };
 use crate::step::{StepInput, StepLayout, StepParams, StepResult, assemble, solve_step};
 
@@ -669,7 +669,10 @@ impl Simulation {
             self.stats.retried_steps += 1;
         }
         if let (Some(rp), Some((r, solved))) = (self.params.region, self.step_region.take()) {
-            self.region.record(&self.particles, &rp, solved.as_deref());
+            let g = self.params.step.gravity;
+            let g_dt = g[0].hypot(g[1]) * self.params.step.dt;
+            self.region
+                .record(&self.particles, &rp, g_dt, solved.as_deref());
             report.region = Some(r);
         }
         self.stats.steps += 1;
@@ -896,7 +899,7 @@ impl Simulation {
             _ => {
                 // What nothing supports is held in a quasi-static step.
                 let held = self.unsupported(&contacts)?;
-                self.solve_program(dt, contacts, &held, &[])
+                self.solve_program(dt, contacts, &held, &[], &[])
             }
         }
     }
@@ -910,6 +913,7 @@ impl Simulation {
         mut contacts: Vec<Contact>,
         held: &[bool],
         stress_nodes: &[bool],
+        held_motion: &[[f64; 2]],
     ) -> Result<(StepResult, Option<StepFailure>), PfemError> {
         let mut params = self.params.step.clone();
         params.dt = dt;
@@ -925,6 +929,7 @@ impl Simulation {
         loop {
             let mut input = self.input(&contacts, &params, held, mean.as_deref());
             input.stress_nodes = stress_nodes;
+            input.held_motion = held_motion;
             if let Some(cells) = &midpoint {
                 input.cells = cells;
             }
@@ -1098,9 +1103,11 @@ impl Simulation {
             // The check: the particles this region would hold, in the state reached.
             if self.region.since_moved.len() == n {
                 let held = region.held();
+                let motion = self.held_motion(&held, dt, rp);
                 let balance = out_of_balance(
                     &self.region_context(),
                     &held,
+                    &motion,
                     &self.particles.stress,
                     &contacts,
                     dt,
@@ -1112,20 +1119,38 @@ impl Simulation {
             }
             return self.solve_whole(dt, contacts, total, 0, start);
         }
+        if rp.hold == Hold::Predicted {
+            // A held particle's contact is not in the program: what moves towards a
+            // boundary it may touch is solved.
+            let p = &self.particles;
+            let closing: Vec<usize> = contacts
+                .iter()
+                .filter(|c| !region.active[c.particle])
+                .filter(|c| {
+                    let v = p.velocity[c.particle];
+                    v[0] * c.normal[0] + v[1] * c.normal[1] < 0.0
+                })
+                .map(|c| c.particle)
+                .collect();
+            if !closing.is_empty() {
+                region.wake(&self.cells, &closing, rp.rings);
+            }
+        }
         let mut resolves = 0u32;
         let mut iterations = 0u32;
         loop {
             let held = region.held();
+            let motion = self.held_motion(&held, dt, rp);
             let (dofs, _) = region.dofs(&self.particles);
             let (mut result, failure) = if region.is_empty() {
-                (self.still_result(), None)
+                (self.still_result(&motion), None)
             } else {
                 let inside: Vec<Contact> = contacts
                     .iter()
                     .filter(|c| region.active[c.particle])
                     .cloned()
                     .collect();
-                self.solve_program(dt, inside, &held, &region.stress_nodes)?
+                self.solve_program(dt, inside, &held, &region.stress_nodes, &motion)?
             };
             iterations += result.iterations;
             result.iterations = iterations;
@@ -1133,14 +1158,20 @@ impl Simulation {
                 self.region_stats.region_time += start.elapsed().as_secs_f64();
                 return Ok((result, failure));
             }
-            let balance = out_of_balance(
+            let mut balance = out_of_balance(
                 &self.region_context(),
                 &held,
+                &motion,
                 &result.stress,
                 &contacts,
                 dt,
                 rp.balance_tolerance,
             );
+            if rp.hold == Hold::Predicted {
+                balance
+                    .unbalanced
+                    .extend(self.yielded_outside(&region, &result.stress));
+            }
             if balance.unbalanced.is_empty() {
                 for (b, f) in result
                     .boundary_forces
@@ -1187,7 +1218,7 @@ impl Simulation {
         resolves: u32,
         start: Instant,
     ) -> Result<(StepResult, Option<StepFailure>), PfemError> {
-        let (result, failure) = self.solve_program(dt, contacts, &[], &[])?;
+        let (result, failure) = self.solve_program(dt, contacts, &[], &[], &[])?;
         let st = &mut self.region_stats;
         st.whole_steps += 1;
         st.whole_dofs += total as u64;
@@ -1225,23 +1256,74 @@ impl Simulation {
         self.step_region = Some((report, solved));
     }
 
-    /// The result of a sub-step in which nothing moves: Δu = 0, every stress kept.
-    fn still_result(&self) -> StepResult {
+    /// The motion of the `held` particles over a sub-step `dt`: their predicted Δu = v_n Δt
+    /// with [`Hold::Predicted`] (fixed directions at rest), else none (Δu = 0).
+    fn held_motion(&self, held: &[bool], dt: f64, rp: &RegionParams) -> Vec<[f64; 2]> {
+        if rp.hold != Hold::Predicted {
+            return Vec::new();
+        }
+        let p = &self.particles;
+        (0..p.len())
+            .map(|k| {
+                let mut u = [0.0; 2];
+                for d in 0..2 {
+                    if held[k] && !p.fixed[k][d] {
+                        u[d] = p.velocity[k][d] * dt;
+                    }
+                }
+                u
+            })
+            .collect()
+    }
+
+    /// The particles outside `region`'s program whose stress after a step (`stress`), taken
+    /// elastically, has reached the yield surface: they must be solved.
+    fn yielded_outside(&self, region: &Region, stress: &[[f64; 3]]) -> Vec<usize> {
+        let p = &self.particles;
+        let floor = self.params.step.yield_radius_floor;
+        (0..p.len())
+            .filter(|&k| !region.stress_nodes[k] && p.mass[k] > 0.0)
+            .filter(|&k| {
+                let material = &self.materials[p.material[k]];
+                near_yield(material, p.cohesion[k], stress[k], 1.0, floor)
+            })
+            .collect()
+    }
+
+    /// The result of a sub-step in which nothing is solved: every particle moves by `motion`
+    /// (none: at rest) and every stress takes that motion elastically.
+    fn still_result(&self, motion: &[[f64; 2]]) -> StepResult {
         let n = self.particles.len();
         let areas = self.cells.areas();
+        let u: Vec<f64> = motion.iter().flatten().copied().collect();
         let stress = (0..n)
             .map(|k| {
-                let rho = self.materials[self.particles.material[k]].density();
-                if crate::step::carries_stress(areas[k], self.particles.mass[k], rho) {
-                    self.particles.stress[k]
-                } else {
-                    [0.0; 3]
+                let material = &self.materials[self.particles.material[k]];
+                if !crate::step::carries_stress(
+                    areas[k],
+                    self.particles.mass[k],
+                    material.density(),
+                ) {
+                    return [0.0; 3];
                 }
+                let mut s = self.particles.stress[k];
+                if !u.is_empty() {
+                    let e = self.cells.strain(k, &u);
+                    let d = material.elastic().stiffness();
+                    for r in 0..3 {
+                        s[r] += (0..3).map(|q| d[r][q] * e[q]).sum::<f64>();
+                    }
+                }
+                s
             })
             .collect();
         StepResult {
             status: SolveStatus::Solved,
-            delta_u: vec![[0.0; 2]; n],
+            delta_u: if motion.is_empty() {
+                vec![[0.0; 2]; n]
+            } else {
+                motion.to_vec()
+            },
             stress,
             contact_forces: Vec::new(),
             boundary_forces: vec![[0.0; 2]; self.boundaries.len()],

@@ -9,15 +9,24 @@ mod common;
 use common::*;
 use talus_geometry::{Polygon, fill_polygon};
 use talus_pfem::{
-    ContactLaw, Inertia, Particles, RegionParams, Remeshing, RigidBoundary, Scaling, Simulation,
+    ContactLaw, Hold, Inertia, Particles, RegionParams, Remeshing, RigidBoundary, Scaling,
+    Simulation,
 };
 
 const DT: f64 = 0.01;
 
-/// The same simulation with the region on (default parameters).
-fn with_region(sim: &Simulation) -> Simulation {
+/// The region's default parameters, holding the particles outside it by `hold`.
+fn region_params(hold: Hold) -> RegionParams {
+    RegionParams {
+        hold,
+        ..RegionParams::default()
+    }
+}
+
+/// The same simulation with the region on (default parameters but `hold`).
+fn with_region(sim: &Simulation, hold: Hold) -> Simulation {
     let mut params = sim.params().clone();
-    params.region = Some(RegionParams::default());
+    params.region = Some(region_params(hold));
     Simulation::new(
         sim.particles().clone(),
         sim.materials().to_vec(),
@@ -120,8 +129,19 @@ fn settlement(sim: &Simulation, slab: &[usize], top: &[[f64; 2]]) -> f64 {
 /// settles by 7.6·10⁻⁷ m in that second, by that much before the landing.
 #[test]
 fn a_block_landing_on_a_still_slab_wakes_it_where_it_lands() {
+    landing(Hold::Rest);
+}
+
+/// [`a_block_landing_on_a_still_slab_wakes_it_where_it_lands`] with the held particles at
+/// their predicted motion.
+#[test]
+fn a_block_landing_on_a_slab_held_at_its_predicted_motion_wakes_it_where_it_lands() {
+    landing(Hold::Predicted);
+}
+
+fn landing(hold: Hold) {
     let (mut whole, n_slab) = slab_and_block();
-    let mut region = with_region(&whole);
+    let mut region = with_region(&whole, hold);
     region.geostatic_start().unwrap();
     let mut perturbed = {
         let (sim, _) = slab_and_block();
@@ -185,7 +205,7 @@ fn a_block_landing_on_a_still_slab_wakes_it_where_it_lands() {
     }
     let stats = *region.region_stats();
     eprintln!(
-        "landing: settlement under the block differs by at most {worst:.3e} of the whole \
+        "landing ({hold:?}): settlement under the block differs by at most {worst:.3e} of the whole \
          program's (a whole run from positions 10⁻⁶ m apart: {worst_settlement_perturbed:.3e}); \
          a particle's displacement by {worst_particle:.3e} of the largest (a \
          whole run from positions 10⁻⁶ m apart: {worst_perturbed:.3e}); {stats:?}; mean \
@@ -226,6 +246,17 @@ fn a_block_landing_on_a_still_slab_wakes_it_where_it_lands() {
 /// step from 1 mm on, and it never stops.
 #[test]
 fn a_block_creeping_below_the_balance_tolerance_is_never_frozen() {
+    creeping(Hold::Rest);
+}
+
+/// [`a_block_creeping_below_the_balance_tolerance_is_never_frozen`] with the held particles
+/// at their predicted motion.
+#[test]
+fn a_block_creeping_held_at_its_predicted_motion_is_never_frozen() {
+    creeping(Hold::Predicted);
+}
+
+fn creeping(hold: Hold) {
     // sin β − cos β tan 20° = 0.005.
     let t = 20f64.to_radians().tan();
     let target = 0.005;
@@ -243,7 +274,7 @@ fn a_block_creeping_below_the_balance_tolerance_is_never_frozen() {
     };
     let beta_deg = beta.to_degrees();
     let mut whole = sliding_block(beta_deg, 0.0, 0.25, DT, 1e8);
-    let mut region = with_region(&whole);
+    let mut region = with_region(&whole, hold);
     let start = whole.particles().centre_of_mass();
     let mut worst = 0.0f64;
     let mut last = 0.0;
@@ -264,7 +295,7 @@ fn a_block_creeping_below_the_balance_tolerance_is_never_frozen() {
         last = sr;
     }
     eprintln!(
-        "creep: slide {last:.4e} m, worst relative difference {worst:.3e}; {:?}",
+        "creep ({hold:?}): slide {last:.4e} m, worst relative difference {worst:.3e}; {:?}",
         region.region_stats()
     );
     assert!(
@@ -280,6 +311,17 @@ fn a_block_creeping_below_the_balance_tolerance_is_never_frozen() {
 /// the displacements of the face agree within 1% of the largest.
 #[test]
 fn a_standing_cut_weakened_at_its_face_wakes_where_it_fails() {
+    weakened_cut(Hold::Rest);
+}
+
+/// [`a_standing_cut_weakened_at_its_face_wakes_where_it_fails`] with the held particles at
+/// their predicted motion.
+#[test]
+fn a_standing_cut_held_at_its_predicted_motion_wakes_where_it_fails() {
+    weakened_cut(Hold::Predicted);
+}
+
+fn weakened_cut(hold: Hold) {
     let (h, w) = (4.0, 10.0);
     let polygon = Polygon::new(vec![[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]).unwrap();
     let cloud = fill_polygon(&polygon, 0.5).unwrap();
@@ -310,7 +352,7 @@ fn a_standing_cut_weakened_at_its_face_wakes_where_it_fails() {
     .unwrap();
     whole.geostatic_start().unwrap();
     let mut params = whole.params().clone();
-    params.region = Some(RegionParams::default());
+    params.region = Some(region_params(hold));
     let mut region = Simulation::with_known_boundary(
         whole.particles().clone(),
         whole.materials().to_vec(),

@@ -186,6 +186,13 @@ pub struct RegionParams {
     /// The most re-solves of one sub-step with a grown region.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_resolves: Option<u32>,
+    /// How the particles outside the region move: `"rest"` or `"predicted"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold: Option<talus_pfem::Hold>,
+    /// With `hold = "predicted"`, the change of velocity in a step, as a fraction of g Δt,
+    /// above which a particle moves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<f64>,
 }
 
 impl From<RegionParams> for talus_pfem::RegionParams {
@@ -199,6 +206,8 @@ impl From<RegionParams> for talus_pfem::RegionParams {
             balance_tolerance: value.balance_tolerance.unwrap_or(d.balance_tolerance),
             whole_every: value.whole_every.unwrap_or(d.whole_every),
             max_resolves: value.max_resolves.unwrap_or(d.max_resolves),
+            hold: value.hold.unwrap_or(d.hold),
+            acceleration: value.acceleration.unwrap_or(d.acceleration),
         }
     }
 }
