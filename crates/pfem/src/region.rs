@@ -187,7 +187,10 @@ pub struct RegionState {
     pub whole_next: bool,
     /// Each particle's velocity after the last step recorded (m/s), against which
     /// [`Hold::Predicted`] measures a change; empty otherwise.
-    #[cfg_attr(feature = "serde", serde(default))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
     pub last_velocity: Vec<[f64; 2]>,
 }
 
@@ -517,12 +520,14 @@ pub fn out_of_balance(
         let mut r = [0.0; 2];
         for d in 0..2 {
             let old = f_old.as_ref().map_or(0.0, |f| (1.0 - th1) * f[2 * k + d]);
-            let inertia = motion.get(k).map_or(0.0, |u| m * u[d] / (th2 * dt * dt));
-            r[d] = th1 * f_new[2 * k + d] + old - m * g[d] - m * p.velocity[k][d] / (th2 * dt)
-                + inertia;
+            r[d] = th1 * f_new[2 * k + d] + old - m * g[d] - m * p.velocity[k][d] / (th2 * dt);
+            if let Some(u) = motion.get(k) {
+                // The held motion's inertia: θ1 R = m Δu/(θ2 Δt²).
+                r[d] += m * u[d] / (th2 * dt * dt);
+            }
         }
         // The contacts take what they can: r = a − (n p + t q), (p, q) admissible, where the
-        // row reads Bᵀσ + R − (n p + t q) = f̂ with R = 0.
+        // row reads Bᵀσ + R − (n p + t q) = f̂ with R the held motion's (0 at rest).
         for c in &by_particle[k] {
             let law = ctx.boundaries[c.boundary].law();
             let t = c.tangent();

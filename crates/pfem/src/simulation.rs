@@ -15,7 +15,7 @@ use crate::effects::Effects;
 use crate::error::{PfemError, StepFailure, invalid};
 use crate::particles::Particles;
 use crate::region::{
-    Hold, Region, RegionContext, RegionParams, RegionReport, RegionState, RegionStats, near_yield,
+    Hold, Region, RegionContext, RegionParams, RegionReport, RegionState, RegionStats,
     out_of_balance, select,
 };
 use crate::step::{StepInput, StepLayout, StepParams, StepResult, assemble, solve_step};
@@ -564,6 +564,8 @@ impl Simulation {
         for v in &mut self.particles.velocity {
             *v = [0.0; 2];
         }
+        // The active region's last velocities are no longer the particles'.
+        self.region.last_velocity.clear();
     }
 
     /// The effects switched on.
@@ -1120,15 +1122,21 @@ impl Simulation {
             return self.solve_whole(dt, contacts, total, 0, start);
         }
         if rp.hold == Hold::Predicted {
-            // A held particle's contact is not in the program: what moves towards a
-            // boundary it may touch is solved.
+            // A held particle's contact is not in the program, and the balance check takes
+            // the contact force that balances it best, as for a particle at rest: what
+            // moves along a boundary it touches, or towards one faster than the seeds'
+            // change of velocity, is solved.
             let p = &self.particles;
+            let g = self.params.step.gravity;
+            let closing_speed = rp.acceleration * g[0].hypot(g[1]) * dt;
             let closing: Vec<usize> = contacts
                 .iter()
                 .filter(|c| !region.active[c.particle])
                 .filter(|c| {
                     let v = p.velocity[c.particle];
-                    v[0] * c.normal[0] + v[1] * c.normal[1] < 0.0
+                    let vn = v[0] * c.normal[0] + v[1] * c.normal[1];
+                    let touching = c.touches(p.spacing[c.particle]);
+                    vn < -closing_speed || (touching && v[0].hypot(v[1]) > rp.speed)
                 })
                 .map(|c| c.particle)
                 .collect();
@@ -1170,7 +1178,7 @@ impl Simulation {
             if rp.hold == Hold::Predicted {
                 balance
                     .unbalanced
-                    .extend(self.yielded_outside(&region, &result.stress));
+                    .extend(self.yielded_outside(&region, &result.stress, rp));
             }
             if balance.unbalanced.is_empty() {
                 for (b, f) in result
@@ -1257,7 +1265,8 @@ impl Simulation {
     }
 
     /// The motion of the `held` particles over a sub-step `dt`: their predicted Δu = v_n Δt
-    /// with [`Hold::Predicted`] (fixed directions at rest), else none (Δu = 0).
+    /// with [`Hold::Predicted`] (fixed directions and particles without mass at rest, as the
+    /// whole program leaves them), else none (Δu = 0).
     fn held_motion(&self, held: &[bool], dt: f64, rp: &RegionParams) -> Vec<[f64; 2]> {
         if rp.hold != Hold::Predicted {
             return Vec::new();
@@ -1267,7 +1276,7 @@ impl Simulation {
             .map(|k| {
                 let mut u = [0.0; 2];
                 for d in 0..2 {
-                    if held[k] && !p.fixed[k][d] {
+                    if held[k] && !p.fixed[k][d] && p.mass[k] > 0.0 {
                         u[d] = p.velocity[k][d] * dt;
                     }
                 }
@@ -1277,15 +1286,36 @@ impl Simulation {
     }
 
     /// The particles outside `region`'s program whose stress after a step (`stress`), taken
-    /// elastically, has reached the yield surface: they must be solved.
-    fn yielded_outside(&self, region: &Region, stress: &[[f64; 3]]) -> Vec<usize> {
+    /// elastically, has come near the program's yield cone: within `yield_ratio` of the Davis
+    /// cone (βc, φ*) that a non-associated material is written with (the Mohr-Coulomb cone
+    /// for an associated one), which lies inside the fixed-pressure cones too. They must be
+    /// solved. None without plasticity.
+    fn yielded_outside(
+        &self,
+        region: &Region,
+        stress: &[[f64; 3]],
+        rp: &RegionParams,
+    ) -> Vec<usize> {
+        if !self.effects.plasticity {
+            return Vec::new();
+        }
         let p = &self.particles;
         let floor = self.params.step.yield_radius_floor;
         (0..p.len())
             .filter(|&k| !region.stress_nodes[k] && p.mass[k] > 0.0)
             .filter(|&k| {
                 let material = &self.materials[p.material[k]];
-                near_yield(material, p.cohesion[k], stress[k], 1.0, floor)
+                let Some(mc) = material.mohr_coulomb() else {
+                    return false;
+                };
+                let reduced = mc.davis_reduced();
+                let s = stress[k];
+                let mean = 0.5 * (s[0] + s[1]);
+                let radius = 0.5 * (s[0] - s[1]).hypot(2.0 * s[2]);
+                let strength = (mc.davis_factor() * p.cohesion[k] * reduced.cos_friction()
+                    - mean * reduced.sin_friction())
+                .max(floor);
+                radius >= rp.yield_ratio * strength
             })
             .collect()
     }

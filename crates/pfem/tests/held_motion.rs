@@ -13,7 +13,9 @@ use talus_pfem::{Inertia, Scaling, Simulation, StepInput, StepResult};
 
 const DT: f64 = 0.01;
 
-/// A 4 m × 2 m block fixed along its base, moving with a velocity field that strains it.
+/// A 4 m × 2 m block fixed along its base, moving with a velocity field that strains it,
+/// its program scaled by a reference length of 0.37 m (so that a wrong power of the length in
+/// the held motion's term shows).
 fn moving_block(plastic: bool) -> Simulation {
     let mut p = block_particles([0.0, 0.0], 4.0, 2.0, 0.0, 0.25);
     for k in 0..p.len() {
@@ -36,7 +38,7 @@ fn moving_block(plastic: bool) -> Simulation {
         vec![material],
         Vec::new(),
         e,
-        params(DT, Scaling::for_body(2.0, 2000.0, G, 2e3)),
+        params(DT, Scaling::new(2000.0 * G * 2.0, 0.37).unwrap()),
     )
     .unwrap()
 }
@@ -64,13 +66,15 @@ fn step(sim: &Simulation, held: &[bool], motion: &[[f64; 2]], stress_nodes: &[bo
     r
 }
 
-/// The largest difference of two results' displacements (m) and stresses (Pa), and the
-/// largest of the first's.
-fn difference(a: &StepResult, b: &StepResult) -> ([f64; 2], [f64; 2]) {
+/// The largest difference of two results' displacements over the particles not `held` (m)
+/// and of their stresses (Pa), and the largest of the first's.
+fn difference(a: &StepResult, b: &StepResult, held: &[bool]) -> ([f64; 2], [f64; 2]) {
     let mut du = [0.0f64; 2];
-    for (x, y) in a.delta_u.iter().zip(&b.delta_u) {
-        du[0] = du[0].max((x[0] - y[0]).hypot(x[1] - y[1]));
-        du[1] = du[1].max(x[0].hypot(x[1]));
+    for ((x, y), &h) in a.delta_u.iter().zip(&b.delta_u).zip(held) {
+        if !h {
+            du[0] = du[0].max((x[0] - y[0]).hypot(x[1] - y[1]));
+            du[1] = du[1].max(x[0].hypot(x[1]));
+        }
     }
     let mut ds = [0.0f64; 2];
     for (x, y) in a.stress.iter().zip(&b.stress) {
@@ -95,10 +99,12 @@ fn split(sim: &Simulation) -> (Vec<bool>, Vec<bool>) {
 
 /// Holds the right half of the block at the whole program's Δu and compares. The stresses
 /// of yielding cells are pinned less tightly by the solver's tolerance than elastic ones:
-/// on the yielding block the two programs' stresses differ by 6.7, 2.8 and 0.95 Pa of
-/// 2.3·10⁴ Pa at tolerances of 10⁻⁹, 10⁻¹⁰ and 10⁻¹¹ (Δu by 3·10⁻⁸, 8·10⁻⁹ and 1.5·10⁻¹⁰ m),
-/// a difference that goes with the tolerance, so that case is solved at 10⁻¹¹ and its
-/// stresses held to 10⁻⁴ of their size; the elastic ones agree to 10⁻⁸ at the default.
+/// on the yielding block scaled by a length of 1 m the two programs' stresses differed by
+/// 6.7, 2.8 and 0.95 Pa of 2.3·10⁴ Pa at tolerances of 10⁻⁹, 10⁻¹⁰ and 10⁻¹¹ (Δu by 3·10⁻⁸,
+/// 8·10⁻⁹ and 1.5·10⁻¹⁰ m; 1.3 Pa at 10⁻¹¹ with the 0.37 m here), a difference that goes
+/// with the tolerance, so that case is solved at 10⁻¹¹ and its
+/// stresses held to 10⁻⁴ of their size; the elastic ones agree to about 10⁻⁸ at the default
+/// tolerances and are held to 10⁻⁷.
 fn check(plastic: bool, keep_stresses_out: bool) {
     let mut sim = moving_block(plastic);
     let stress_bar = if plastic {
@@ -114,7 +120,7 @@ fn check(plastic: bool, keep_stresses_out: bool) {
         .unwrap();
         1e-4
     } else {
-        1e-6
+        1e-7
     };
     let whole = step(&sim, &[], &[], &[]);
     let (held, nodes) = split(&sim);
@@ -123,18 +129,18 @@ fn check(plastic: bool, keep_stresses_out: bool) {
         .collect();
     let nodes = if keep_stresses_out { nodes } else { Vec::new() };
     let part = step(&sim, &held, &motion, &nodes);
-    let (du, ds) = difference(&whole, &part);
+    let (du, ds) = difference(&whole, &part, &held);
     println!(
         "plastic {plastic}, stresses out {keep_stresses_out}: Δu differs by {:.3e} m of {:.3e} m, \
          σ by {:.3e} Pa of {:.3e} Pa",
         du[0], du[1], ds[0], ds[1]
     );
     assert!(du[1] > 1e-4, "the step moves the block: {} m", du[1]);
-    assert!(du[0] <= 1e-6 * du[1], "Δu: {} of {}", du[0], du[1]);
+    assert!(du[0] <= 1e-7 * du[1], "Δu: {} of {}", du[0], du[1]);
     assert!(ds[0] <= stress_bar * ds[1], "σ: {} of {}", ds[0], ds[1]);
     // Held at rest instead, the free part answers otherwise: the motion is not ignored.
     let rest = step(&sim, &held, &[], &nodes);
-    let (du_rest, _) = difference(&whole, &rest);
+    let (du_rest, _) = difference(&whole, &rest, &held);
     assert!(
         du_rest[0] > 1e-3 * du[1],
         "holding at rest changes Δu: {}",

@@ -140,7 +140,8 @@ pub struct StepInput<'a> {
     pub effects: &'a Effects,
     /// Δt, θ, gravity, scaling and solver settings.
     pub params: &'a StepParams,
-    /// Particles held in place (no equilibrium rows, Δu = 0), one flag per particle, or empty
+    /// Particles held (no equilibrium rows; Δu = 0 unless [`Self::held_motion`] gives it), one
+    /// flag per particle, or empty
     /// for none. [`crate::Simulation`] holds the parts of the mesh that nothing supports in a
     /// quasi-static step, which it cannot carry, and in a dynamic step with an active region
     /// ([`crate::region`]) every particle outside the region.
@@ -150,7 +151,10 @@ pub struct StepInput<'a> {
     /// motion strains the cells it reaches, as a prescribed displacement does: the program
     /// gains the work −Δuᵀ A_k B̄_kᵀ σ_k of the stresses it touches (eq. A5), and a particle
     /// that keeps σ_n outside the program ([`Self::stress_nodes`]) takes the elastic
-    /// stress σ_n + D ε̄_k(Δu). The active region's `hold = "predicted"` prescribes
+    /// stress σ_n + D ε̄_k(Δu), with Δu that of every particle its cell reaches: a kept
+    /// stress is meant for a cell that touches only held particles, as the active region's
+    /// stress nodes leave it (a kept cell touching a free row enters that row with σ_n and
+    /// returns the strained stress). The active region's `hold = "predicted"` prescribes
     /// Δu = v_n Δt ([`crate::region`]).
     pub held_motion: &'a [[f64; 2]],
     /// The particles whose stress blocks enter the program, one flag per particle, or empty
