@@ -147,7 +147,8 @@ pub fn resumable(out: &Path, scene: &str) -> Result<(), RunError> {
     }
     if !out.join(super::CHECKPOINT).is_file() {
         return Err(refuse(format!(
-            "holds no {} to resume from: the run ended before its first checkpoint              (--force runs it anew)",
+            "holds no {} to resume from: the run ended before its first checkpoint \
+             (--force runs it anew)",
             super::CHECKPOINT
         )));
     }
@@ -279,6 +280,7 @@ mod tests {
         prepare(&d, Existing::Refuse, "s").unwrap();
         let err = resumable(&d, "s").unwrap_err().to_string();
         assert!(err.contains("before its first checkpoint"), "{err}");
+        assert!(!err.contains("  "), "a run of spaces in: {err}");
         std::fs::write(d.join(super::super::CHECKPOINT), "x").unwrap();
         resumable(&d, "s").unwrap();
         let err = resumable(&d, "other").unwrap_err().to_string();
