@@ -571,6 +571,18 @@ pub struct RegionStats {
     pub still_steps: u64,
     /// Re-solves of a sub-step with a grown region.
     pub resolves: u64,
+    /// Held particles woken because they were out of balance after a region's solve
+    /// (counted once per solve that found them).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub balance_wakes: u64,
+    /// Particles woken because their stress, kept out of the program and strained by the
+    /// held motion, came near the yield cone ([`Hold::Predicted`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub yield_wakes: u64,
+    /// Held particles woken before a solve because they close on, or slide along, a
+    /// boundary ([`Hold::Predicted`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub contact_wakes: u64,
     /// The sum over region sub-steps of the region's free degrees of freedom.
     pub region_dofs: u64,
     /// The sum over region sub-steps of the body's free degrees of freedom.

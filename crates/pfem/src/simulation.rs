@@ -1100,6 +1100,7 @@ impl Simulation {
                 })
                 .map(|c| c.particle)
                 .collect();
+            self.state.region_stats.contact_wakes += closing.len() as u64;
             if !closing.is_empty() {
                 region.wake(&self.cells, &closing, rp.rings);
             }
@@ -1135,10 +1136,11 @@ impl Simulation {
                 dt,
                 rp.balance_tolerance,
             );
+            self.state.region_stats.balance_wakes += balance.unbalanced.len() as u64;
             if rp.hold == Hold::Predicted {
-                balance
-                    .unbalanced
-                    .extend(self.yielded_outside(&region, &result.stress, rp));
+                let yielded = self.yielded_outside(&region, &result.stress, rp);
+                self.state.region_stats.yield_wakes += yielded.len() as u64;
+                balance.unbalanced.extend(yielded);
             }
             if balance.unbalanced.is_empty() {
                 for (b, f) in result
