@@ -424,22 +424,34 @@ fn active_region_parameters_are_validated_by_field() {
         &sliding_block(),
         remeshing,
         &format!(
-            "{remeshing}\nactive_region = true\n\n[effects.region]\nrings = 3\nwhole_every = 10"
+            "{remeshing}\nactive_region = true\n\n[effects.region]\nrings = 3\nwhole_every = 10\n\
+             hold = \"predicted\"\nacceleration = 0.01"
         ),
     );
     assert!(Scene::check_toml_str(&valid).is_ok());
+    let unknown_hold = with(
+        &sliding_block(),
+        remeshing,
+        &format!("{remeshing}\nactive_region = true\n\n[effects.region]\nhold = \"frozen\""),
+    );
+    refused(
+        &unknown_hold,
+        "effects.region.hold",
+        "`rest` or `predicted`",
+    );
     let bad = with(
         &sliding_block(),
         remeshing,
         &format!(
             "{remeshing}\nactive_region = true\n\n[effects.region]\nspeed = -1.0\n\
-             yield_ratio = 1.5\nbalance_tolerance = 0.0\nwhole_every = 0"
+             yield_ratio = 1.5\nbalance_tolerance = 0.0\nwhole_every = 0\nacceleration = -1.0"
         ),
     );
     refused(&bad, "effects.region.speed", "non-negative");
     refused(&bad, "effects.region.yield_ratio", "(0, 1]");
     refused(&bad, "effects.region.balance_tolerance", "positive");
     refused(&bad, "effects.region.whole_every", "at least 1");
+    refused(&bad, "effects.region.acceleration", "non-negative");
     // Parameters without the switch, and the switch on quasi-static steps.
     let off = with(
         &sliding_block(),
