@@ -9,8 +9,8 @@ mod common;
 use common::*;
 use talus_geometry::{Polygon, fill_polygon};
 use talus_pfem::{
-    ContactLaw, Hold, Inertia, Particles, RegionParams, Remeshing, RigidBoundary, Scaling,
-    Simulation,
+    ContactLaw, Hold, Inertia, Particles, RegionParams, RegionStats, Remeshing, RigidBoundary,
+    Scaling, Simulation,
 };
 
 const DT: f64 = 0.01;
@@ -421,4 +421,43 @@ fn weakened_cut(hold: Hold) {
         diff <= 0.01 * size,
         "the displacements differ by {diff} m of {size} m"
     );
+}
+
+/// A run with the predicted hold carried over through its state (as a checkpoint does) takes
+/// the same steps bit for bit as one run straight through: the region's memory, the last
+/// velocities its seeds compare with included, is part of the state.
+#[test]
+fn a_predicted_hold_carried_over_through_its_state_takes_the_same_steps() {
+    let (whole, _) = slab_and_block();
+    let mut straight = with_region(&whole, Hold::Predicted);
+    let mut first = with_region(&whole, Hold::Predicted);
+    for _ in 0..40 {
+        straight.step().unwrap();
+    }
+    for _ in 0..20 {
+        first.step().unwrap();
+    }
+    let state = first.state();
+    assert!(
+        !state.region.last_velocity.is_empty(),
+        "the state carries the last velocities"
+    );
+    let mut carried = with_region(&whole, Hold::Predicted);
+    carried.restore(state).unwrap();
+    for _ in 0..20 {
+        carried.step().unwrap();
+    }
+    assert_eq!(
+        straight.particles().position,
+        carried.particles().position,
+        "positions after 40 steps"
+    );
+    assert_eq!(straight.particles().velocity, carried.particles().velocity);
+    // The counters agree but for the wall times.
+    let untimed = |s: &Simulation| RegionStats {
+        region_time: 0.0,
+        whole_time: 0.0,
+        ..*s.region_stats()
+    };
+    assert_eq!(untimed(&straight), untimed(&carried));
 }
