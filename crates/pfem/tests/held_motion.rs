@@ -43,25 +43,33 @@ fn moving_block(plastic: bool) -> Simulation {
     .unwrap()
 }
 
-/// One step of `sim`'s program with `held` particles moved by `motion` and only
+/// The step input of `sim`'s program with `held` particles moved by `motion` and only
 /// `stress_nodes` (empty: all) in the program.
-fn step(sim: &Simulation, held: &[bool], motion: &[[f64; 2]], stress_nodes: &[bool]) -> StepResult {
-    let params = &sim.params().step;
-    let input = StepInput {
+fn input<'a>(
+    sim: &'a Simulation,
+    held: &'a [bool],
+    motion: &'a [[f64; 2]],
+    stress_nodes: &'a [bool],
+) -> StepInput<'a> {
+    StepInput {
         particles: sim.particles(),
         cells: sim.cells(),
         contacts: &[],
         materials: sim.materials(),
         boundaries: sim.boundaries(),
         effects: sim.effects(),
-        params,
+        params: &sim.params().step,
         held,
         held_motion: motion,
         stress_nodes,
         mean_stress: None,
         start: None,
-    };
-    let r = solve_step(&input).unwrap();
+    }
+}
+
+/// One step of [`input`], which must end solved.
+fn step(sim: &Simulation, held: &[bool], motion: &[[f64; 2]], stress_nodes: &[bool]) -> StepResult {
+    let r = solve_step(&input(sim, held, motion, stress_nodes)).unwrap();
     assert_eq!(r.status, SolveStatus::Solved);
     r
 }
@@ -167,20 +175,9 @@ fn held_stresses_outside_the_program_take_the_motion_elastically() {
 fn a_held_motion_of_the_wrong_length_is_refused() {
     let sim = moving_block(false);
     let (held, _) = split(&sim);
-    let input = StepInput {
-        particles: sim.particles(),
-        cells: sim.cells(),
-        contacts: &[],
-        materials: sim.materials(),
-        boundaries: sim.boundaries(),
-        effects: sim.effects(),
-        params: &sim.params().step,
-        held: &held,
-        held_motion: &[[0.0; 2]; 3],
-        stress_nodes: &[],
-        mean_stress: None,
-        start: None,
-    };
-    let e = solve_step(&input).unwrap_err().to_string();
+    let motion = [[0.0; 2]; 3];
+    let e = solve_step(&input(&sim, &held, &motion, &[]))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("held_motion"), "{e}");
 }
