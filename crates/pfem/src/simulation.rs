@@ -1082,28 +1082,7 @@ impl Simulation {
             return self.solve_whole(dt, contacts, total, 0, start);
         }
         if rp.hold == Hold::Predicted {
-            // A held particle's contact is not in the program, and the balance check takes
-            // the contact force that balances it best, as for a particle at rest: what
-            // moves along a boundary it touches, or towards one faster than the seeds'
-            // change of velocity, is solved.
-            let p = &self.state.particles;
-            let g = self.params.step.gravity;
-            let closing_speed = rp.acceleration * g[0].hypot(g[1]) * dt;
-            let closing: Vec<usize> = contacts
-                .iter()
-                .filter(|c| !region.active[c.particle])
-                .filter(|c| {
-                    let v = p.velocity[c.particle];
-                    let vn = v[0] * c.normal[0] + v[1] * c.normal[1];
-                    let touching = c.touches(p.spacing[c.particle]);
-                    vn < -closing_speed || (touching && v[0].hypot(v[1]) > rp.speed)
-                })
-                .map(|c| c.particle)
-                .collect();
-            self.state.region_stats.contact_wakes += closing.len() as u64;
-            if !closing.is_empty() {
-                region.wake(&self.cells, &closing, rp.rings);
-            }
+            self.wake_moving_contacts(&mut region, &contacts, dt, rp);
         }
         let mut resolves = 0u32;
         let mut iterations = 0u32;
@@ -1224,6 +1203,38 @@ impl Simulation {
             _ => None,
         };
         self.step_region = Some((report, solved));
+    }
+
+    /// With [`Hold::Predicted`], wakes the held particles whose contact the region's program
+    /// would leave out while it matters: a held particle's contact is not in the program, and
+    /// the balance check takes the contact force that balances it best, as for a particle at
+    /// rest. What moves along a boundary it touches, or towards one faster than the seeds'
+    /// change of velocity, is solved.
+    fn wake_moving_contacts(
+        &mut self,
+        region: &mut Region,
+        contacts: &[Contact],
+        dt: f64,
+        rp: &RegionParams,
+    ) {
+        let p = &self.state.particles;
+        let g = self.params.step.gravity;
+        let closing_speed = rp.acceleration * g[0].hypot(g[1]) * dt;
+        let closing: Vec<usize> = contacts
+            .iter()
+            .filter(|c| !region.active[c.particle])
+            .filter(|c| {
+                let v = p.velocity[c.particle];
+                let vn = v[0] * c.normal[0] + v[1] * c.normal[1];
+                let touching = c.touches(p.spacing[c.particle]);
+                vn < -closing_speed || (touching && v[0].hypot(v[1]) > rp.speed)
+            })
+            .map(|c| c.particle)
+            .collect();
+        self.state.region_stats.contact_wakes += closing.len() as u64;
+        if !closing.is_empty() {
+            region.wake(&self.cells, &closing, rp.rings);
+        }
     }
 
     /// The motion of the `held` particles over a sub-step `dt`: their predicted Δu = v_n Δt
