@@ -461,3 +461,54 @@ fn a_predicted_hold_carried_over_through_its_state_takes_the_same_steps() {
     };
     assert_eq!(untimed(&straight), untimed(&carried));
 }
+
+/// A block drifting without gravity at a uniform velocity, unstressed: nothing accelerates,
+/// so with the predicted hold the region empties once the first steps' history is in, every
+/// particle moves by v Δt without a solve, and the block drifts as the whole program drifts
+/// it. At rest instead the region has to keep the whole block, which moves faster than
+/// `speed`.
+#[test]
+fn a_block_drifting_steadily_is_held_at_its_motion_without_a_solve() {
+    let mut p = block_particles([0.0, 0.0], 2.0, 1.0, 0.0, 0.25);
+    for v in &mut p.velocity {
+        *v = [0.3, -0.1];
+    }
+    let mut e = effects(Inertia::Dynamic, false);
+    e.gravity = false;
+    let mut whole = Simulation::new(
+        p,
+        vec![elastic(2000.0, 1e7, 0.3)],
+        Vec::new(),
+        e,
+        params(DT, Scaling::for_body(1.0, 2000.0, G, 0.0)),
+    )
+    .unwrap();
+    let mut predicted = with_region(&whole, Hold::Predicted);
+    let mut rest = with_region(&whole, Hold::Rest);
+    for _ in 0..30 {
+        whole.step().unwrap();
+        predicted.step().unwrap();
+        rest.step().unwrap();
+    }
+    let all: Vec<usize> = (0..whole.particles().len()).collect();
+    let (diff, size) = displacement_difference(&whole, &predicted, &all);
+    let stats = *predicted.region_stats();
+    eprintln!(
+        "drift: {diff:.3e} m of {size:.3e} m; predicted {stats:?}; rest {:?}",
+        rest.region_stats()
+    );
+    assert!(size > 0.09, "the block drifts: {size} m");
+    assert!(
+        diff <= 1e-9 * size,
+        "the drift differs by {diff} m of {size} m"
+    );
+    assert!(
+        stats.still_steps >= 20,
+        "the predicted hold solves nothing once the history is in: {stats:?}"
+    );
+    assert_eq!(
+        rest.region_stats().still_steps,
+        0,
+        "at rest the moving block is solved"
+    );
+}
