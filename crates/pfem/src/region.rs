@@ -50,8 +50,9 @@ pub enum Hold {
     /// its velocity, its row lacks only m times its true acceleration, and the region seeds
     /// the particles whose velocity changed in a step by more than
     /// [`RegionParams::acceleration`] · g · Δt. The stresses outside the program take the
-    /// motion elastically, and one that the motion carries past its yield surface wakes.
-    /// Every particle with a potential contact that it moves towards is in the region.
+    /// motion elastically, and one that the motion carries within `yield_ratio` of the cone
+    /// the program writes wakes; so does a held particle that closes on a boundary faster
+    /// than that change of velocity, or moves along one it touches faster than `speed`.
     Predicted,
 }
 

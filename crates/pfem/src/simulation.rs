@@ -1309,15 +1309,12 @@ impl Simulation {
                 ) {
                     return [0.0; 3];
                 }
-                let mut s = self.state.particles.stress[k];
-                if !u.is_empty() {
-                    let e = self.cells.strain(k, &u);
-                    let d = material.elastic().stiffness();
-                    for r in 0..3 {
-                        s[r] += (0..3).map(|q| d[r][q] * e[q]).sum::<f64>();
-                    }
+                let s = self.state.particles.stress[k];
+                if u.is_empty() {
+                    s
+                } else {
+                    crate::step::strained_elastically(material, &self.cells, k, &u, s)
                 }
-                s
             })
             .collect();
         StepResult {

@@ -524,6 +524,23 @@ fn contact_force_factor(input: &StepInput<'_>) -> f64 {
     }
 }
 
+/// Node `k`'s stress `s` strained elastically by the displacements `u` (interleaved, one
+/// pair per node): s + D ε̄_k(u) (eqs. 6 and 13).
+pub(crate) fn strained_elastically(
+    material: &MaterialParams,
+    cells: &SmoothingCells,
+    k: usize,
+    u: &[f64],
+    mut s: [f64; 3],
+) -> [f64; 3] {
+    let e = cells.strain(k, u);
+    let d = material.elastic().stiffness();
+    for r in 0..3 {
+        s[r] += (0..3).map(|q| d[r][q] * e[q]).sum::<f64>();
+    }
+    s
+}
+
 /// The prescribed displacement of particle `k` in direction `d` ([`StepInput::held_motion`]):
 /// `Some` for a held particle with a motion given, free in that direction.
 pub(crate) fn prescribed_motion(input: &StepInput<'_>, k: usize, d: usize) -> Option<f64> {
@@ -567,13 +584,8 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
     if !input.held_motion.is_empty() {
         let u: Vec<f64> = delta_u.iter().flatten().copied().collect();
         for k in (0..n).filter(|&k| layout.frozen[k]) {
-            let e = input.cells.strain(k, &u);
-            let d = input.materials[input.particles.material[k]]
-                .elastic()
-                .stiffness();
-            for r in 0..3 {
-                stress[k][r] += (0..3).map(|q| d[r][q] * e[q]).sum::<f64>();
-            }
+            let material = &input.materials[input.particles.material[k]];
+            stress[k] = strained_elastically(material, input.cells, k, &u, stress[k]);
         }
     }
     if let Some(sv) = layout.stress {
