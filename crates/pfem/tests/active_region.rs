@@ -512,3 +512,146 @@ fn a_block_drifting_steadily_is_held_at_its_motion_without_a_solve() {
         "at rest the moving block is solved"
     );
 }
+
+/// A soft cohesive-frictional block (E = 100 kPa, c = 100 Pa, φ = 30°) sheared without
+/// gravity, v_x = γ̇ (y − h/2), from a uniform shear stress of −0.95 times its strength c cos φ:
+/// each step adds 0.2 of the strength to the shear stress, which crosses the yield cone in
+/// the tenth step from 0.85 of it, after the first steps' history (the first step is whole
+/// and the next five linger) is in. Its inner stress is uniform, so inner particles are in
+/// balance and, with the predicted hold, held at their motion while their kept stresses take
+/// the shear elastically (its shear waves travel 0.044 m a step, so the free faces are not
+/// felt inside for many steps). The balance check cannot see a kept stress leave the cone (a
+/// uniform stress exerts no force); the yield wake must bring those particles into the
+/// program, whose cones cap their stress. Every stress after every step lies within the
+/// Mohr-Coulomb cone, as on the whole program, and the block deforms as the whole program
+/// deforms it.
+#[test]
+fn a_held_stress_that_the_motion_carries_to_yield_wakes() {
+    let (w, h) = (6.0, 3.0);
+    let (young, poisson, c, phi) = (1e5, 0.3, 100.0, 30.0f64);
+    let (sin, cos) = phi.to_radians().sin_cos();
+    let strength = c * cos;
+    let shear_modulus = young / (2.0 * (1.0 + poisson));
+    let rate = 0.2 * strength / (shear_modulus * DT);
+    let mut p = block_particles([0.0, 0.0], w, h, 0.0, 0.25);
+    for k in 0..p.len() {
+        p.velocity[k] = [rate * (p.position[k][1] - 0.5 * h), 0.0];
+        p.cohesion[k] = c;
+        p.stress[k] = [0.0, 0.0, -0.95 * strength];
+    }
+    let mut e = effects(Inertia::Dynamic, false);
+    e.gravity = false;
+    e.plasticity = true;
+    let mut whole = Simulation::new(
+        p,
+        vec![mohr_coulomb(2000.0, young, poisson, c, phi)],
+        Vec::new(),
+        e,
+        params(DT, Scaling::for_body(1.0, 2000.0, G, c)),
+    )
+    .unwrap();
+    let mut predicted = with_region(&whole, Hold::Predicted);
+    let outside = |sim: &Simulation| -> f64 {
+        sim.particles()
+            .stress
+            .iter()
+            .map(|s| {
+                let radius = 0.5 * (s[0] - s[1]).hypot(2.0 * s[2]);
+                let strength = c * cos - 0.5 * (s[0] + s[1]) * sin;
+                radius / strength
+            })
+            .fold(0.0, f64::max)
+    };
+    let mut worst = 0.0f64;
+    let mut largest = 0.0f64;
+    for _ in 0..20 {
+        whole.step().unwrap();
+        predicted.step().unwrap();
+        worst = worst.max(outside(&predicted));
+        largest = largest.max(outside(&whole));
+    }
+    let all: Vec<usize> = (0..whole.particles().len()).collect();
+    let (diff, size) = displacement_difference(&whole, &predicted, &all);
+    let stats = *predicted.region_stats();
+    eprintln!(
+        "sheared block: worst radius/strength {worst:.9} (whole {largest:.9}); displacements \
+         differ by {diff:.3e} m of {size:.3e} m; {stats:?}"
+    );
+    assert!(largest > 0.999, "the whole program yields: {largest}");
+    assert!(stats.yield_wakes > 0, "the yield wake acts: {stats:?}");
+    assert!(
+        stats.region_steps > 0,
+        "some steps are solved on a region: {stats:?}"
+    );
+    assert!(
+        worst <= 1.0 + 1e-6,
+        "a stress lies outside the yield cone: radius/strength {worst}"
+    );
+    assert!(
+        diff <= 1e-2 * size,
+        "the deformation differs by {diff} m of {size} m"
+    );
+}
+
+/// A block drifting without gravity at 0.3 m/s into a frictionless wall, elastic: with the
+/// predicted hold its particles are held at their motion while it drifts, and a held
+/// particle's contact is not in the program, so the contact wake must bring the particles
+/// closing on the wall into the program before they pass through it. No particle crosses
+/// the wall by more than the whole program lets one, and the block stops as the whole
+/// program stops it.
+#[test]
+fn a_held_particle_closing_on_a_boundary_wakes() {
+    let mut p = block_particles([0.0, 0.0], 2.0, 1.0, 0.0, 0.25);
+    for v in &mut p.velocity {
+        *v = [0.3, 0.0];
+    }
+    let mut e = effects(Inertia::Dynamic, true);
+    e.gravity = false;
+    let wall = RigidBoundary::new(
+        "wall",
+        vec![[2.2, -1.0], [2.2, 2.0]],
+        ContactLaw::Frictionless,
+    )
+    .unwrap();
+    let mut whole = Simulation::new(
+        p,
+        vec![elastic(2000.0, 1e7, 0.3)],
+        vec![wall],
+        e,
+        params(DT, Scaling::for_body(1.0, 2000.0, G, 0.0)),
+    )
+    .unwrap();
+    let mut predicted = with_region(&whole, Hold::Predicted);
+    let reach = |sim: &Simulation| -> f64 {
+        sim.particles()
+            .position
+            .iter()
+            .map(|x| x[0])
+            .fold(f64::MIN, f64::max)
+    };
+    let (mut deepest, mut deepest_whole) = (f64::MIN, f64::MIN);
+    for _ in 0..120 {
+        whole.step().unwrap();
+        predicted.step().unwrap();
+        deepest = deepest.max(reach(&predicted));
+        deepest_whole = deepest_whole.max(reach(&whole));
+    }
+    let all: Vec<usize> = (0..whole.particles().len()).collect();
+    let (diff, size) = displacement_difference(&whole, &predicted, &all);
+    let stats = *predicted.region_stats();
+    eprintln!(
+        "drift into a wall: reach {deepest:.6} m (whole {deepest_whole:.6} m); displacements \
+         differ by {diff:.3e} m of {size:.3e} m; {stats:?}"
+    );
+    assert!(size > 0.15, "the block reaches the wall: {size} m");
+    assert!(stats.contact_wakes > 0, "the contact wake acts: {stats:?}");
+    assert!(stats.still_steps > 0, "the drift is held: {stats:?}");
+    assert!(
+        deepest <= deepest_whole.max(2.2) + 1e-6,
+        "a particle crosses the wall to x = {deepest} m (whole program {deepest_whole} m)"
+    );
+    assert!(
+        diff <= 1e-2 * size,
+        "the motion differs by {diff} m of {size} m"
+    );
+}
