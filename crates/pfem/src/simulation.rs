@@ -925,7 +925,7 @@ impl Simulation {
                 .as_mut()
                 .filter(|_| self.params.non_associated == NonAssociated::FixedPressure)
             {
-                pressure_worst = self.pressure_mismatch(mean, &result.stress);
+                pressure_worst = self.pressure_mismatch(mean, &result.stress, stress_nodes);
                 if pressure_worst > self.params.pressure_tolerance {
                     converged = false;
                 }
@@ -1368,13 +1368,18 @@ impl Simulation {
     /// the radius r̂ of the estimate, to within the tolerance), |r̂ − r| / r with r the radius
     /// at the solved mean stress; at one inside it, how far q exceeds r, over r. The radii are
     /// floored at 10⁻³ of the program's reference stress: below that a radius counts as
-    /// that (a particle at a free surface of cohesionless material has σm near 0).
-    fn pressure_mismatch(&self, mean: &[f64], stress: &[[f64; 3]]) -> f64 {
+    /// that (a particle at a free surface of cohesionless material has σm near 0). Only the
+    /// stresses of the program count (`stress_nodes`, empty for all): a stress an active
+    /// region keeps out of it does not depend on the estimate.
+    fn pressure_mismatch(&self, mean: &[f64], stress: &[[f64; 3]], stress_nodes: &[bool]) -> f64 {
         let tol = self.params.pressure_tolerance;
         let floor = 1e-3 * self.params.step.scaling.stress();
         let areas = self.cells.areas();
         let mut worst = 0.0f64;
         for k in 0..self.state.particles.len() {
+            if stress_nodes.get(k) == Some(&false) {
+                continue;
+            }
             let density = self.materials[self.state.particles.material[k]].density();
             if !crate::step::carries_stress(areas[k], self.state.particles.mass[k], density) {
                 continue;
@@ -1828,7 +1833,66 @@ fn secant_factor(previous: Option<(f64, f64)>, estimate: f64, value: f64) -> f64
 
 #[cfg(test)]
 mod tests {
-    use super::{halvings_needed, inversion_fraction, only_slivers_inverted};
+    use super::{
+        NonAssociated, Simulation, SimulationParams, halvings_needed, inversion_fraction,
+        only_slivers_inverted,
+    };
+    use crate::{Effects, Inertia, Particles, Remeshing, Scaling, StepParams};
+    use talus_material::{ElasticParams, MaterialParams, MohrCoulombParams};
+
+    /// The fixed-pressure fixed point judges only the stresses of the program: a stress on
+    /// its estimate's cone away from its own mean counts when it is in the program and not
+    /// when an active region keeps it out (it does not depend on the estimate).
+    #[test]
+    fn the_pressure_mismatch_counts_only_the_programs_stresses() {
+        let points: Vec<[f64; 2]> = (0..25)
+            .map(|i| [0.5 * f64::from(i % 5), 0.5 * f64::from(i / 5)])
+            .collect();
+        let (c, phi) = (1e4, 30.0f64);
+        let particles = Particles::new(points, vec![0.5; 25], vec![0; 25], vec![c; 25]).unwrap();
+        let material = MaterialParams::new(
+            2000.0,
+            ElasticParams::new(1e7, 0.3).unwrap(),
+            Some(MohrCoulombParams::new(c, phi, 0.0).unwrap()),
+        )
+        .unwrap();
+        let effects = Effects {
+            gravity: true,
+            inertia: Inertia::Dynamic,
+            plasticity: true,
+            contact: false,
+            remeshing: Remeshing::Never,
+        };
+        let scaling = Scaling::for_body(2.0, 2000.0, 10.0, c);
+        let mut params = SimulationParams::new(StepParams {
+            dt: 0.01,
+            theta1: 1.0,
+            theta2: 1.0,
+            gravity: [0.0, -10.0],
+            scaling,
+            solver: talus_conic::Settings::default(),
+            yield_radius_floor: 1e-6 * scaling.stress(),
+        });
+        params.non_associated = NonAssociated::FixedPressure;
+        let sim = Simulation::new(particles, vec![material], Vec::new(), effects, params).unwrap();
+        // The middle particle: mean stress −10 kPa, its estimate −20 kPa, and its shear
+        // radius on the estimate's cone, c cos φ + 20 kPa · sin φ (ψ = 0).
+        let k = 12;
+        assert!(sim.cells.areas()[k] > 0.0);
+        let (sin, cos) = phi.to_radians().sin_cos();
+        let q = c * cos + 2e4 * sin;
+        let mut stress = vec![[0.0; 3]; 25];
+        stress[k] = [-1e4, -1e4, q];
+        let mut mean = vec![0.0; 25];
+        mean[k] = -2e4;
+        let all = sim.pressure_mismatch(&mean, &stress, &[]);
+        let expected = 1e4 * sin / (c * cos + 1e4 * sin);
+        assert!((all - expected).abs() < 1e-12, "{all} against {expected}");
+        let mut in_program = vec![true; 25];
+        assert_eq!(sim.pressure_mismatch(&mean, &stress, &in_program), all);
+        in_program[k] = false;
+        assert_eq!(sim.pressure_mismatch(&mean, &stress, &in_program), 0.0);
+    }
 
     /// A vertex moving straight across the opposite edge: the area is linear in s and
     /// vanishes where the vertex meets the edge's line.
