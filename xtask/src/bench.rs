@@ -29,6 +29,7 @@ use crate::cliff::{self, CliffOptions, CliffResults};
 use crate::column;
 use crate::evolution;
 use crate::front::{self, FrontOptions, FrontResults};
+use crate::region;
 use crate::reliability;
 use crate::solver;
 use crate::solver_runs;
@@ -125,6 +126,9 @@ pub struct Options {
     /// Leaves out the granular-column convergence study (`column-bench`).
     #[arg(long)]
     skip_column: bool,
+    /// Leaves out the active region against the whole program (`region-bench`).
+    #[arg(long)]
+    skip_region: bool,
     /// The column study's resolutions h0/N (`column-bench --resolutions`; h0/80 takes hours).
     #[arg(long, value_delimiter = ',', default_values_t = vec![20, 40])]
     column_resolutions: Vec<u32>,
@@ -348,6 +352,8 @@ struct Measured {
     evolution: Option<evolution::Results>,
     /// The granular-column study's bars.
     column: Option<Vec<Bar>>,
+    /// The active region's section of the report.
+    region: Option<String>,
     /// One run of each kind on both backends, and the fine bisection's speed.
     backends: Option<backends::Backends>,
     /// The ignored tests' output and whether they all passed.
@@ -479,6 +485,14 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         },
     )?;
 
+    // 6d. The active region of dynamic steps against the whole program.
+    let region = unless_skipped(
+        options.skip_region,
+        "the active region against the whole program",
+        "--skip-region",
+        || region::suite_section(root, options.quick),
+    )?;
+
     // 6c. One run of each kind on Clarabel too, and the column on Clarabel at its coarsest
     // resolution (`column-clarabel.md`; its bars are not the suite's).
     let backends = unless_skipped(
@@ -511,6 +525,7 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         front,
         evolution,
         column,
+        region,
         backends,
         ignored,
     })
@@ -556,6 +571,13 @@ fn write_sections(out: &Path, results: &[CaseResult], m: &Measured, repeat: usiz
         None => append(
             out,
             "\n## Granular column convergence\n\nNot run (`--skip-column`).\n",
+        )?,
+    }
+    match &m.region {
+        Some(section) => append(out, section)?,
+        None => append(
+            out,
+            "\n## The active region of dynamic steps\n\nNot run (`--skip-region`).\n",
         )?,
     }
     match &m.backends {
