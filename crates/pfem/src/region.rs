@@ -42,12 +42,16 @@ use crate::step::{StepParams, carries_stress};
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Hold {
     /// At rest, Δu = 0: its row then lacks m v_n/Δt, so a particle cannot be held while it
-    /// moves faster than about `balance_tolerance` · g · Δt, and the region seeds every
-    /// particle faster than [`RegionParams::speed`].
+    /// moves faster than about `balance_tolerance` · g · Δt (less on a stiff mesh, where the
+    /// elastic force of its offset v_n Δt dominates: docs/active-region.md), and the region
+    /// seeds every particle faster than [`RegionParams::speed`].
     #[default]
     Rest,
     /// At its predicted motion, Δu = v_n Δt ([`crate::StepInput::held_motion`]): it keeps
-    /// its velocity, its row lacks only m times its true acceleration, and the region seeds
+    /// its velocity, its row lacks m times its true acceleration and the elastic force of
+    /// the offset a Δt² (which dominates where c_p Δt exceeds the spacing: the check then
+    /// holds a particle only below about `balance_tolerance` · g · (h/(c_p Δt))²,
+    /// docs/active-region.md), and the region seeds
     /// the particles whose velocity changed in a step by more than
     /// [`RegionParams::acceleration`] · g · Δt. The stresses outside the program take the
     /// motion elastically, and one that the motion carries within `yield_ratio` of the cone
@@ -85,7 +89,9 @@ pub struct RegionParams {
     pub hold: Hold,
     /// With [`Hold::Predicted`], a particle moves when its velocity changed in a step by
     /// more than this fraction of g Δt (≥ 0). Default 5·10⁻³, half the balance tolerance:
-    /// the row of a particle held at its predicted motion lacks m times its acceleration.
+    /// the row of a particle held at its predicted motion lacks m times its acceleration, and
+    /// on a mesh whose spacing is below c_p Δt the elastic force of its offset too, which
+    /// asks for a threshold lower by (h/(c_p Δt))² ([`Hold::Predicted`]).
     pub acceleration: f64,
 }
 

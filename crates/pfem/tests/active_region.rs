@@ -1,8 +1,11 @@
 //! The active region of dynamic steps (crate::region) against the whole program, on the hard
 //! cases of its acceptance: a block landing on a slab that has stood still for a second, a
 //! block creeping down a plane with a driving force below the balance tolerance, the energy
-//! of both, and a standing cut whose face is weakened as a weathering front would weaken it.
-//! Each case runs the same scene twice, with and without the region, and compares.
+//! of both, and a standing cut whose face is weakened as a weathering front would weaken it;
+//! and, for the hold at the predicted motion, a run carried over through its state, a block
+//! drifting steadily, and the wakes by yield (a sheared block) and by contact (a block
+//! drifting into a wall). Each case runs the same scene with and without the region, and
+//! compares.
 
 mod common;
 
@@ -523,7 +526,8 @@ fn a_block_drifting_steadily_is_held_at_its_motion_without_a_solve() {
 /// felt inside for many steps). The balance check cannot see a kept stress leave the cone (a
 /// uniform stress exerts no force); the yield wake must bring those particles into the
 /// program, whose cones cap their stress. Every stress after every step lies within the
-/// Mohr-Coulomb cone, as on the whole program, and the block deforms as the whole program
+/// Mohr-Coulomb cone (DESIGN.md §2: shear radius ½‖(σxx − σyy, 2τxy)‖ at most
+/// c cos φ − σm sin φ), as on the whole program, and the block deforms as the whole program
 /// deforms it.
 #[test]
 fn a_held_stress_that_the_motion_carries_to_yield_wakes() {
@@ -551,19 +555,21 @@ fn a_held_stress_that_the_motion_carries_to_yield_wakes() {
     )
     .unwrap();
     let mut predicted = with_region(&whole, Hold::Predicted);
+    // The largest excess of a shear radius over the cone's radius at its mean stress, over
+    // the strength at zero mean stress (negative inside; a stress past the apex counts).
     let outside = |sim: &Simulation| -> f64 {
         sim.particles()
             .stress
             .iter()
             .map(|s| {
                 let radius = 0.5 * (s[0] - s[1]).hypot(2.0 * s[2]);
-                let strength = c * cos - 0.5 * (s[0] + s[1]) * sin;
-                radius / strength
+                let cone = c * cos - 0.5 * (s[0] + s[1]) * sin;
+                (radius - cone) / strength
             })
-            .fold(0.0, f64::max)
+            .fold(f64::NEG_INFINITY, f64::max)
     };
-    let mut worst = 0.0f64;
-    let mut largest = 0.0f64;
+    let mut worst = f64::NEG_INFINITY;
+    let mut largest = f64::NEG_INFINITY;
     for _ in 0..20 {
         whole.step().unwrap();
         predicted.step().unwrap();
@@ -574,18 +580,18 @@ fn a_held_stress_that_the_motion_carries_to_yield_wakes() {
     let (diff, size) = displacement_difference(&whole, &predicted, &all);
     let stats = *predicted.region_stats();
     eprintln!(
-        "sheared block: worst radius/strength {worst:.9} (whole {largest:.9}); displacements \
-         differ by {diff:.3e} m of {size:.3e} m; {stats:?}"
+        "sheared block: largest excess over the cone {worst:.3e} of the strength (whole \
+         {largest:.3e}); displacements differ by {diff:.3e} m of {size:.3e} m; {stats:?}"
     );
-    assert!(largest > 0.999, "the whole program yields: {largest}");
+    assert!(largest > -1e-3, "the whole program yields: {largest}");
     assert!(stats.yield_wakes > 0, "the yield wake acts: {stats:?}");
     assert!(
         stats.region_steps > 0,
         "some steps are solved on a region: {stats:?}"
     );
     assert!(
-        worst <= 1.0 + 1e-6,
-        "a stress lies outside the yield cone: radius/strength {worst}"
+        worst <= 1e-6,
+        "a stress lies outside the yield cone by {worst} of the strength"
     );
     assert!(
         diff <= 1e-2 * size,
@@ -597,8 +603,8 @@ fn a_held_stress_that_the_motion_carries_to_yield_wakes() {
 /// predicted hold its particles are held at their motion while it drifts, and a held
 /// particle's contact is not in the program, so the contact wake must bring the particles
 /// closing on the wall into the program before they pass through it. No particle crosses
-/// the wall by more than the whole program lets one, and the block stops as the whole
-/// program stops it.
+/// the wall by more than the whole program lets one, and the block rebounds as the whole
+/// program rebounds it.
 #[test]
 fn a_held_particle_closing_on_a_boundary_wakes() {
     let mut p = block_particles([0.0, 0.0], 2.0, 1.0, 0.0, 0.25);
@@ -643,7 +649,10 @@ fn a_held_particle_closing_on_a_boundary_wakes() {
         "drift into a wall: reach {deepest:.6} m (whole {deepest_whole:.6} m); displacements \
          differ by {diff:.3e} m of {size:.3e} m; {stats:?}"
     );
-    assert!(size > 0.15, "the block reaches the wall: {size} m");
+    assert!(
+        deepest_whole >= 2.2 - 1e-3,
+        "the block reaches the wall: {deepest_whole} m"
+    );
     assert!(stats.contact_wakes > 0, "the contact wake acts: {stats:?}");
     assert!(stats.still_steps > 0, "the drift is held: {stats:?}");
     assert!(
