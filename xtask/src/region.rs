@@ -137,7 +137,7 @@ pub fn suite_section(root: &Path, quick: bool) -> Result<String> {
         "\n## The active region of dynamic steps\n\nThe paused front with and without the \
          region, one run after the other (`cargo xtask region-bench`, `region.md`; \
          docs/active-region.md).\n\n{}",
-        cases_markdown(&cases)
+        cases_markdown(&cases, "###")
     ))
 }
 
@@ -356,16 +356,17 @@ fn write_report(out: &Path, cases: &[RegionCase]) -> Result<()> {
     )?;
     let md = format!(
         "# The active region against the whole program (paused front runs)\n\n{}",
-        cases_markdown(cases)
+        cases_markdown(cases, "##")
     );
     std::fs::write(out.join("region.md"), md)?;
     Ok(())
 }
 
-/// Every case's table, bars and counters.
-fn cases_markdown(cases: &[RegionCase]) -> String {
+/// Every case's table, bars and counters, each case under a heading of `level` (`##`, …).
+fn cases_markdown(cases: &[RegionCase], level: &str) -> String {
     let mut md = String::new();
     for c in cases {
+        md += &format!("{level} {} (h = {} m)\n\n", c.fixture, c.spacing);
         md += &case_table(c);
         md += &case_bars(c);
         for r in &c.regions {
@@ -388,7 +389,7 @@ fn case_table(c: &RegionCase) -> String {
         let cells: Vec<String> = runs.iter().map(|r| f(r)).collect();
         format!("| {name} | {} |\n", cells.join(" | "))
     };
-    let mut md = format!("## {} (h = {} m)\n\n| |", c.fixture, c.spacing);
+    let mut md = String::from("| |");
     for r in &runs {
         md += &match &r.hold {
             None => " whole program |".to_string(),
