@@ -307,6 +307,124 @@ fn creeping(hold: Hold) {
     );
 }
 
+/// Only part of a scene creeps: the block of [`creeping`] on its plane, driven at 0.5% of its
+/// weight, beside a 4 m × 1 m block that stands on a rough flat base 10 m below and to the
+/// side of it. On either hold the creeping block is never frozen and slides as on the whole
+/// program (within 1% from 1 mm on). Held at rest, the standing block, once settled, is held:
+/// in each of the last 40 steps the region's degrees of freedom are at most twice the
+/// creeping block's, where the two blocks have three times as many. Held at its predicted
+/// motion it is not (reported, not asserted): the settled block keeps velocities of
+/// 2-4·10⁻⁵ m/s that do not decay, and moving its particles by them strains it by more than
+/// the balance check allows on this stiff mesh (c_p Δt = 2.4 m against h = 0.25 m;
+/// docs/active-region.md).
+#[test]
+fn a_creeping_block_beside_a_standing_one_is_solved_alone() {
+    let (at_rest, total, creeping_dofs) = part_creeping(Hold::Rest);
+    assert!(
+        at_rest <= 2 * creeping_dofs,
+        "at rest the standing block is not held: {at_rest} dofs of {total}"
+    );
+    let (predicted, ..) = part_creeping(Hold::Predicted);
+    eprintln!(
+        "the largest region of the last 40 steps: {at_rest} dofs at rest, {predicted} at the \
+         predicted motion, of {total} (the creeping block {creeping_dofs})"
+    );
+}
+
+/// Runs [`a_creeping_block_beside_a_standing_one_is_solved_alone`] on `hold`: the largest
+/// region of the last 40 steps, the scene's and the creeping block's degrees of freedom.
+fn part_creeping(hold: Hold) -> (usize, usize, usize) {
+    let t = 20f64.to_radians().tan();
+    let beta = {
+        let (mut lo, mut hi) = (15f64.to_radians(), 30f64.to_radians());
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if mid.sin() - mid.cos() * t < 0.005 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let beta_deg = beta.to_degrees();
+    let a = block_particles([0.0, 0.0], 2.0, 1.0, beta, 0.25);
+    let b = block_particles([-30.0, -10.0], 4.0, 1.0, 0.0, 0.25);
+    let n_a = a.len();
+    let points: Vec<[f64; 2]> = a.position.iter().chain(&b.position).copied().collect();
+    let n = points.len();
+    let particles = Particles::new(points, vec![0.25; n], vec![0; n], vec![0.0; n]).unwrap();
+    let law = ContactLaw::CohesiveFrictional {
+        friction_deg: 20.0,
+        cohesion: 0.0,
+    };
+    let base = RigidBoundary::new(
+        "base",
+        vec![[-40.0, -10.0], [-20.0, -10.0]],
+        ContactLaw::Rough,
+    )
+    .unwrap();
+    let mut whole = Simulation::new(
+        particles,
+        vec![elastic(2000.0, 1e8, 0.2)],
+        vec![plane([0.0, 0.0], beta, law), base],
+        effects(Inertia::Dynamic, true),
+        params(DT, Scaling::for_body(1.0, 2000.0, G, 0.0)),
+    )
+    .unwrap();
+    let mut region = with_region(&whole, hold);
+    let a_only: Vec<usize> = (0..n_a).collect();
+    let centre = |sim: &Simulation| -> [f64; 2] {
+        let p = sim.particles();
+        let m: f64 = a_only.iter().map(|&k| p.mass[k]).sum();
+        let mut c = [0.0; 2];
+        for &k in &a_only {
+            c[0] += p.mass[k] * p.position[k][0] / m;
+            c[1] += p.mass[k] * p.position[k][1] / m;
+        }
+        c
+    };
+    let start = centre(&whole);
+    // Down the slope: the plane rises along (cos β, sin β).
+    let slide = |sim: &Simulation| -> f64 {
+        let c = centre(sim);
+        -((c[0] - start[0]) * beta.cos() + (c[1] - start[1]) * beta.sin())
+    };
+    let (mut worst, mut last, mut largest_late) = (0.0f64, 0.0, 0usize);
+    for step in 0..120 {
+        whole.step().unwrap();
+        let report = region.step().unwrap();
+        let (sw, sr) = (slide(&whole), slide(&region));
+        if sw > 1e-3 {
+            worst = worst.max((sr - sw).abs() / sw);
+        }
+        assert!(
+            sr > last,
+            "{hold:?}: the creeping block stopped at {sr} m (whole program: {sw} m)"
+        );
+        last = sr;
+        if step >= 80 {
+            let r = report.region.expect("a dynamic step reports its region");
+            if !r.whole {
+                largest_late = largest_late.max(r.dofs);
+            }
+        }
+    }
+    let stats = *region.region_stats();
+    eprintln!(
+        "part creeping ({hold:?}): slide {last:.4e} m, worst relative difference {worst:.3e}; \
+         largest region of the last 40 steps {largest_late} of {} dofs (the creeping block \
+         {}); {stats:?}",
+        2 * n,
+        2 * n_a
+    );
+    assert!(
+        worst <= 0.01,
+        "{hold:?}: the slide differs by {worst} of the whole program's"
+    );
+    (largest_late, 2 * n, 2 * n_a)
+}
+
 /// A 4 m cut of strong rock (c = 200 kPa, φ = 30°) standing on a rough base stands still;
 /// then the 1.5 m behind its face and below its top lose their cohesion (c = 1 kPa), as a
 /// front would weaken them. The region wakes where the weakened face fails: the particles
