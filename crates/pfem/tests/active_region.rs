@@ -347,7 +347,6 @@ fn part_creeping(hold: Hold) -> (usize, usize, usize) {
         }
         0.5 * (lo + hi)
     };
-    let beta_deg = beta.to_degrees();
     let a = block_particles([0.0, 0.0], 2.0, 1.0, beta, 0.25);
     let b = block_particles([-30.0, -10.0], 4.0, 1.0, 0.0, 0.25);
     let n_a = a.len();
