@@ -259,44 +259,61 @@ fn a_block_creeping_held_at_its_predicted_motion_is_never_frozen() {
     creeping(Hold::Predicted);
 }
 
-fn creeping(hold: Hold) {
-    // sin β − cos β tan 20° = 0.005.
+/// The plane's angle β (radians) at which the creeping block's drive is 0.5% of its weight:
+/// sin β − cos β tan 20° = 0.005.
+fn creep_angle() -> f64 {
     let t = 20f64.to_radians().tan();
-    let target = 0.005;
-    let beta = {
-        let (mut lo, mut hi) = (15f64.to_radians(), 30f64.to_radians());
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if mid.sin() - mid.cos() * t < target {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+    let (mut lo, mut hi) = (15f64.to_radians(), 30f64.to_radians());
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if mid.sin() - mid.cos() * t < 0.005 {
+            lo = mid;
+        } else {
+            hi = mid;
         }
-        0.5 * (lo + hi)
-    };
-    let beta_deg = beta.to_degrees();
+    }
+    0.5 * (lo + hi)
+}
+
+/// A creeping slide followed on both runs: the largest relative difference of the region's
+/// slide from the whole program's (from 1 mm on), and the region's last slide.
+#[derive(Default)]
+struct Creep {
+    worst: f64,
+    last: f64,
+}
+
+impl Creep {
+    /// Takes a step's slides, the whole program's `sw` and the region's `sr` (m), and
+    /// asserts that the region's has grown.
+    fn record(&mut self, sw: f64, sr: f64, what: &str) {
+        if sw > 1e-3 {
+            self.worst = self.worst.max((sr - sw).abs() / sw);
+        }
+        assert!(
+            sr > self.last,
+            "{what}: the block stopped at {sr} m (whole program: {sw} m)"
+        );
+        self.last = sr;
+    }
+}
+
+fn creeping(hold: Hold) {
+    let beta_deg = creep_angle().to_degrees();
     let mut whole = sliding_block(beta_deg, 0.0, 0.25, DT, 1e8);
     let mut region = with_region(&whole, hold);
     let start = whole.particles().centre_of_mass();
-    let mut worst = 0.0f64;
-    let mut last = 0.0;
+    let mut creep = Creep::default();
     for _ in 0..120 {
         whole.step().unwrap();
         region.step().unwrap();
-        let (sw, sr) = (
+        creep.record(
             slide_distance(&whole, start, beta_deg),
             slide_distance(&region, start, beta_deg),
+            &format!("{hold:?}"),
         );
-        if sw > 1e-3 {
-            worst = worst.max((sr - sw).abs() / sw);
-        }
-        assert!(
-            sr > last,
-            "the block stopped at {sr} m (whole program: {sw} m)"
-        );
-        last = sr;
     }
+    let (worst, last) = (creep.worst, creep.last);
     eprintln!(
         "creep ({hold:?}): slide {last:.4e} m, worst relative difference {worst:.3e}; {:?}",
         region.region_stats()
@@ -334,19 +351,7 @@ fn a_creeping_block_beside_a_standing_one_is_solved_alone() {
 /// Runs [`a_creeping_block_beside_a_standing_one_is_solved_alone`] on `hold`: the largest
 /// region of the last 40 steps, the scene's and the creeping block's degrees of freedom.
 fn part_creeping(hold: Hold) -> (usize, usize, usize) {
-    let t = 20f64.to_radians().tan();
-    let beta = {
-        let (mut lo, mut hi) = (15f64.to_radians(), 30f64.to_radians());
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if mid.sin() - mid.cos() * t < 0.005 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    };
+    let beta = creep_angle();
     let a = block_particles([0.0, 0.0], 2.0, 1.0, beta, 0.25);
     let b = block_particles([-30.0, -10.0], 4.0, 1.0, 0.0, 0.25);
     let n_a = a.len();
@@ -389,19 +394,15 @@ fn part_creeping(hold: Hold) -> (usize, usize, usize) {
         let c = centre(sim);
         -((c[0] - start[0]) * beta.cos() + (c[1] - start[1]) * beta.sin())
     };
-    let (mut worst, mut last, mut largest_late) = (0.0f64, 0.0, 0usize);
+    let (mut creep, mut largest_late) = (Creep::default(), 0usize);
     for step in 0..120 {
         whole.step().unwrap();
         let report = region.step().unwrap();
-        let (sw, sr) = (slide(&whole), slide(&region));
-        if sw > 1e-3 {
-            worst = worst.max((sr - sw).abs() / sw);
-        }
-        assert!(
-            sr > last,
-            "{hold:?}: the creeping block stopped at {sr} m (whole program: {sw} m)"
+        creep.record(
+            slide(&whole),
+            slide(&region),
+            &format!("{hold:?}, beside a standing block"),
         );
-        last = sr;
         if step >= 80 {
             let r = report.region.expect("a dynamic step reports its region");
             if !r.whole {
@@ -410,6 +411,7 @@ fn part_creeping(hold: Hold) -> (usize, usize, usize) {
         }
     }
     let stats = *region.region_stats();
+    let (worst, last) = (creep.worst, creep.last);
     eprintln!(
         "part creeping ({hold:?}): slide {last:.4e} m, worst relative difference {worst:.3e}; \
          largest region of the last 40 steps {largest_late} of {} dofs (the creeping block \
@@ -633,6 +635,27 @@ fn a_block_drifting_steadily_is_held_at_its_motion_without_a_solve() {
     );
 }
 
+/// Steps `whole` and `region` side by side `steps` times: the largest of `measure` over the
+/// steps on each (the region's run first), the largest difference of their displacements,
+/// the largest displacement of the whole program's, and the region's counters.
+fn side_by_side(
+    whole: &mut Simulation,
+    region: &mut Simulation,
+    steps: usize,
+    measure: impl Fn(&Simulation) -> f64,
+) -> (f64, f64, f64, f64, RegionStats) {
+    let (mut region_max, mut whole_max) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for _ in 0..steps {
+        whole.step().unwrap();
+        region.step().unwrap();
+        region_max = region_max.max(measure(region));
+        whole_max = whole_max.max(measure(whole));
+    }
+    let all: Vec<usize> = (0..whole.particles().len()).collect();
+    let (diff, size) = displacement_difference(whole, region, &all);
+    (region_max, whole_max, diff, size, *region.region_stats())
+}
+
 /// A soft cohesive-frictional block (E = 100 kPa, c = 100 Pa, φ = 30°) sheared without
 /// gravity, v_x = γ̇ (y − h/2), from a uniform shear stress of −0.95 times its strength c cos φ:
 /// each step adds 0.2 of the strength to the shear stress, which crosses the yield cone in
@@ -685,17 +708,7 @@ fn a_held_stress_that_the_motion_carries_to_yield_wakes() {
             })
             .fold(f64::NEG_INFINITY, f64::max)
     };
-    let mut worst = f64::NEG_INFINITY;
-    let mut largest = f64::NEG_INFINITY;
-    for _ in 0..20 {
-        whole.step().unwrap();
-        predicted.step().unwrap();
-        worst = worst.max(outside(&predicted));
-        largest = largest.max(outside(&whole));
-    }
-    let all: Vec<usize> = (0..whole.particles().len()).collect();
-    let (diff, size) = displacement_difference(&whole, &predicted, &all);
-    let stats = *predicted.region_stats();
+    let (worst, largest, diff, size, stats) = side_by_side(&mut whole, &mut predicted, 20, outside);
     eprintln!(
         "sheared block: largest excess over the cone {worst:.3e} of the strength (whole \
          {largest:.3e}); displacements differ by {diff:.3e} m of {size:.3e} m; {stats:?}"
@@ -752,16 +765,8 @@ fn a_held_particle_closing_on_a_boundary_wakes() {
             .map(|x| x[0])
             .fold(f64::MIN, f64::max)
     };
-    let (mut deepest, mut deepest_whole) = (f64::MIN, f64::MIN);
-    for _ in 0..120 {
-        whole.step().unwrap();
-        predicted.step().unwrap();
-        deepest = deepest.max(reach(&predicted));
-        deepest_whole = deepest_whole.max(reach(&whole));
-    }
-    let all: Vec<usize> = (0..whole.particles().len()).collect();
-    let (diff, size) = displacement_difference(&whole, &predicted, &all);
-    let stats = *predicted.region_stats();
+    let (deepest, deepest_whole, diff, size, stats) =
+        side_by_side(&mut whole, &mut predicted, 120, reach);
     eprintln!(
         "drift into a wall: reach {deepest:.6} m (whole {deepest_whole:.6} m); displacements \
          differ by {diff:.3e} m of {size:.3e} m; {stats:?}"
