@@ -47,7 +47,8 @@ pub enum Hold {
     /// seeds every particle faster than [`RegionParams::speed`].
     #[default]
     Rest,
-    /// At its predicted motion, Δu = v_n Δt ([`crate::StepInput::held_motion`]): it keeps
+    /// At its predicted motion, Δu = v_n Δt ([`crate::StepInput::held_motion`]), or at rest
+    /// if it is no faster than [`RegionParams::speed`]: it keeps
     /// its velocity, its row lacks m times its true acceleration and the elastic force of
     /// the offset a Δt² (which dominates where c_p Δt exceeds the spacing: the check then
     /// holds a particle only below about `balance_tolerance` · g · (h/(c_p Δt))²,

@@ -1239,7 +1239,9 @@ impl Simulation {
 
     /// The motion of the `held` particles over a sub-step `dt`: their predicted Δu = v_n Δt
     /// with [`Hold::Predicted`] (fixed directions and particles without mass at rest, as the
-    /// whole program leaves them), else none (Δu = 0).
+    /// whole program leaves them, and particles no faster than [`RegionParams::speed`]: a
+    /// settled body's velocities at that level do not persist, and moving a stiff body by
+    /// them strains it more than holding it still), else none (Δu = 0).
     fn held_motion(&self, held: &[bool], dt: f64, rp: &RegionParams) -> Vec<[f64; 2]> {
         if rp.hold != Hold::Predicted {
             return Vec::new();
@@ -1248,8 +1250,9 @@ impl Simulation {
         (0..p.len())
             .map(|k| {
                 let mut u = [0.0; 2];
+                let moving = p.velocity[k][0].hypot(p.velocity[k][1]) > rp.speed;
                 for d in 0..2 {
-                    if held[k] && !p.fixed[k][d] && p.mass[k] > 0.0 {
+                    if held[k] && moving && !p.fixed[k][d] && p.mass[k] > 0.0 {
                         u[d] = p.velocity[k][d] * dt;
                     }
                 }

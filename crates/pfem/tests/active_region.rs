@@ -327,25 +327,21 @@ fn creeping(hold: Hold) {
 /// Only part of a scene creeps: the block of [`creeping`] on its plane, driven at 0.5% of its
 /// weight, beside a 4 m × 1 m block that stands on a rough flat base 10 m below and to the
 /// side of it. On either hold the creeping block is never frozen and slides as on the whole
-/// program (within 1% from 1 mm on). Held at rest, the standing block, once settled, is held:
-/// in each of the last 40 steps the region's degrees of freedom are at most twice the
-/// creeping block's, where the two blocks have three times as many. Held at its predicted
-/// motion it is not (reported, not asserted): the settled block keeps velocities of
-/// 2-4·10⁻⁵ m/s that do not decay, and moving its particles by them strains it by more than
-/// the balance check allows on this stiff mesh (c_p Δt = 2.4 m against h = 0.25 m;
-/// docs/active-region.md).
+/// program (within 1% from 1 mm on), and the standing block, once settled, is held: in each
+/// of the last 40 steps the region's degrees of freedom are at most twice the creeping
+/// block's, where the two blocks have three times as many. The settled block keeps velocities
+/// of 2-4·10⁻⁵ m/s that do not decay; the predicted hold holds it at rest because they are
+/// below `speed` (moving a stiff block by them strained it by more than the balance check
+/// allows, c_p Δt = 2.4 m against h = 0.25 m: docs/active-region.md).
 #[test]
 fn a_creeping_block_beside_a_standing_one_is_solved_alone() {
-    let (at_rest, total, creeping_dofs) = part_creeping(Hold::Rest);
-    assert!(
-        at_rest <= 2 * creeping_dofs,
-        "at rest the standing block is not held: {at_rest} dofs of {total}"
-    );
-    let (predicted, ..) = part_creeping(Hold::Predicted);
-    eprintln!(
-        "the largest region of the last 40 steps: {at_rest} dofs at rest, {predicted} at the \
-         predicted motion, of {total} (the creeping block {creeping_dofs})"
-    );
+    for hold in [Hold::Rest, Hold::Predicted] {
+        let (largest, total, creeping_dofs) = part_creeping(hold);
+        assert!(
+            largest <= 2 * creeping_dofs,
+            "{hold:?}: the standing block is not held: {largest} dofs of {total}"
+        );
+    }
 }
 
 /// Runs [`a_creeping_block_beside_a_standing_one_is_solved_alone`] on `hold`: the largest
