@@ -48,7 +48,9 @@ pub enum Hold {
     #[default]
     Rest,
     /// At its predicted motion, Δu = v_n Δt ([`crate::StepInput::held_motion`]), or at rest
-    /// if it is no faster than [`RegionParams::speed`]: it keeps
+    /// if it is no faster than [`RegionParams::speed`] (its row then lacks m v_n/(θ2 Δt), as
+    /// on [`Hold::Rest`]; with θ2 < 1 its velocity changes sign each such step, −(1 − θ2)/θ2
+    /// times v_n, 0 at θ2 = 1). A particle at its predicted motion keeps
     /// its velocity, its row lacks m times its true acceleration and the elastic force of
     /// the offset a Δt² (which dominates where c_p Δt exceeds the spacing: the check then
     /// holds a particle only below about `balance_tolerance` · g · (h/(c_p Δt))²,
@@ -68,6 +70,7 @@ pub enum Hold {
 pub struct RegionParams {
     /// A particle moves when its speed exceeds this (m/s). Default 10⁻⁴ m/s: a held
     /// particle's row lacks m v/Δt, 10⁻³ of its weight at Δt = 0.01 s and g = 10 m/s².
+    /// With [`Hold::Predicted`] a held particle no faster than this is held at rest.
     pub speed: f64,
     /// A particle stays in the region this many steps after it last moved. Default 5.
     pub linger: u32,

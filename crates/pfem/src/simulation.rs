@@ -1240,8 +1240,8 @@ impl Simulation {
     /// The motion of the `held` particles over a sub-step `dt`: their predicted Δu = v_n Δt
     /// with [`Hold::Predicted`] (fixed directions and particles without mass at rest, as the
     /// whole program leaves them, and particles no faster than [`RegionParams::speed`]: a
-    /// settled body's velocities at that level do not persist, and moving a stiff body by
-    /// them strains it more than holding it still), else none (Δu = 0).
+    /// settled body keeps velocities at that level that do not decay, and moving a stiff
+    /// body by them strains it more than holding it still), else none (Δu = 0).
     fn held_motion(&self, held: &[bool], dt: f64, rp: &RegionParams) -> Vec<[f64; 2]> {
         if rp.hold != Hold::Predicted {
             return Vec::new();

@@ -327,26 +327,35 @@ fn creeping(hold: Hold) {
 /// Only part of a scene creeps: the block of [`creeping`] on its plane, driven at 0.5% of its
 /// weight, beside a 4 m × 1 m block that stands on a rough flat base 10 m below and to the
 /// side of it. On either hold the creeping block is never frozen and slides as on the whole
-/// program (within 1% from 1 mm on), and the standing block, once settled, is held: in each
-/// of the last 40 steps the region's degrees of freedom are at most twice the creeping
-/// block's, where the two blocks have three times as many. The settled block keeps velocities
-/// of 2-4·10⁻⁵ m/s that do not decay; the predicted hold holds it at rest because they are
-/// below `speed` (moving a stiff block by them strained it by more than the balance check
-/// allows, c_p Δt = 2.4 m against h = 0.25 m: docs/active-region.md).
+/// program (within 1% from 1 mm on), and the standing block, once settled, is held: every
+/// step of the last 40 that is not a scheduled whole step solves only the creeping block's
+/// degrees of freedom (a third of the scene's), without falling back to the whole program.
+/// The settled block keeps velocities of 2-4·10⁻⁵ m/s that do not decay; the predicted hold
+/// holds it at rest because they are below `speed` (moving a stiff block by them strained it
+/// by more than the balance check allows, c_p Δt = 2.4 m against h = 0.25 m:
+/// docs/active-region.md), also with a seeds' threshold of 10⁻⁴ g Δt, below the velocities
+/// themselves.
 #[test]
 fn a_creeping_block_beside_a_standing_one_is_solved_alone() {
-    for hold in [Hold::Rest, Hold::Predicted] {
-        let (largest, total, creeping_dofs) = part_creeping(hold);
+    for (hold, acceleration) in [
+        (Hold::Rest, None),
+        (Hold::Predicted, None),
+        (Hold::Predicted, Some(1e-4)),
+    ] {
+        let (largest, total, creeping_dofs) = part_creeping(hold, acceleration);
         assert!(
-            largest <= 2 * creeping_dofs,
-            "{hold:?}: the standing block is not held: {largest} dofs of {total}"
+            largest <= creeping_dofs,
+            "{hold:?}, acceleration {acceleration:?}: the standing block is not held: \
+             {largest} dofs of {total}"
         );
     }
 }
 
-/// Runs [`a_creeping_block_beside_a_standing_one_is_solved_alone`] on `hold`: the largest
-/// region of the last 40 steps, the scene's and the creeping block's degrees of freedom.
-fn part_creeping(hold: Hold) -> (usize, usize, usize) {
+/// Runs [`a_creeping_block_beside_a_standing_one_is_solved_alone`] on `hold` (and the seeds'
+/// `acceleration`, if given): the largest region of the last 40 steps (a fallback to the
+/// whole program counts as the whole), the scene's and the creeping block's degrees of
+/// freedom.
+fn part_creeping(hold: Hold, acceleration: Option<f64>) -> (usize, usize, usize) {
     let beta = creep_angle();
     let a = block_particles([0.0, 0.0], 2.0, 1.0, beta, 0.25);
     let b = block_particles([-30.0, -10.0], 4.0, 1.0, 0.0, 0.25);
@@ -373,6 +382,20 @@ fn part_creeping(hold: Hold) -> (usize, usize, usize) {
     )
     .unwrap();
     let mut region = with_region(&whole, hold);
+    if let Some(a) = acceleration {
+        let mut params = region.params().clone();
+        if let Some(rp) = params.region.as_mut() {
+            rp.acceleration = a;
+        }
+        region = Simulation::new(
+            region.particles().clone(),
+            region.materials().to_vec(),
+            region.boundaries().to_vec(),
+            *region.effects(),
+            params,
+        )
+        .unwrap();
+    }
     let a_only: Vec<usize> = (0..n_a).collect();
     let centre = |sim: &Simulation| -> [f64; 2] {
         let p = sim.particles();
@@ -401,7 +424,8 @@ fn part_creeping(hold: Hold) -> (usize, usize, usize) {
         );
         if step >= 80 {
             let r = report.region.expect("a dynamic step reports its region");
-            if !r.whole {
+            // A scheduled whole step has no re-solves; a fallback has.
+            if !r.whole || r.resolves > 0 {
                 largest_late = largest_late.max(r.dofs);
             }
         }
@@ -409,7 +433,7 @@ fn part_creeping(hold: Hold) -> (usize, usize, usize) {
     let stats = *region.region_stats();
     let (worst, last) = (creep.worst, creep.last);
     eprintln!(
-        "part creeping ({hold:?}): slide {last:.4e} m, worst relative difference {worst:.3e}; \
+        "part creeping ({hold:?}, {acceleration:?}): slide {last:.4e} m, worst relative difference {worst:.3e}; \
          largest region of the last 40 steps {largest_late} of {} dofs (the creeping block \
          {}); {stats:?}",
         2 * n,

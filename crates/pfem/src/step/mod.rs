@@ -155,7 +155,7 @@ pub struct StepInput<'a> {
     /// stress is meant for a cell that touches only held particles, as the active region's
     /// stress nodes leave it (a kept cell touching a free row enters that row with σ_n and
     /// returns the strained stress). The active region's `hold = "predicted"` prescribes
-    /// Δu = v_n Δt ([`crate::region`]).
+    /// Δu = v_n Δt, 0 for particles no faster than its `speed` ([`crate::region`]).
     pub held_motion: &'a [[f64; 2]],
     /// The particles whose stress blocks enter the program, one flag per particle, or empty
     /// for all. A particle that carries stress but is not listed keeps its stress σ_n: it
