@@ -28,8 +28,13 @@ fn region_params(hold: Hold) -> RegionParams {
 
 /// The same simulation with the region on (default parameters but `hold`).
 fn with_region(sim: &Simulation, hold: Hold) -> Simulation {
+    with_region_params(sim, region_params(hold))
+}
+
+/// The same simulation with the region on, with `region`'s parameters.
+fn with_region_params(sim: &Simulation, region: RegionParams) -> Simulation {
     let mut params = sim.params().clone();
-    params.region = Some(region_params(hold));
+    params.region = Some(region);
     Simulation::new(
         sim.particles().clone(),
         sim.materials().to_vec(),
@@ -381,21 +386,11 @@ fn part_creeping(hold: Hold, acceleration: Option<f64>) -> (usize, usize, usize)
         params(DT, Scaling::for_body(1.0, 2000.0, G, 0.0)),
     )
     .unwrap();
-    let mut region = with_region(&whole, hold);
+    let mut rp = region_params(hold);
     if let Some(a) = acceleration {
-        let mut params = region.params().clone();
-        if let Some(rp) = params.region.as_mut() {
-            rp.acceleration = a;
-        }
-        region = Simulation::new(
-            region.particles().clone(),
-            region.materials().to_vec(),
-            region.boundaries().to_vec(),
-            *region.effects(),
-            params,
-        )
-        .unwrap();
+        rp.acceleration = a;
     }
+    let mut region = with_region_params(&whole, rp);
     let a_only: Vec<usize> = (0..n_a).collect();
     let centre = |sim: &Simulation| -> [f64; 2] {
         let p = sim.particles();
