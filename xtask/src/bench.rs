@@ -408,6 +408,38 @@ fn solvers(root: &Path, out: &Path, repeat: usize) -> Result<SolverResults> {
     })
 }
 
+/// Section 6's supporting studies, each unless its option skips it: the granular column at
+/// several spacings (the scree rests on such flow) and the active region against the whole
+/// program.
+fn granular_and_region(
+    root: &Path,
+    options: &Options,
+) -> Result<(Option<Vec<Bar>>, Option<String>)> {
+    // 6b. The granular column collapse at several spacings (the scree rests on such flow).
+    let column = unless_skipped(
+        options.skip_column,
+        "the granular-column convergence study",
+        "--skip-column",
+        || {
+            let resolutions = if options.quick {
+                vec![10, 20]
+            } else {
+                options.column_resolutions.clone()
+            };
+            column::run_study(root, &column::Options::at_resolutions(resolutions)?)
+        },
+    )?;
+
+    // 6d. The active region of dynamic steps against the whole program.
+    let region = unless_skipped(
+        options.skip_region,
+        "the active region against the whole program",
+        "--skip-region",
+        || region::suite_section(root, options.quick),
+    )?;
+    Ok((column, region))
+}
+
 /// Runs the parts after the sliding block, each unless its option skips it.
 fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> Result<Measured> {
     let out = out.to_path_buf();
@@ -470,28 +502,7 @@ fn measure_parts(root: &Path, out: &Path, options: &Options, repeat: usize) -> R
         },
     )?;
 
-    // 6b. The granular column collapse at several spacings (the scree rests on such flow).
-    let column = unless_skipped(
-        options.skip_column,
-        "the granular-column convergence study",
-        "--skip-column",
-        || {
-            let resolutions = if options.quick {
-                vec![10, 20]
-            } else {
-                options.column_resolutions.clone()
-            };
-            column::run_study(root, &column::Options::at_resolutions(resolutions)?)
-        },
-    )?;
-
-    // 6d. The active region of dynamic steps against the whole program.
-    let region = unless_skipped(
-        options.skip_region,
-        "the active region against the whole program",
-        "--skip-region",
-        || region::suite_section(root, options.quick),
-    )?;
+    let (column, region) = granular_and_region(root, options)?;
 
     // 6c. One run of each kind on Clarabel too, and the column on Clarabel at its coarsest
     // resolution (`column-clarabel.md`; its bars are not the suite's).
