@@ -448,6 +448,9 @@ pub struct Balance {
     /// The force each rigid boundary exerts on the held particles (N/m): the admissible
     /// contact forces that balance them.
     pub boundary_forces: Vec<[f64; 2]>,
+    /// Their moment about the origin (N m/m), at the held particles' positions after the
+    /// step.
+    pub boundary_moments: Vec<f64>,
 }
 
 /// The admissible contact force (p, q) nearest to (`an`, `at`), the normal and tangential
@@ -518,6 +521,7 @@ pub fn out_of_balance(
     }
     let mut balance = Balance {
         boundary_forces: vec![[0.0; 2]; ctx.boundaries.len()],
+        boundary_moments: vec![0.0; ctx.boundaries.len()],
         ..Balance::default()
     };
     for k in 0..n {
@@ -547,11 +551,13 @@ pub fn out_of_balance(
                 law.friction_coefficient(),
                 law.cohesion() * c.length,
             );
+            let force = [0, 1].map(|d| c.normal[d] * pn + t[d] * qt);
+            let x = [0, 1].map(|d| p.position[k][d] + motion.get(k).map_or(0.0, |u| u[d]));
             for d in 0..2 {
-                let force = c.normal[d] * pn + t[d] * qt;
-                r[d] -= force;
-                balance.boundary_forces[c.boundary][d] += force;
+                r[d] -= force[d];
+                balance.boundary_forces[c.boundary][d] += force[d];
             }
+            balance.boundary_moments[c.boundary] += x[0] * force[1] - x[1] * force[0];
         }
         for d in 0..2 {
             if p.fixed[k][d] {

@@ -198,6 +198,9 @@ pub struct StepReport {
     pub solver_fallbacks: u64,
     /// The force each rigid boundary exerts on the body at the end of the step (N/m).
     pub boundary_forces: Vec<[f64; 2]>,
+    /// The moment about the origin of each rigid boundary's force on the body at the end of
+    /// the step (N m/m, counter-clockwise positive; [`StepResult::boundary_moments`]).
+    pub boundary_moments: Vec<f64>,
     /// The number of potential contacts in the last sub-step.
     pub contacts: usize,
     /// The remeshes this step did (before it, or because a triangle turned inside out).
@@ -237,6 +240,8 @@ pub struct SimulationState {
     pub stats: RunStats,
     /// The force of each rigid boundary in the last step (N/m).
     pub boundary_forces: Vec<[f64; 2]>,
+    /// The moment about the origin of each rigid boundary's force in the last step (N m/m).
+    pub boundary_moments: Vec<f64>,
     /// The positions at the last remesh.
     pub meshed_at: Vec<[f64; 2]>,
     /// The mesh area before and after the last remesh.
@@ -369,6 +374,7 @@ impl Simulation {
                 ..RunStats::default()
             },
             boundary_forces: vec![[0.0; 2]; n_boundaries],
+            boundary_moments: vec![0.0; n_boundaries],
         };
         Ok(Self {
             materials,
@@ -428,6 +434,16 @@ impl Simulation {
                 format!(
                     "{} forces for {} rigid boundaries",
                     state.boundary_forces.len(),
+                    self.boundaries.len()
+                ),
+            ));
+        }
+        if state.boundary_moments.len() != self.boundaries.len() {
+            return Err(invalid(
+                "state.boundary_moments",
+                format!(
+                    "{} moments for {} rigid boundaries",
+                    state.boundary_moments.len(),
                     self.boundaries.len()
                 ),
             ));
@@ -571,6 +587,13 @@ impl Simulation {
         &self.state.boundary_forces
     }
 
+    /// The moment about the origin, Σ x_I × f_I, of each rigid boundary's force on the body in
+    /// the last step (N m/m, counter-clockwise positive): with [`Simulation::boundary_forces`]
+    /// it places the resultant's line of action.
+    pub fn boundary_moments(&self) -> &[f64] {
+        &self.state.boundary_moments
+    }
+
     /// The area of the current mesh (m² per metre), the sum of the cell areas.
     pub fn area(&self) -> f64 {
         self.cells.total_area()
@@ -604,6 +627,7 @@ impl Simulation {
             iterations: 0,
             solver_fallbacks: 0,
             boundary_forces: Vec::new(),
+            boundary_moments: Vec::new(),
             contacts: 0,
             remeshes: 0,
             remesh_area: None,
@@ -638,6 +662,7 @@ impl Simulation {
         self.state.stats.steps += 1;
         report.time = self.state.time;
         report.boundary_forces = self.state.boundary_forces.clone();
+        report.boundary_moments = self.state.boundary_moments.clone();
         Ok(report)
     }
 
@@ -720,6 +745,7 @@ impl Simulation {
         sim.state.stats.remeshes += 1;
         sim.state.stats.remesh_time += start.elapsed().as_secs_f64();
         sim.state.boundary_forces = self.state.boundary_forces.clone();
+        sim.state.boundary_moments = self.state.boundary_moments.clone();
         Ok(sim)
     }
 
@@ -1130,6 +1156,13 @@ impl Simulation {
                     b[0] += f[0];
                     b[1] += f[1];
                 }
+                for (m, dm) in result
+                    .boundary_moments
+                    .iter_mut()
+                    .zip(&balance.boundary_moments)
+                {
+                    *m += dm;
+                }
                 let st = &mut self.state.region_stats;
                 st.region_steps += 1;
                 st.still_steps += u64::from(region.is_empty());
@@ -1330,6 +1363,7 @@ impl Simulation {
             stress,
             contact_forces: Vec::new(),
             boundary_forces: vec![[0.0; 2]; self.boundaries.len()],
+            boundary_moments: vec![0.0; self.boundaries.len()],
             iterations: 0,
             start: None,
             solver_start: StartUse::Cold,
@@ -1687,6 +1721,7 @@ impl Simulation {
         }
         p.position = moved;
         self.state.boundary_forces = r.boundary_forces.clone();
+        self.state.boundary_moments = r.boundary_moments.clone();
         self.state.time += dt;
         // Phase 3: the cells follow the particles (an updated Lagrangian mesh), or the
         // particles are meshed anew.

@@ -22,6 +22,7 @@ mod output;
 mod plain;
 mod plots;
 mod recession;
+mod wall;
 
 pub use checkpoint::CHECKPOINT;
 pub use out_dir::{Existing, MANIFEST, Manifest, read_manifest};
@@ -39,6 +40,7 @@ pub use recession::{
     FailureSummary, RECESSION_COLUMNS, RecessionSummary, ReferenceComparison, outline,
     reference_sequence,
 };
+pub use wall::{WALL_COLUMNS, WallGauge, WallLoad, WallSummary, WallTracker};
 
 /// Errors of a run.
 #[derive(Debug, thiserror::Error)]
@@ -195,6 +197,9 @@ pub struct Summary {
     /// The results of a front-weathering (transport-limited) run (absent for other runs).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub front: Option<FrontSummary>,
+    /// The retaining wall's loads (absent without a `[walls]` table of positive height).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub walls: Option<WallSummary>,
     /// What the active region did (absent without `[effects] active_region`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub region: Option<RegionSummary>,
@@ -287,6 +292,7 @@ impl Summary {
             failures: None,
             recession: None,
             front: None,
+            walls: None,
             region: sim.params().region.map(|_| {
                 let st = *sim.region_stats();
                 RegionSummary {
@@ -501,6 +507,10 @@ struct StepSink {
     header: checkpoint::Header,
     /// When the run began (shifted back by a resumed run's earlier wall time).
     wall: Instant,
+    /// The retaining wall's gauge, if the scene has a wall.
+    wall_gauge: Option<WallGauge>,
+    /// The retaining wall's peaks.
+    wall_tracker: WallTracker,
 }
 
 impl StepSink {
@@ -525,6 +535,8 @@ impl StepSink {
             schedule: checkpoint::Schedule::new(scene, options),
             header: checkpoint::header(scene, options, "plain", 0.0, 0.0),
             wall,
+            wall_gauge: WallGauge::of(scene),
+            wall_tracker: WallTracker::default(),
         }
     }
 
@@ -556,6 +568,11 @@ impl StepSink {
         ]);
         self.row.extend(region_columns(report));
         self.probe.record(sim, &mut self.row);
+        if let Some(gauge) = &self.wall_gauge {
+            let load = gauge.load(sim);
+            self.wall_tracker.record(&load, sim.time());
+            self.row.extend(load.columns());
+        }
         self.output.row(&self.row)?;
         self.last_row_time = sim.time();
         Ok(())
@@ -680,6 +697,9 @@ fn run_scene(
     let probe = Probe::new(scene, &sim);
     let mut columns: Vec<&str> = SERIES_COLUMNS.to_vec();
     columns.extend(probe.columns());
+    if scene.wall_boundary().is_some() {
+        columns.extend(WALL_COLUMNS);
+    }
     let n_steps = scene.time.steps();
     let (mut campaign, mut sink, area0) = if options.resume {
         plain::resume(scene, options, &mut sim, &columns, probe)?
@@ -723,6 +743,10 @@ fn run_scene(
         area0,
     );
     summary.benchmark = sink.probe.summary(&sim, area0);
+    summary.walls = (sink.wall_gauge.as_ref()).map(|g| {
+        let (lo, hi) = scene.vertical_extent();
+        WallSummary::new(g, &sink.wall_tracker, &sim, hi - lo)
+    });
     if interrupted {
         summary.status = "interrupted".into();
         summary.checkpoint = Some(CHECKPOINT.into());

@@ -112,6 +112,10 @@ pub struct Scene {
     /// The `[[boundaries]]`: rigid polylines the bodies may touch.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub boundaries: Vec<BoundarySpec>,
+    /// The `[walls]` table: a retaining wall at the cliff's toe (the paper's section 7), if
+    /// any. It adds the rigid boundary [`WALL_BOUNDARY`] ([`Scene::resolved_boundaries`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub walls: Option<WallSpec>,
     /// The `[[supports]]`: particles with prescribed zero displacement.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub supports: Vec<SupportSpec>,
@@ -622,6 +626,83 @@ pub struct BoundarySpec {
     pub contact: ContactLaw,
 }
 
+/// The name of the rigid boundary a `[walls]` table adds.
+pub const WALL_BOUNDARY: &str = "wall";
+
+/// Which side of a retaining wall is open (away from the cliff).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OpenSide {
+    /// The cliff is on the wall's right (+x), its debris falls to the left: the paper's
+    /// section 6 cliff, whose face is at x = 0 with the rock at x > 0.
+    #[default]
+    Left,
+    /// The cliff is on the wall's left (−x).
+    Right,
+}
+
+/// The `[walls]` table: a rigid retaining wall at the toe of the cliff (the paper's section 7,
+/// fig. 15), a rectangle standing on the base against the cliff's face, modelled as a rigid
+/// boundary (a rough one by default, as in the paper). Every step records the force on it
+/// (`series.csv`: `wall_normal_force`, `wall_shear_force`, `wall_force_height`,
+/// `wall_toe_moment`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// The wall's height h above its toe (m), ≥ 0; 0 means no wall (the scene runs as without
+    /// the table, bit for bit). Required.
+    pub height: f64,
+    /// The foot of the wall's back face, the face against the cliff (m), e.g. the cliff's toe
+    /// `[0.0, 0.0]`. Required.
+    #[serde(deserialize_with = "de_point")]
+    pub toe: [f64; 2],
+    /// The wall's thickness (m), positive; it reaches from the back face into the open side.
+    /// Its front face stops the debris piled in front of it, so it must be thicker than a
+    /// particle may penetrate in a step. Default 2 m.
+    #[serde(default = "default_wall_thickness")]
+    pub thickness: f64,
+    /// Which side is open. Default `"left"`.
+    #[serde(default)]
+    pub open_side: OpenSide,
+    /// The contact law of the wall's faces (paper eq. 20). Default `{ law = "rough" }`: no
+    /// slip where pressed, the paper's "rough boundary condition".
+    #[serde(default = "default_wall_contact", deserialize_with = "de_contact")]
+    pub contact: ContactLaw,
+}
+
+fn default_wall_thickness() -> f64 {
+    2.0
+}
+
+fn default_wall_contact() -> ContactLaw {
+    ContactLaw::Rough
+}
+
+impl WallSpec {
+    /// The wall as a rigid boundary's polyline, the bodies on its left: up the front face,
+    /// across the top, down the back face against the cliff (an open polyline whose two ends
+    /// stand on the base). Empty for a wall of height 0.
+    pub fn polyline(&self) -> Vec<[f64; 2]> {
+        if self.height <= 0.0 {
+            return Vec::new();
+        }
+        let [x, y] = self.toe;
+        let (h, t) = (self.height, self.thickness);
+        match self.open_side {
+            OpenSide::Left => vec![[x - t, y], [x - t, y + h], [x, y + h], [x, y]],
+            OpenSide::Right => vec![[x, y], [x, y + h], [x + t, y + h], [x + t, y]],
+        }
+    }
+
+    /// The unit normal of the back face, pointing into the cliff.
+    pub fn back_normal(&self) -> [f64; 2] {
+        match self.open_side {
+            OpenSide::Left => [1.0, 0.0],
+            OpenSide::Right => [-1.0, 0.0],
+        }
+    }
+}
+
 /// One `[[supports]]` entry: the particles near a polyline get a prescribed zero
 /// displacement in x, y or both.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -922,6 +1003,30 @@ impl Scene {
         toml::to_string(self).map_err(|e| SceneError::Write(Box::new(e)))
     }
 
+    /// The rigid boundaries simulated: the `[[boundaries]]`, then the wall of a `[walls]`
+    /// table of positive height, named [`WALL_BOUNDARY`].
+    pub fn resolved_boundaries(&self) -> Vec<BoundarySpec> {
+        let mut all = self.boundaries.clone();
+        if let Some(w) = &self.walls {
+            let vertices = w.polyline();
+            if !vertices.is_empty() {
+                all.push(BoundarySpec {
+                    name: WALL_BOUNDARY.to_owned(),
+                    vertices,
+                    contact: w.contact,
+                });
+            }
+        }
+        all
+    }
+
+    /// The index of the wall's boundary among [`Scene::resolved_boundaries`], if the scene has
+    /// a wall of positive height.
+    pub fn wall_boundary(&self) -> Option<usize> {
+        let w = self.walls.as_ref()?;
+        (w.height > 0.0).then_some(self.boundaries.len())
+    }
+
     /// The scene's name.
     pub fn name(&self) -> &str {
         &self.info.name
@@ -947,7 +1052,7 @@ impl Scene {
             plasticity: e
                 .plasticity
                 .unwrap_or_else(|| self.materials.iter().any(|m| m.mohr_coulomb.is_some())),
-            contact: e.contact.unwrap_or(!self.boundaries.is_empty()),
+            contact: e.contact.unwrap_or(!self.resolved_boundaries().is_empty()),
             remeshing: e.remeshing.into(),
         }
     }
@@ -964,8 +1069,8 @@ impl Scene {
                     .iter()
                     .filter_map(|m| m.mohr_coulomb.map(|mc| mc.cohesion));
                 let contact_cohesion = self
-                    .boundaries
-                    .iter()
+                    .resolved_boundaries()
+                    .into_iter()
                     .map(|b| talus_pfem::ContactLaw::from(b.contact).cohesion());
                 let cohesion = material_cohesion
                     .chain(contact_cohesion)

@@ -190,6 +190,11 @@ pub struct StepResult {
     /// Per rigid boundary: the total force Σ (n_I p_I + t_I q_I) it exerts on the body (N/m).
     /// The force on the boundary is the opposite.
     pub boundary_forces: Vec<[f64; 2]>,
+    /// Per rigid boundary: the moment about the origin Σ (x_I × (n_I p_I + t_I q_I)) of the
+    /// forces it exerts on the body (N m/m, counter-clockwise positive), x_I the contact
+    /// particle's position at the end of the step. With the force, it gives the line of
+    /// action of the resultant (a retaining wall's point of application).
+    pub boundary_moments: Vec<f64>,
     /// Interior-point iterations.
     pub iterations: u32,
     /// The solved program's point, the start of the next solve (`None` unless solved by the
@@ -601,6 +606,7 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
     }
     let mut contact_forces = vec![[0.0; 2]; contacts.len()];
     let mut boundary_forces = vec![[0.0; 2]; input.boundaries.len()];
+    let mut boundary_moments = vec![0.0; input.boundaries.len()];
     if let Some(pv) = layout.normal {
         let p = solution.primal(pv);
         let q = layout.shear.map(|qv| solution.primal(qv));
@@ -613,9 +619,13 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
             };
             contact_forces[i] = [pi, qi];
             let t = c.tangent();
+            let f = [0, 1].map(|d| c.normal[d] * pi + t[d] * qi);
+            let x =
+                [0, 1].map(|d| input.particles.position[c.particle][d] + delta_u[c.particle][d]);
             for d in 0..2 {
-                boundary_forces[c.boundary][d] += c.normal[d] * pi + t[d] * qi;
+                boundary_forces[c.boundary][d] += f[d];
             }
+            boundary_moments[c.boundary] += x[0] * f[1] - x[1] * f[0];
         }
     }
     StepResult {
@@ -624,6 +634,7 @@ fn extract(input: &StepInput<'_>, layout: &StepLayout, solution: &Solution) -> S
         stress,
         contact_forces,
         boundary_forces,
+        boundary_moments,
         iterations: solution.iterations,
         start: uses_start(&input.params.solver)
             .then(|| Start::of(solution))

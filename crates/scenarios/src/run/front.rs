@@ -33,6 +33,7 @@ use talus_pfem::{PfemError, Simulation, StepReport};
 
 use super::checkpoint::{self, Body, Header, Schedule};
 use super::evolution::{DriftSummary, FaceJudgement, buried, drift, free_face};
+use super::wall::{WALL_COLUMNS, WallGauge, WallSummary, WallTracker};
 use super::{RunError, RunOptions, RunOutput, Summary};
 use crate::output::{FieldPlot, LinePlot, Series, Style, write_figure};
 use crate::scene::{Scene, Until, WeatheringSpec};
@@ -72,6 +73,16 @@ pub const FRONT_COLUMNS: &[&str] = &[
     "region_cones",
     "region_resolves",
 ];
+
+/// The columns of `series.csv` of a front run of `scene`: [`FRONT_COLUMNS`], and
+/// [`WALL_COLUMNS`] for a scene with a retaining wall.
+fn front_columns(scene: &Scene) -> Vec<&'static str> {
+    let mut columns = FRONT_COLUMNS.to_vec();
+    if scene.wall_boundary().is_some() {
+        columns.extend(WALL_COLUMNS);
+    }
+    columns
+}
 
 /// One landslide (dynamic phase) of a front run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -309,6 +320,9 @@ struct Tracker {
     output_time: f64,
     /// Trials solved and dropped by the event clock's search (no row of the series).
     trials: u64,
+    /// The retaining wall's peaks (empty without a wall).
+    #[serde(default)]
+    wall: WallTracker,
 }
 
 /// The largest speed of a particle of the body (m/s): of the particles in some triangle of
@@ -506,6 +520,8 @@ struct FrontSink<'a> {
     schedule: Schedule,
     /// The checkpoints' header (its wall and simulated times set as each is written).
     header: Header,
+    /// The retaining wall's gauge, if the scene has a wall.
+    wall_gauge: Option<WallGauge>,
 }
 
 /// What a checkpoint keeps of a front run's sink: everything but what the scene and the
@@ -647,6 +663,11 @@ impl FrontSink<'_> {
             self.wall.elapsed().as_secs_f64(),
         ]);
         self.row.extend(crate::run::region_columns(report));
+        if let Some(gauge) = &self.wall_gauge {
+            let load = gauge.load(sim);
+            self.tracker.wall.record(&load, sim.time());
+            self.row.extend(load.columns());
+        }
         self.output.row(&self.row)?;
         Ok(())
     }
@@ -1005,12 +1026,14 @@ impl<'a> FrontSink<'a> {
                 snapshots: Vec::new(),
                 output_time: 0.0,
                 trials: 0,
+                wall: WallTracker::default(),
             },
             goal: Goal::of(scene),
             finished: None,
             ended: None,
             schedule: Schedule::new(scene, options),
             header: checkpoint::header(scene, options, "front", 0.0, 0.0),
+            wall_gauge: WallGauge::of(scene),
         }
     }
 }
@@ -1191,7 +1214,7 @@ fn start<'a>(
     let t_out = Instant::now();
     let output = RunOutput::create(
         options,
-        FRONT_COLUMNS,
+        &front_columns(scene),
         &sim,
         scene.output.frame_interval,
         scene.time.dt,
@@ -1222,7 +1245,8 @@ fn resume<'a>(
     options: &'a RunOptions,
     mut sim: Simulation,
 ) -> Result<Started<'a>, RunError> {
-    let (run, output, wall) = checkpoint::resume(scene, options, &mut sim, "front", FRONT_COLUMNS)?;
+    let (run, output, wall) =
+        checkpoint::resume(scene, options, &mut sim, "front", &front_columns(scene))?;
     let FrontRun { campaign, sink }: FrontRun<FrontCampaign> = run;
     let clock = match &campaign {
         FrontCampaign::Steps(c) => c.weathering.clock.params().clock,
@@ -1287,9 +1311,11 @@ fn finish(
         tracker,
         geometry,
         wall,
+        wall_gauge,
         ..
     } = sink;
     let height = geometry.height;
+    let walls = wall_gauge.map(|g| WallSummary::new(&g, &tracker.wall, &sim, height));
     let t_out = Instant::now();
     // An interrupted run writes no last frame: its resumed run goes on from the
     // checkpoint's frames.
@@ -1319,6 +1345,7 @@ fn finish(
         summary.checkpoint = Some(checkpoint::CHECKPOINT.into());
     }
     let output_time = tracker.output_time;
+    summary.walls = walls;
     summary.front = Some(front_summary(
         &sim,
         &front_part,

@@ -22,6 +22,9 @@ struct PlainSinkState {
     step: u64,
     /// The mesh area at the start (m² per metre).
     area0: f64,
+    /// The retaining wall's peaks so far.
+    #[serde(default)]
+    wall: super::WallTracker,
 }
 
 /// The runner's part of a plain run's checkpoint (the campaign a reference when written).
@@ -81,6 +84,7 @@ fn write(
                 last_row_time: sink.last_row_time,
                 step: sink.step,
                 area0,
+                wall: sink.wall_tracker.clone(),
             },
         },
     };
@@ -128,5 +132,6 @@ pub(super) fn resume(
     sink.next_row = s.next_row;
     sink.last_row_time = s.last_row_time;
     sink.step = s.step;
+    sink.wall_tracker = s.wall;
     Ok((campaign, sink, s.area0))
 }

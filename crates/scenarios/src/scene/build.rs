@@ -32,7 +32,7 @@ pub(super) fn build(scene: &Scene) -> Result<Simulation, SceneError> {
     let params = scene.simulation_params()?;
     let effects = scene.resolved_effects();
     let boundaries = scene
-        .boundaries
+        .resolved_boundaries()
         .iter()
         .map(|b| RigidBoundary::new(&b.name, b.vertices.clone(), b.contact.into()))
         .collect::<Result<Vec<_>, _>>()

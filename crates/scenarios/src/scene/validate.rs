@@ -13,7 +13,7 @@ use talus_pfem::recession::MIN_RELATIVE_RESOLUTION;
 
 use super::{
     Benchmark, ContactLaw, DebrisHandling, Fix, Inertia, MaterialSpec, Remeshing, Resurface, Scene,
-    SceneError, SolverParams, Until, WeatheringSpec,
+    SceneError, SolverParams, Until, WALL_BOUNDARY, WeatheringSpec,
 };
 
 /// The most halvings of a step: 2²⁰ sub-steps of one step is already far past useful.
@@ -131,6 +131,7 @@ pub(super) fn problems(scene: &Scene) -> Vec<SceneError> {
     materials_problems(scene, &mut p);
     let polygons = bodies_problems(scene, &mut p);
     boundaries_problems(scene, &polygons, &mut p);
+    walls_problems(scene, &polygons, &mut p);
     supports_problems(scene, &mut p);
     settings_problems(scene, &mut p);
 
@@ -202,7 +203,7 @@ fn general_problems(scene: &Scene, p: &mut Problems) {
             "is on, but no material has a [mohr_coulomb] table",
         );
     }
-    if e.contact == Some(true) && scene.boundaries.is_empty() {
+    if e.contact == Some(true) && scene.resolved_boundaries().is_empty() {
         p.push(
             "effects.contact",
             "is on, but the scene has no [[boundaries]]",
@@ -322,6 +323,85 @@ fn bodies_problems(scene: &Scene, p: &mut Problems) -> Vec<Option<Polygon>> {
         }
     }
     polygons
+}
+
+/// The problems of the `[walls]` table, against the bodies' `polygons` and the other
+/// boundaries' names too.
+fn walls_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems) {
+    let Some(w) = &scene.walls else { return };
+    p.non_negative("walls.height", w.height);
+    p.positive("walls.thickness", w.thickness);
+    let toe_ok = p.points("walls.toe", &[w.toe]);
+    if let Err(PfemError::InvalidInput { field, reason }) =
+        talus_pfem::ContactLaw::from(w.contact).validate("walls.contact")
+    {
+        p.push(field, reason);
+    }
+    let sized = w.height.is_finite() && w.height > 0.0 && w.thickness.is_finite();
+    if !(sized && w.thickness > 0.0 && toe_ok) {
+        return;
+    }
+    if let Some(i) = scene
+        .boundaries
+        .iter()
+        .position(|b| b.name == WALL_BOUNDARY)
+    {
+        p.push(
+            format!("boundaries[{i}].name"),
+            format!("\"{WALL_BOUNDARY}\" is the name of the [walls] boundary; choose another"),
+        );
+    }
+    if scene.effects.contact == Some(false) {
+        p.push(
+            "effects.contact",
+            "is off, but the scene has a [walls] table (a wall acts only through contact)",
+        );
+    }
+    // The wall stands outside every body: its inside and the bodies' insides are apart.
+    let outline = w.polyline();
+    let (lo, hi) = outline.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), v| {
+            (
+                [lo[0].min(v[0]), lo[1].min(v[1])],
+                [hi[0].max(v[0]), hi[1].max(v[1])],
+            )
+        },
+    );
+    let inside_wall = |v: [f64; 2], margin: f64| {
+        v[0] > lo[0] + margin
+            && v[0] < hi[0] - margin
+            && v[1] > lo[1] + margin
+            && v[1] < hi[1] - margin
+    };
+    for (j, polygon) in polygons.iter().enumerate() {
+        let Some(polygon) = polygon else { continue };
+        let margin = 1e-3 * scene.bodies[j].spacing.abs();
+        let vertex_inside = polygon.vertices().iter().any(|&v| inside_wall(v, margin));
+        // Points of the wall just inside its outline: its centre and its corners.
+        let mut probes = vec![[0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])]];
+        for &c in &outline {
+            probes.push([
+                c[0] + (0.5 * (lo[0] + hi[0]) - c[0]).signum() * margin,
+                c[1] + (0.5 * (lo[1] + hi[1]) - c[1]).signum() * margin,
+            ]);
+        }
+        let wall_inside = probes.iter().any(|&q| polygon.contains(q));
+        if vertex_inside || wall_inside {
+            p.push(
+                "walls",
+                format!(
+                    "the wall (x in [{}, {}] m, y in [{}, {}] m) overlaps bodies[{j}] `{}`: it \
+                     must stand outside the cliff, its back face against the cliff's face",
+                    num(lo[0]),
+                    num(hi[0]),
+                    num(lo[1]),
+                    num(hi[1]),
+                    scene.bodies[j].name
+                ),
+            );
+        }
+    }
 }
 
 /// The problems of the `[[boundaries]]`, against the bodies' `polygons` too.

@@ -1,0 +1,177 @@
+//! Retaining walls (`[walls]`, the paper's section 7): the force on the wall, its point of
+//! application and its overturning moment, against the at-rest earth pressure of an elastic
+//! backfill; a wall of height 0 changes nothing.
+
+use std::path::{Path, PathBuf};
+
+use talus_scenarios::output::parse_csv;
+use talus_scenarios::run::{Existing, RunOptions, WALL_COLUMNS, run};
+use talus_scenarios::scene::Scene;
+
+/// Backfill: an elastic block H = 4 m high and 8 m wide on a frictionless base, between a
+/// frictionless boundary on its right and the wall on its left, in one quasi-static step.
+const H: f64 = 4.0;
+const RHO: f64 = 2000.0;
+const G: f64 = 10.0;
+const NU: f64 = 0.25;
+
+fn backfill(wall: &str) -> Scene {
+    let text = format!(
+        r#"
+gravity = [0.0, -{G}]
+
+[scene]
+name = "backfill"
+
+[time]
+dt = 1.0
+duration = 1.0
+
+[effects]
+inertia = "quasi-static"
+
+[[materials]]
+name = "soil"
+density = {RHO}
+elastic = {{ young = 1.0e7, poisson = {NU} }}
+
+[[bodies]]
+name = "backfill"
+material = "soil"
+spacing = 0.25
+polygon = [[0.0, 0.0], [8.0, 0.0], [8.0, {H}], [0.0, {H}]]
+
+[[boundaries]]
+name = "base"
+vertices = [[-10.0, 0.0], [20.0, 0.0]]
+contact = {{ law = "frictionless" }}
+
+[[boundaries]]
+name = "right"
+vertices = [[8.0, -1.0], [8.0, 10.0]]
+contact = {{ law = "frictionless" }}
+
+{wall}
+
+[output]
+series_interval = 0.0
+"#
+    );
+    Scene::from_toml_str(&text).expect("a valid scene")
+}
+
+fn out(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("talus-walls-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn run_quietly(scene: &Scene, dir: &Path) -> talus_scenarios::run::Summary {
+    let mut options = RunOptions::new(dir);
+    options.existing = Existing::Replace;
+    options.progress = false;
+    options.frames = false;
+    options.plots = false;
+    run(scene, &options).expect("the run completes")
+}
+
+/// The last row's value of `column` in the run's series.
+fn last(dir: &Path, column: &str) -> f64 {
+    let table = parse_csv(&std::fs::read_to_string(dir.join("series.csv")).unwrap()).unwrap();
+    *table
+        .column(column)
+        .expect("the column exists")
+        .last()
+        .unwrap()
+}
+
+#[test]
+fn an_elastic_backfill_pushes_on_a_smooth_wall_with_the_at_rest_pressure_at_a_third_of_its_height()
+{
+    let scene = backfill(
+        r#"[walls]
+height = 6.0
+toe = [0.0, 0.0]
+thickness = 1.0
+contact = { law = "frictionless" }"#,
+    );
+    let dir = out("k0");
+    let summary = run_quietly(&scene, &dir);
+    // Plane strain, no lateral strain: σ_xx = K0 σ_yy with K0 = ν / (1 − ν), σ_yy = −ρ g (H − y).
+    let k0 = NU / (1.0 - NU);
+    let thrust = k0 * RHO * G * H * H / 2.0;
+    let n = last(&dir, "wall_normal_force");
+    let y = last(&dir, "wall_force_height");
+    let m = last(&dir, "wall_overturning_moment");
+    let t = last(&dir, "wall_shear_force");
+    eprintln!(
+        "N = {n} (K0 thrust {thrust}), y = {y} (H/3 = {}), M = {m}, T = {t}",
+        H / 3.0
+    );
+    // The thrust balances the stress the block carries: exact to the solver's tolerance. Its
+    // height comes from forces lumped at the particles of the wall's face, 0.25 m apart.
+    assert!(
+        (n / thrust - 1.0).abs() < 1e-3,
+        "N = {n}, K0 ρ g H²/2 = {thrust}"
+    );
+    assert!(
+        (y / (H / 3.0) - 1.0).abs() < 0.02,
+        "y = {y}, H/3 = {}",
+        H / 3.0
+    );
+    assert!(
+        (m - n * y).abs() < 1e-9 * thrust * H,
+        "M = {m}, N y = {}",
+        n * y
+    );
+    // A smooth wall carries no shear.
+    assert!(t.abs() < 1e-6 * thrust, "T = {t}");
+    let w = summary.walls.expect("the summary has the wall");
+    assert_eq!(w.height, 6.0);
+    assert!((w.height_over_h - 1.5).abs() < 1e-12);
+    assert!(!w.buried, "the backfill stands below the wall's top");
+    assert!(w.final_cover.is_none());
+    assert_eq!(w.peak_normal_force, Some(n));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_rough_wall_holds_the_settling_backfill_up_and_so_carries_it_downwards() {
+    let mut scene = backfill("[walls]\nheight = 6.0\ntoe = [0.0, 0.0]\nthickness = 1.0");
+    // The whole settlement in one step: the friction fixed point needs more than its default
+    // 10 solves here (after 10 its slip mismatch is 2·10⁻³ m).
+    scene.solver.friction_iterations = Some(40);
+    let dir = out("rough");
+    run_quietly(&scene, &dir);
+    let (n, t) = (
+        last(&dir, "wall_normal_force"),
+        last(&dir, "wall_shear_force"),
+    );
+    eprintln!("N = {n}, T = {t}");
+    // The block settles under its weight; the rough face holds its edge, so the body pulls
+    // the wall down (T > 0), within the rough law's |q| ≤ 10 p.
+    assert!(n > 0.0, "N = {n}");
+    assert!(
+        t > 1e-3 * n && t <= 10.0 * n * (1.0 + 1e-6),
+        "T = {t}, N = {n}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_wall_of_height_zero_is_no_wall() {
+    let none = backfill("");
+    let zero = backfill("[walls]\nheight = 0.0\ntoe = [0.0, 0.0]");
+    let (a, b) = (out("none"), out("zero"));
+    let sa = run_quietly(&none, &a);
+    let sb = run_quietly(&zero, &b);
+    assert!(sb.walls.is_none());
+    let ta = std::fs::read_to_string(a.join("series.csv")).unwrap();
+    let tb = std::fs::read_to_string(b.join("series.csv")).unwrap();
+    // The plain series has no wall-time column: the two are equal bit for bit.
+    assert!(!ta.lines().next().unwrap().contains(WALL_COLUMNS[0]));
+    assert_eq!(ta, tb);
+    assert_eq!(sa.area, sb.area);
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
