@@ -231,6 +231,13 @@ pub enum WeatheringSpec {
         /// then, positive. Required with `"end"`, refused otherwise.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         until_cap: Option<f64>,
+        /// The simulated times (s) of the profile and damage snapshots on the continuous
+        /// clock, increasing, at least 0. Default: the paper's section-6 frame times
+        /// (`SNAPSHOT_TIMES`: 0, 1.5, 1.8, 2.4, 3.3, 4.1, 5.4, 8.2 and 16 s); section 7's
+        /// fig. 16 is at 1.8, 6.3, 8.05 and 16 s. Continuous clock only: the others take their
+        /// snapshots at WF/H = 0.1, 0.2, … and at each landslide's end.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        snapshot_times: Option<Vec<f64>>,
     },
 }
 

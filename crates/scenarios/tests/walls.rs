@@ -175,3 +175,64 @@ fn a_wall_of_height_zero_is_no_wall() {
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
 }
+
+/// The fixture `name`'s scene.
+fn fixture(name: &str) -> Scene {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/scenes")
+        .join(format!("{name}.toml"));
+    Scene::from_file(path).expect("the fixture is valid")
+}
+
+#[test]
+fn the_wall_less_section_7_run_is_the_section_6_run_in_simulated_time() {
+    // Section 6: v_front = 0.01 m/yr, κ = 10¹⁰; section 7: 0.1 m/yr, κ = 10⁹, the same front
+    // speed in simulated time (3.17 m/s). With h = 0 and the clocks alike, the two runs are
+    // one in simulated time; only the real times differ, tenfold.
+    let six = fixture("nonuniform-weathering-coarse-short-paused");
+    let mut seven = six.clone();
+    seven.info.name = "retaining-wall-h0".into();
+    seven.walls = fixture("retaining-wall").walls;
+    seven.walls.as_mut().unwrap().height = 0.0;
+    match seven.weathering.as_mut() {
+        Some(talus_scenarios::scene::WeatheringSpec::Front {
+            front_speed_per_year,
+            time_scale,
+            ..
+        }) => {
+            *front_speed_per_year = Some(0.1);
+            *time_scale = Some(1.0e9);
+        }
+        _ => unreachable!("a front scene"),
+    }
+    let (a, b) = (out("six"), out("seven"));
+    let sa = run_quietly(&six, &a);
+    let sb = run_quietly(&seven, &b);
+    let read = |d: &Path| parse_csv(&std::fs::read_to_string(d.join("series.csv")).unwrap()).unwrap();
+    let (ta, tb) = (read(&a), read(&b));
+    assert_eq!(ta.names, tb.names, "no wall columns at h = 0");
+    let landslides = |s: &talus_scenarios::run::Summary| s.front.as_ref().unwrap().landslides.len();
+    assert!(landslides(&sa) >= 1, "the short run has its first landslide");
+    assert_eq!(landslides(&sa), landslides(&sb));
+    let mut compared = 0;
+    for (name, (ca, cb)) in ta.names.iter().zip(ta.columns.iter().zip(&tb.columns)) {
+        match name.as_str() {
+            "wall_time" => continue,
+            "t_real" | "t_real_years" => {
+                for (x, y) in ca.iter().zip(cb) {
+                    assert!((x - 10.0 * y).abs() <= 1e-12 * x.abs(), "{name}: {x} against 10 × {y}");
+                }
+            }
+            _ => {
+                assert_eq!(ca.len(), cb.len());
+                for (i, (x, y)) in ca.iter().zip(cb).enumerate() {
+                    assert!(x == y || (x.is_nan() && y.is_nan()), "{name}, row {i}: {x} against {y}");
+                }
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 15);
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}

@@ -1005,9 +1005,8 @@ impl<'a> FrontSink<'a> {
             output,
             row: Vec::with_capacity(FRONT_COLUMNS.len()),
             eps: 1e-9 * dt,
-            snapshots: SNAPSHOT_TIMES
-                .iter()
-                .copied()
+            snapshots: snapshot_times(scene)
+                .into_iter()
                 .filter(|&t| !by_wf && t <= scene.time.duration + 1e-9 * dt)
                 .collect(),
             next_snapshot: 1,
@@ -1367,6 +1366,21 @@ fn finish(
     super::ending(summary, failure, interrupted, sim.time(), &options.out_dir)
 }
 
+/// The simulated times of a continuous-clock run's snapshots: the scene's
+/// `snapshot_times`, or [`SNAPSHOT_TIMES`]; 0 first.
+fn snapshot_times(scene: &Scene) -> Vec<f64> {
+    let given = match &scene.weathering {
+        Some(WeatheringSpec::Front {
+            snapshot_times: Some(t),
+            ..
+        }) => t.clone(),
+        _ => SNAPSHOT_TIMES.to_vec(),
+    };
+    let mut times = vec![0.0];
+    times.extend(given.into_iter().filter(|&t| t > 0.0));
+    times
+}
+
 /// The file-name label of a snapshot time: `t01.50` for 1.5 s.
 fn snapshot_label(t: f64) -> String {
     format!("t{t:05.2}")
@@ -1399,6 +1413,7 @@ fn write_snapshot(
     .with_value_label("horizontal displacement (m)")
     .with_marked(&debris);
     write_figure(out.join(format!("profile-{label}.svg")), &plot, png)?;
+    super::recession::write_outline(&out.join(format!("profile-{label}.csv")), &super::outline(sim))?;
     let plot = FieldPlot::new(
         format!("damage {label}, t = {t:.1} s"),
         &p.position,

@@ -185,7 +185,7 @@ pub fn outline(sim: &Simulation) -> Vec<[f64; 2]> {
 }
 
 /// Writes the outline as a two-column CSV (x, y).
-fn write_outline(path: &Path, points: &[[f64; 2]]) -> Result<(), RunError> {
+pub(super) fn write_outline(path: &Path, points: &[[f64; 2]]) -> Result<(), RunError> {
     let mut w = CsvWriter::create(path, &["x", "y"])?;
     for p in points {
         w.write_row(p)?;

@@ -781,12 +781,32 @@ fn front_problems(scene: &Scene, spec: &WeatheringSpec, p: &mut Problems) {
         front_speed_per_year,
         width,
         exposed,
+        clock,
+        snapshot_times,
         ..
     } = spec
     else {
         return;
     };
     run_length_problems(spec, p);
+    if let Some(times) = snapshot_times {
+        if *clock != talus_pfem::front::ClockMode::Continuous {
+            p.push(
+                "weathering.snapshot_times",
+                "is for the continuous clock: the paused and event clocks take their snapshots \
+                 at WF/H = 0.1, 0.2, … and at each landslide's end",
+            );
+        }
+        for (i, &t) in times.iter().enumerate() {
+            p.non_negative(format!("weathering.snapshot_times[{i}]"), t);
+            if i > 0 && !(t > times[i - 1]) {
+                p.push(
+                    format!("weathering.snapshot_times[{i}]"),
+                    format!("must be after the one before ({} s), got {} s", num(times[i - 1]), num(t)),
+                );
+            }
+        }
+    }
     match (front_speed, front_speed_per_year) {
         (Some(v), None) => p.positive("weathering.front_speed", *v),
         (None, Some(v)) => p.positive("weathering.front_speed_per_year", *v),
