@@ -100,11 +100,11 @@ fn every_fixture_parses_and_builds() {
     let files = fixture_files();
     assert_eq!(
         files.len(),
-        24,
+        26,
         "six sliding blocks, three uniformly weathering cliffs, thirteen under a weathering front \
          (six paused and event runs to the end, four on the paper's times, two short ones, and \
-         the 2.5 m paused run of the active-region bench), \
-         the block run-out and the default: {files:?}"
+         the 2.5 m paused run of the active-region bench), two with a retaining wall (to the \
+         end, and on the paper's times), the block run-out and the default: {files:?}"
     );
     for path in files {
         let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -115,6 +115,25 @@ fn every_fixture_parses_and_builds() {
             .build()
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert!(!sim.particles().is_empty());
+        if stem.starts_with("retaining-wall") {
+            // The wall is a boundary of its own, and the front that of section 6 in
+            // simulated time: 0.1 m/yr at κ = 10⁹.
+            assert_eq!(scene.wall_boundary(), Some(scene.boundaries.len()));
+            assert_eq!(sim.boundaries().len(), scene.boundaries.len() + 1);
+            let front = scene
+                .weathering
+                .as_ref()
+                .unwrap()
+                .front_params()
+                .unwrap()
+                .unwrap();
+            let per_sim_second = front.front.front_speed() * front.time_scale;
+            assert!(
+                (per_sim_second - 0.01 / talus_scenarios::pfem::material::SECONDS_PER_YEAR * 1e10)
+                    .abs()
+                    < 1e-12
+            );
+        }
         if stem.starts_with("sliding-block") {
             let m = sim.particles().total_mass();
             assert!((m - 4000.0).abs() <= 40.0, "{stem}: mass {m} kg/m");

@@ -187,8 +187,9 @@ fn fixture(name: &str) -> Scene {
 #[test]
 fn the_wall_less_section_7_run_is_the_section_6_run_in_simulated_time() {
     // Section 6: v_front = 0.01 m/yr, κ = 10¹⁰; section 7: 0.1 m/yr, κ = 10⁹, the same front
-    // speed in simulated time (3.17 m/s). With h = 0 and the clocks alike, the two runs are
-    // one in simulated time; only the real times differ, tenfold.
+    // speed in simulated time (3.17 m/s). With h = 0, the two runs are one in simulated time:
+    // the same steps, solves and meshes, and the same numbers but for what the front's real
+    // speed does in the landslides' real time (nanometres of front).
     let six = fixture("nonuniform-weathering-coarse-short-paused");
     let mut seven = six.clone();
     seven.info.name = "retaining-wall-h0".into();
@@ -208,29 +209,76 @@ fn the_wall_less_section_7_run_is_the_section_6_run_in_simulated_time() {
     let (a, b) = (out("six"), out("seven"));
     let sa = run_quietly(&six, &a);
     let sb = run_quietly(&seven, &b);
-    let read = |d: &Path| parse_csv(&std::fs::read_to_string(d.join("series.csv")).unwrap()).unwrap();
+    let read =
+        |d: &Path| parse_csv(&std::fs::read_to_string(d.join("series.csv")).unwrap()).unwrap();
     let (ta, tb) = (read(&a), read(&b));
     assert_eq!(ta.names, tb.names, "no wall columns at h = 0");
     let landslides = |s: &talus_scenarios::run::Summary| s.front.as_ref().unwrap().landslides.len();
-    assert!(landslides(&sa) >= 1, "the short run has its first landslide");
+    assert!(
+        landslides(&sa) >= 1,
+        "the short run has its first landslide"
+    );
     assert_eq!(landslides(&sa), landslides(&sb));
+    let column =
+        |t: &talus_scenarios::output::SeriesTable, name: &str| t.column(name).unwrap().to_vec();
+    let dynamic = sa.front.as_ref().unwrap().dynamic_time;
+    let year = talus_scenarios::pfem::material::SECONDS_PER_YEAR;
+    let (v6, v7) = (0.01 / year, 0.1 / year);
     let mut compared = 0;
     for (name, (ca, cb)) in ta.names.iter().zip(ta.columns.iter().zip(&tb.columns)) {
-        match name.as_str() {
-            "wall_time" => continue,
-            "t_real" | "t_real_years" => {
-                for (x, y) in ca.iter().zip(cb) {
-                    assert!((x - 10.0 * y).abs() <= 1e-12 * x.abs(), "{name}: {x} against 10 × {y}");
-                }
-            }
-            _ => {
-                assert_eq!(ca.len(), cb.len());
-                for (i, (x, y)) in ca.iter().zip(cb).enumerate() {
-                    assert!(x == y || (x.is_nan() && y.is_nan()), "{name}, row {i}: {x} against {y}");
-                }
-                compared += 1;
-            }
+        if matches!(name.as_str(), "wall_time" | "t_real" | "t_real_years") {
+            continue;
         }
+        assert_eq!(ca.len(), cb.len());
+        let scale = ca
+            .iter()
+            .filter(|x| x.is_finite())
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        let worst = ca.iter().zip(cb).fold(0.0f64, |m, (x, y)| {
+            if x.is_nan() && y.is_nan() {
+                m
+            } else {
+                m.max((x - y).abs())
+            }
+        });
+        eprintln!("{name}: worst {worst:.3e} of {scale:.3e}");
+        let bound = match name.as_str() {
+            // Counts and the clock: the same steps, solves and meshes.
+            "t" | "phase" | "free_particles" | "remeshed" | "iterations" | "solver_fallbacks"
+            | "substeps" | "contacts" | "region_dofs" | "region_cones" | "region_resolves" => 0.0,
+            // On the paused clock a landslide's own time is real time one to one, in which the
+            // front moves at its real speed: ten times further in section 7 (3.2 nm/s against
+            // 0.32 nm/s). That is the one difference in the physics.
+            "w_front" => dynamic * (v7 - v6) * (1.0 + 1e-6),
+            "wf_over_h" => dynamic * (v7 - v6) * (1.0 + 1e-6) / 40.0,
+            // The nanometres of front carry into the rest at about 10⁻⁹ of its scale.
+            // (the penetration, nearly zero, at 10⁻¹⁴ m).
+            _ => 1e-8 * scale.max(1e-6),
+        };
+        assert!(
+            worst <= bound,
+            "{name}: differs by {worst:e}, more than {bound:e}"
+        );
+        compared += 1;
+    }
+    // The real time is κ times the weathering time w plus the dynamic time t − w, one to one.
+    let t = column(&ta, "t");
+    for (i, (x, y)) in column(&ta, "t_real")
+        .iter()
+        .zip(column(&tb, "t_real"))
+        .enumerate()
+    {
+        let w = (x - y) / 9.0e9;
+        assert!(
+            w >= -1e-12 && w <= t[i] + 1e-9,
+            "row {i}: weathering time {w} of {} s",
+            t[i]
+        );
+        let expected = 1.0e9 * w + (t[i] - w);
+        assert!(
+            (y - expected).abs() <= 1e-9 * y.abs().max(1.0),
+            "row {i}: t_real {y} against {expected}"
+        );
     }
     assert!(compared > 15);
     let _ = std::fs::remove_dir_all(&a);

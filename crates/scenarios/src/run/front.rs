@@ -1413,7 +1413,10 @@ fn write_snapshot(
     .with_value_label("horizontal displacement (m)")
     .with_marked(&debris);
     write_figure(out.join(format!("profile-{label}.svg")), &plot, png)?;
-    super::recession::write_outline(&out.join(format!("profile-{label}.csv")), &super::outline(sim))?;
+    super::recession::write_outline(
+        &out.join(format!("profile-{label}.csv")),
+        &super::outline(sim),
+    )?;
     let plot = FieldPlot::new(
         format!("damage {label}, t = {t:.1} s"),
         &p.position,

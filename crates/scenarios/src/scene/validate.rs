@@ -351,6 +351,20 @@ fn walls_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems)
             format!("\"{WALL_BOUNDARY}\" is the name of the [walls] boundary; choose another"),
         );
     }
+    // A particle against one face must not see the other within its contact window (one
+    // spacing behind a face).
+    let spacing = scene.bodies.iter().map(|b| b.spacing).fold(0.0, f64::max);
+    if spacing.is_finite() && w.thickness < spacing {
+        p.push(
+            "walls.thickness",
+            format!(
+                "must be at least the largest particle spacing ({} m), got {} m: a particle \
+                 against one face of the wall would also touch the other",
+                num(spacing),
+                num(w.thickness)
+            ),
+        );
+    }
     if scene.effects.contact == Some(false) {
         p.push(
             "effects.contact",
@@ -802,7 +816,11 @@ fn front_problems(scene: &Scene, spec: &WeatheringSpec, p: &mut Problems) {
             if i > 0 && !(t > times[i - 1]) {
                 p.push(
                     format!("weathering.snapshot_times[{i}]"),
-                    format!("must be after the one before ({} s), got {} s", num(times[i - 1]), num(t)),
+                    format!(
+                        "must be after the one before ({} s), got {} s",
+                        num(times[i - 1]),
+                        num(t)
+                    ),
                 );
             }
         }
