@@ -268,21 +268,24 @@ pub fn detect_contacts(
             // particle lies over gets a contact too (without cohesive length). Not across a
             // convex corner (the top of a retaining wall): there the rigid side is the
             // intersection of the two half-planes, and a particle beside the wall's face,
-            // below its top, lies "under" the top without being in the wall.
+            // below its top, lies "under" the top without being in the wall; a particle on
+            // the top lies "behind" both faces, whose two contacts would push it out both
+            // ways at once.
             let first = contacts.len() - 1;
             let nearest = closest_point_on_polyline(positions[k], boundary.vertices())
                 .expect("validated: 2 vertices")
                 .segment;
             let vertices = boundary.vertices();
             for (s, w) in vertices.windows(2).enumerate() {
-                if s + 1 == nearest || nearest + 1 == s {
-                    let (i, j) = (s.min(nearest), s.max(nearest));
-                    let (a, b, c) = (vertices[i], vertices[j], vertices[j + 1]);
-                    let turn = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
-                    // A right turn, the bodies on the left: a convex corner of the rigid side.
-                    if turn < 0.0 {
-                        continue;
-                    }
+                // Every vertex from the nearest segment to this one must turn left, the
+                // bodies on the left: a concave corner (or a chain of them, a channel).
+                let (i, j) = (s.min(nearest), s.max(nearest));
+                let convex = (i + 1..=j).any(|v| {
+                    let (a, b, c) = (vertices[v - 1], vertices[v], vertices[v + 1]);
+                    (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) < 0.0
+                });
+                if convex {
+                    continue;
                 }
                 let (a, e) = (w[0], w[1]);
                 let d = [e[0] - a[0], e[1] - a[1]];

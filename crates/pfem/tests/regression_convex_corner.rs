@@ -103,3 +103,36 @@ fn a_floor_meeting_a_wall_still_gives_a_particle_in_the_corner_both_contacts() {
     let lone: Vec<_> = contacts.iter().filter(|c| c.particle == n - 1).collect();
     assert_eq!(lone.len(), 2, "{lone:?}");
 }
+
+#[test]
+fn a_particle_sunk_into_a_wall_top_touches_only_the_top() {
+    // A particle 1 cm into the top of a wall 2 m thick lies behind the front face and the
+    // back face too, within a spacing of both (1.38 m, the paper's coarse mesh): two
+    // contacts pushing it out both ways, with negative gaps, made the step unbounded.
+    let points = vec![[-1.0, 2.09], [-1.5, 3.0], [-0.5, 3.0]];
+    let particles =
+        talus_pfem::Particles::new(points, vec![1.38; 3], vec![0; 3], vec![0.0; 3]).unwrap();
+    let mut sim = Simulation::new(
+        particles,
+        vec![elastic(2000.0, 1e8, 0.3)],
+        wall(),
+        effects(Inertia::Dynamic, true),
+        params(0.01, Scaling::for_body(1.0, 2000.0, G, 0.0)),
+    )
+    .unwrap();
+    let contacts = detect_contacts(
+        &sim.particles().position,
+        &sim.particles().spacing,
+        &[0.0; 3],
+        sim.cells(),
+        sim.boundaries(),
+    );
+    let sunk: Vec<_> = contacts.iter().filter(|c| c.particle == 0).collect();
+    assert_eq!(sunk.len(), 1, "{sunk:?}");
+    assert_eq!(sunk[0].normal, [-0.0, 1.0]);
+    assert!((sunk[0].gap + 0.01).abs() < 1e-12, "gap {}", sunk[0].gap);
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    assert!(sim.particles().position[0][1] > 2.1 - 1e-3);
+}

@@ -489,3 +489,64 @@ fn the_midpoint_configuration_is_a_time_option_refused_with_an_active_region() {
     );
     assert!(Scene::check_toml_str(&unknown).is_err());
 }
+
+/// The retaining-wall fixture (fixtures/scenes/retaining-wall.toml).
+fn retaining_wall() -> String {
+    std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/scenes/retaining-wall.toml"),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_wall_that_is_not_a_wall_is_refused_naming_its_field() {
+    let scene = retaining_wall();
+    Scene::from_toml_str(&scene).expect("the fixture is valid");
+    let height = "height = 25.0          # m: h (h/H = 0.625)";
+    refused(
+        &with(&scene, height, "height = -1.0"),
+        "walls.height",
+        "at least 0",
+    );
+    let thickness = "thickness = 2.0        # m: it reaches to x = -2 m";
+    refused(
+        &with(&scene, thickness, "thickness = 0.0"),
+        "walls.thickness",
+        "positive",
+    );
+    // Thinner than the spacing (1.38 m): a particle on one face would touch the other.
+    refused(
+        &with(&scene, thickness, "thickness = 1.0"),
+        "walls.thickness",
+        "at least the largest particle spacing",
+    );
+    // Standing in the cliff instead of in front of it.
+    let toe = "toe = [0.0, 0.0]       # m: the foot of its back face, at the cliff's toe";
+    refused(
+        &with(&scene, toe, "toe = [10.0, 0.0]"),
+        "walls",
+        "overlaps bodies[0]",
+    );
+    refused(
+        // Open to the right: the wall would reach into the rock.
+        &with(&scene, toe, "toe = [0.0, 0.0]\nopen_side = \"right\""),
+        "walls",
+        "overlaps bodies[0]",
+    );
+    refused(
+        &with(&scene, "name = \"back-wall\"", "name = \"wall\""),
+        "boundaries[1].name",
+        "the name of the [walls] boundary",
+    );
+    refused(
+        &with(&scene, "contact = true", "contact = false"),
+        "effects.contact",
+        "a [walls] table",
+    );
+    refused(
+        &with(&scene, "[walls]\n", "[walls]\nlength = 3.0\n"),
+        "walls",
+        "unknown field",
+    );
+}
