@@ -14,6 +14,8 @@
 //! - [`fisher_lehmann`]: a cliff retreating behind its scree, the section 6 reference.
 //! - [`deposit`]: the final deposit of a transport-limited run measured against it.
 //! - [`output`]: the writers (VTU, PVD, CSV, SVG).
+//! - [`sweep`]: one base scene run over a list or a grid of parameter values (`talus
+//!   sweep`), resumable and sharded across machines.
 
 pub mod deposit;
 pub mod fisher_lehmann;
@@ -22,5 +24,6 @@ pub mod output;
 pub mod reference;
 pub mod run;
 pub mod scene;
+pub mod sweep;
 
 pub use talus_pfem as pfem;

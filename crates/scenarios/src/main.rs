@@ -5,6 +5,9 @@
 //! talus run SCENE.toml --out DIR     run a scene
 //! talus run SCENE.toml --out DIR --resume   continue an interrupted run from its checkpoint
 //! talus check SCENE.toml             validate a scene and say what it holds
+//! talus sweep SWEEP.toml --out DIR   run a scene over a list or a grid of parameter values
+//! talus sweep SWEEP.toml --out DIR --shard i/n   only the cases of index i modulo n
+//! talus sweep collect DIR            merge the shards' cases into the combined outputs
 //! ```
 //!
 //! Exit codes: 0 success, 2 usage or an invalid scene, 3 an input or output error, 4 a run
@@ -143,6 +146,52 @@ enum Command {
         #[command(flatten)]
         limits: Limits,
     },
+    /// Run a base scene over a list or a grid of parameter values (docs/sweeps.md).
+    ///
+    /// Each case runs into DIR/cases/NNN-LABEL/ (its scene.toml, case.json and the run's
+    /// outputs); cases run in parallel; finished cases are not run again, so a sweep
+    /// stopped half-way is continued by the same command. At the end, DIR gets sweep.json,
+    /// sweep.csv (one row a case) and the sweep file's plots. With --shard only that
+    /// shard's cases run and nothing combined is written: `talus sweep collect DIR` merges
+    /// once every shard has ended. Exit codes as `talus run`: 4 if the solver stopped a
+    /// case (the others run on), 130 on an interrupt (the running cases stop at their next
+    /// state; the same command continues them).
+    Sweep(SweepArgs),
+}
+
+/// `talus sweep`.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    command: Option<SweepCommand>,
+    /// The sweep file (TOML).
+    #[arg(required = true)]
+    sweep: Option<PathBuf>,
+    /// The output folder: created if missing; empty, or holding a sweep.
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// Cases run at once (default: the number of cores). Each case has its own pool of
+    /// `[sweep] threads` worker threads, so its numbers do not depend on this.
+    #[arg(long, short, value_name = "N")]
+    jobs: Option<usize>,
+    /// Run only the cases whose index is i modulo n (`0/2`, `1/2`), or `slurm` for a task
+    /// of a Slurm job array (SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT).
+    #[arg(long, value_name = "i/n|slurm")]
+    shard: Option<String>,
+    /// No line per case on standard error.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Merge the cases in DIR (run by shards, on any machines) into sweep.json, sweep.csv
+    /// and the plots; lists the cases that are not finished, if any, and writes nothing.
+    Collect {
+        /// The sweep's output folder.
+        dir: PathBuf,
+    },
 }
 
 /// A size with an optional k, M, G or T suffix (powers of 1024), e.g. `8G`.
@@ -231,7 +280,140 @@ fn main() -> ExitCode {
             scene: path,
             limits,
         }) => check(&path, limits),
+        Some(Command::Sweep(args)) => sweep(args),
     }
+}
+
+/// `talus sweep` and `talus sweep collect`.
+fn sweep(args: SweepArgs) -> ExitCode {
+    use talus_scenarios::sweep::{self, Shard, Sweep, SweepOptions};
+    let code_of = |e: &sweep::SweepError| if e.is_io() { EXIT_IO } else { EXIT_INVALID };
+    if let Some(SweepCommand::Collect { dir }) = args.command {
+        return match sweep::collect(&dir) {
+            Ok(combined) => {
+                println!(
+                    "talus: {} cases of {} collected into {}",
+                    combined.cases,
+                    dir.display(),
+                    combined
+                        .files
+                        .iter()
+                        .map(|f| f.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                stopped_cases(&combined.stopped)
+            }
+            Err(e) => fail(&format!("{}: {e}", dir.display()), code_of(&e)),
+        };
+    }
+    let (Some(path), Some(out)) = (args.sweep, args.out) else {
+        return fail("talus sweep needs SWEEP.toml and --out DIR", EXIT_INVALID);
+    };
+    let shard = match args.shard.as_deref() {
+        None => None,
+        Some("slurm") => match Shard::from_slurm(|k| std::env::var(k).ok()) {
+            Ok(s) => Some(s),
+            Err(e) => return fail(&format!("--shard slurm: {e}"), EXIT_INVALID),
+        },
+        Some(text) => match Shard::parse(text) {
+            Ok(s) => Some(s),
+            Err(e) => return fail(&format!("--shard: {e}"), EXIT_INVALID),
+        },
+    };
+    let definition = match Sweep::from_file(&path) {
+        Ok(s) => s,
+        Err(e) => return fail(&format!("{}: {e}", path.display()), code_of(&e)),
+    };
+    let mut options = SweepOptions::new(&out);
+    options.jobs = args.jobs.unwrap_or(0);
+    options.shard = shard;
+    options.progress = !args.quiet;
+    match interrupt_flag() {
+        Ok(flag) => options.interrupt = Some(flag),
+        Err(e) => {
+            return fail(
+                &format!("cannot watch for SIGINT and SIGTERM: {e}"),
+                EXIT_IO,
+            );
+        }
+    }
+    let mine = definition
+        .cases
+        .iter()
+        .filter(|c| shard.is_none_or(|s| s.includes(c.index)))
+        .count();
+    println!(
+        "talus: sweep `{}`: {} cases{} into {}",
+        definition.name,
+        definition.cases.len(),
+        shard.map_or(String::new(), |s| format!(", {mine} of them in shard {s}")),
+        out.display()
+    );
+    let report = match sweep::run_sweep(&definition, &options) {
+        Ok(r) => r,
+        Err(e) => return fail(&format!("{}: {e}", path.display()), code_of(&e)),
+    };
+    let skipped = report
+        .cases
+        .iter()
+        .filter(|c| c.outcome == sweep::CaseOutcome::Skipped)
+        .count();
+    println!(
+        "talus: {} cases run, {skipped} finished earlier and skipped",
+        report.cases.len() - skipped
+    );
+    let failed = report.failed();
+    for c in &failed {
+        eprintln!("talus: error: case {}: {}", c.folder, c.status);
+    }
+    if report.interrupted() {
+        eprintln!(
+            "talus: the sweep was interrupted; continue it with talus sweep {} --out {}{}",
+            path.display(),
+            out.display(),
+            shard.map_or(String::new(), |s| format!(" --shard {s}"))
+        );
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
+    if !failed.is_empty() {
+        let io = failed.iter().all(|c| c.io);
+        return ExitCode::from(if io { EXIT_IO } else { EXIT_INVALID });
+    }
+    match &report.combined {
+        Some(combined) => {
+            println!("talus: combined outputs written to {}", out.display());
+            stopped_cases(&combined.stopped)
+        }
+        None => {
+            println!(
+                "talus: shard {} done; once every shard has ended, talus sweep collect {} \
+                 writes the combined outputs",
+                shard.map_or(String::new(), |s| s.to_string()),
+                out.display()
+            );
+            let stopped: Vec<usize> = report.stopped().iter().map(|c| c.index).collect();
+            stopped_cases(&stopped)
+        }
+    }
+}
+
+/// Success, or exit code 4 naming the cases the solver stopped.
+fn stopped_cases(stopped: &[usize]) -> ExitCode {
+    if stopped.is_empty() {
+        return ExitCode::SUCCESS;
+    }
+    eprintln!(
+        "talus: the solver stopped {} case{} (index {}): see their summary.json",
+        stopped.len(),
+        if stopped.len() == 1 { "" } else { "s" },
+        stopped
+            .iter()
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    ExitCode::from(EXIT_STOPPED)
 }
 
 /// A flag that SIGINT and SIGTERM set, for the run to stop at its next state with a
