@@ -394,6 +394,119 @@ fn a_killed_sweep_and_two_shards_give_the_same_combined_outputs() {
 }
 
 #[test]
+fn an_interrupted_sweep_resumes_its_cases_from_their_checkpoints() {
+    let dir = scratch("interrupt");
+    let path = write_sweep(
+        &dir,
+        &scene_fixture("sliding-block-45-c1"),
+        &[0.0, 1000.0, 3000.0, 10000.0],
+        2.0,
+    );
+    let sweep = Sweep::from_file(&path).unwrap();
+    let whole = dir.join("whole");
+    run_sweep(&sweep, &quiet(&whole)).unwrap();
+    let reference = combined(&whole);
+
+    let out = dir.join("out");
+    let (p, o) = (path.to_str().unwrap(), out.to_str().unwrap());
+    let child = talus()
+        .args(["sweep", p, "--out", o, "--jobs", "2"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // SIGTERM once the first case's run has begun (the signals are watched by then).
+    let first = out.join(&sweep.cases[0].folder).join(MANIFEST);
+    let t = Instant::now();
+    while !first.exists() {
+        assert!(
+            t.elapsed() < Duration::from_secs(60),
+            "the first case never started"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    std::thread::sleep(Duration::from_millis(50));
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let result = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains(": interrupted in"), "{stderr}");
+    assert!(
+        !out.join("sweep.json").exists(),
+        "an interrupted sweep combines nothing"
+    );
+    assert!(
+        matches!(
+            case_state(&out, &sweep, &sweep.cases[0]),
+            CaseState::Resumable
+        ),
+        "{stderr}"
+    );
+    let stderr = run_talus(&["sweep", p, "--out", o], &[], 0);
+    assert!(stderr.contains("resumed from its checkpoint"), "{stderr}");
+    assert_same(&combined(&out), &reference);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_design_chart_of_a_grid_has_a_line_for_each_value_of_the_other_parameter() {
+    let dir = scratch("grid");
+    let path = dir.join("grid.toml");
+    std::fs::write(
+        &path,
+        format!(
+            r#"base = "{}"
+[sweep]
+name = "grid"
+plots = false
+[overrides]
+"time.duration" = 0.1
+[[parameters]]
+path = "bodies.block.spacing"
+values = [0.25, 0.3]
+[[parameters]]
+path = "time.dt"
+name = "dt"
+values = [0.01, 0.02, 0.025]
+[[plots]]
+name = "design"
+kind = "summary"
+x = "dt"
+y = ["benchmark.slide"]
+"#,
+            scene_fixture("sliding-block-45-c1").display()
+        ),
+    )
+    .unwrap();
+    let sweep = Sweep::from_file(&path).unwrap();
+    assert_eq!(sweep.cases[4].label, "spacing-0.3_dt-0.02");
+    let out = dir.join("out");
+    run_sweep(&sweep, &quiet(&out)).unwrap();
+    let svg = std::fs::read_to_string(out.join("design.svg")).unwrap();
+    for legend in ["bodies.block.spacing = 0.25", "bodies.block.spacing = 0.3"] {
+        assert!(svg.contains(legend), "{legend}");
+    }
+    assert!(
+        !out.join(&sweep.cases[0].folder)
+            .join("kinetic_energy.svg")
+            .exists()
+    );
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let row: Vec<&str> = csv.lines().nth(5).unwrap().split(',').collect();
+    assert_eq!(
+        &row[..5],
+        ["4", "spacing-0.3_dt-0.02", "completed", "0.3", "0.02"]
+    );
+    // The summary's own `dt` is named after the parameter's column.
+    assert!(csv.lines().next().unwrap().contains(",summary.dt,"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn the_program_refuses_a_bad_sweep_naming_the_field_and_a_foreign_folder() {
     let dir = scratch("bad");
     let path = dir.join("bad.toml");

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::spec::{BASE_COPY, Case, CaseOptions, SWEEP_COPY, Sweep};
 use super::{SweepError, combine};
-use crate::run::{CHECKPOINT, Existing, MANIFEST, RunError, RunOptions, read_manifest, run};
+use crate::run::{CHECKPOINT, Existing, RunError, RunOptions, read_manifest, run};
 
 /// The record a finished case leaves in its folder, written after its run has ended.
 pub const CASE_FILE: &str = "case.json";
@@ -479,12 +479,13 @@ fn run_case(
     let result = match result {
         Some(r) => r,
         None => {
-            if folder.is_dir() && !folder.join(MANIFEST).exists() {
-                // Only the case's own records can be there without a run: a run starts in
-                // an empty folder.
-                for name in [CASE_FILE, CASE_SCENE] {
-                    let _ = std::fs::remove_file(folder.join(name));
-                }
+            // The case's folder is the sweep's: whatever a killed run or a killed sweep
+            // left there (a run's half-written manifest, the case's records) goes.
+            if folder.exists()
+                && let Err(e) = std::fs::remove_dir_all(&folder)
+            {
+                let e = SweepError::io("clearing the case's folder ", &folder)(e);
+                return report(CaseOutcome::Failed, e.to_string(), true);
             }
             run_options.existing = Existing::Replace;
             run(&case.scene, &run_options)

@@ -8,7 +8,7 @@ use toml::Value;
 use super::plots::PlotSpec;
 use super::{SweepError, set_path};
 use crate::output::format_f64;
-use crate::scene::Scene;
+use crate::scene::{Scene, SceneError};
 
 /// The copy of the sweep file that a sweep keeps in its output folder (for `collect`).
 pub const SWEEP_COPY: &str = "sweep.toml";
@@ -449,6 +449,17 @@ fn resolve(
     }
     let text = toml::to_string(&tree).map_err(|e| fail(format!("writing its scene: {e}")))?;
     let scene = Scene::from_toml_str(&text).map_err(|e| {
+        // A line of the resolved scene's text, which is written nowhere yet, would mislead.
+        let e = match e {
+            SceneError::Invalid { field, reason, .. } => format!("{field}: {reason}"),
+            SceneError::Toml {
+                field: Some(field),
+                message,
+                ..
+            } => format!("{field}: {message}"),
+            SceneError::Toml { message, .. } => message,
+            e => e.to_string(),
+        };
         let mut reason = format!("the resolved scene is invalid: {e}");
         if !added.is_empty() {
             reason.push_str(&format!(
