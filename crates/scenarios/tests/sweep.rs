@@ -320,14 +320,14 @@ fn a_killed_sweep_and_two_shards_give_the_same_combined_outputs() {
     assert_eq!(modified(&summary0), time0, "case 0 was not run again");
     let reference = combined(&whole);
 
-    // Two shards at once, as separate processes.
+    // Two shards at once, as separate processes, each running its two cases at once.
     let shards = dir.join("shards");
     let s = shards.to_str().unwrap();
     let children: Vec<_> = ["0/2", "1/2"]
         .iter()
         .map(|shard| {
             talus()
-                .args(["sweep", p, "--out", s, "--shard", shard, "--jobs", "1"])
+                .args(["sweep", p, "--out", s, "--shard", shard])
                 .stdout(Stdio::null())
                 .stderr(Stdio::piped())
                 .spawn()
@@ -434,7 +434,7 @@ fn an_interrupted_sweep_resumes_its_cases_from_their_checkpoints() {
     let result = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert_eq!(result.status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains(": interrupted in"), "{stderr}");
+    assert!(stderr.contains(": interrupted after"), "{stderr}");
     assert!(
         !out.join("sweep.json").exists(),
         "an interrupted sweep combines nothing"

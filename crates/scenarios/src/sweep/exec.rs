@@ -194,7 +194,8 @@ pub(crate) struct CaseRecord {
 pub enum CaseState {
     /// Finished: its run ended (`completed`, or `stopped` by the solver, which a rerun
     /// would repeat), its `summary.json` is whole, and its `case.json` records this scene
-    /// and these options. Holds the summary.
+    /// and these options. Holds the summary (`{"status": "stopped"}` for a run stopped
+    /// before it had one).
     Finished(serde_json::Value),
     /// Started and interrupted or killed after a checkpoint: it is continued from it.
     Resumable,
@@ -239,6 +240,11 @@ pub fn case_state(dir: &Path, sweep: &Sweep, case: &Case) -> CaseState {
     match summary {
         Some(s) if s.get("status").and_then(|v| v.as_str()) == Some(status) => {
             CaseState::Finished(s)
+        }
+        // A front run that the solver stopped in its geostatic state has no summary to
+        // write; running it again would stop it the same way.
+        None if status == "stopped" && !folder.join("summary.json").exists() => {
+            CaseState::Finished(serde_json::json!({ "status": "stopped" }))
         }
         _ => CaseState::Fresh("its summary.json is missing or incomplete".into()),
     }
@@ -317,9 +323,10 @@ pub fn run_sweep(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, S
                 {
                     Ok(p) => p,
                     Err(e) => {
-                        *pool_error.lock().unwrap() = Some(SweepError::OutFolder {
+                        *pool_error.lock().unwrap() = Some(SweepError::Io {
+                            what: "starting a case's thread pool for ".into(),
                             path: dir.clone(),
-                            reason: format!("cannot start a thread pool for a case: {e}"),
+                            source: std::io::Error::other(e.to_string()),
                         });
                         return;
                     }
@@ -349,14 +356,21 @@ pub fn run_sweep(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, S
                         });
                         let t0 = Instant::now();
                         let report = pool.install(|| run_case(dir, sweep, case, state, options));
-                        let done = finished.fetch_add(1, Ordering::SeqCst) + 1;
-                        say(format!(
-                            "{}: {} in {:.1} s [{done}/{} finished]",
-                            case.folder,
-                            report.status,
-                            t0.elapsed().as_secs_f64(),
-                            mine.len()
-                        ));
+                        let wall = t0.elapsed().as_secs_f64();
+                        say(match report.outcome {
+                            CaseOutcome::Interrupted | CaseOutcome::Failed => {
+                                format!("{}: {} after {wall:.1} s", case.folder, report.status)
+                            }
+                            _ => {
+                                let done = finished.fetch_add(1, Ordering::SeqCst) + 1;
+                                format!(
+                                    "{}: {} in {wall:.1} s [{done}/{} finished]",
+                                    case.folder,
+                                    report.status,
+                                    mine.len()
+                                )
+                            }
+                        });
                         report
                     };
                     reports.lock().unwrap().push(report);
