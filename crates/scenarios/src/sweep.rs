@@ -54,12 +54,12 @@ pub enum SweepError {
         reason: String,
     },
     /// A case's resolved scene is invalid.
-    #[error("case {index} ({label}): {reason}")]
+    #[error("case {index} ({values}): {reason}")]
     Case {
         /// The case's index.
         index: usize,
         /// The case's parameters, `name = value, …`.
-        label: String,
+        values: String,
         /// What is wrong, naming the parameters' fields in the sweep file.
         reason: String,
     },

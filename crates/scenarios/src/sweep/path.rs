@@ -10,6 +10,8 @@ pub struct PathError {
     pub path: String,
     /// What is wrong.
     pub reason: String,
+    /// Whether the value is at fault (its type is not the one it replaces), not the path.
+    pub wrong_type: bool,
 }
 
 /// Sets the field at the dotted `path` of the TOML tree `root` to `value`, and tells whether
@@ -41,6 +43,11 @@ pub fn set_path(root: &mut Value, path: &str, value: Value) -> Result<bool, Path
     let fail = |reason: String| PathError {
         path: path.to_owned(),
         reason,
+        wrong_type: false,
+    };
+    let mistyped = |reason: String| PathError {
+        wrong_type: true,
+        ..fail(reason)
     };
     let segments: Vec<&str> = path.split('.').collect();
     if segments
@@ -67,7 +74,7 @@ pub fn set_path(root: &mut Value, path: &str, value: Value) -> Result<bool, Path
                 if last {
                     let existed = table.contains_key(*seg);
                     let new = match table.get(*seg) {
-                        Some(old) => coerce(old, value).map_err(fail)?,
+                        Some(old) => coerce(old, value).map_err(mistyped)?,
                         None => value,
                     };
                     table.insert((*seg).to_owned(), new);
@@ -80,7 +87,7 @@ pub fn set_path(root: &mut Value, path: &str, value: Value) -> Result<bool, Path
             Value::Array(items) => {
                 let i = element(items, seg).map_err(|reason| fail(format!("{here} {reason}")))?;
                 if last {
-                    items[i] = coerce(&items[i], value).map_err(fail)?;
+                    items[i] = coerce(&items[i], value).map_err(mistyped)?;
                     return Ok(true);
                 }
                 &mut items[i]

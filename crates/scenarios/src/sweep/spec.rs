@@ -432,14 +432,20 @@ fn resolve(
         .join(", ");
     let fail = |reason: String| SweepError::Case {
         index,
-        label: describe.clone(),
+        values: describe.clone(),
         reason,
     };
     let mut tree = base.clone();
     let mut added = Vec::new();
     for (k, (p, v)) in parameters.iter().zip(&values).enumerate() {
-        let existed = set_path(&mut tree, &p.path, v.clone())
-            .map_err(|e| fail(format!("parameters[{k}].path: {e}")))?;
+        let existed = set_path(&mut tree, &p.path, v.clone()).map_err(|e| {
+            let field = if e.wrong_type {
+                format!("values[{}]", pick[k])
+            } else {
+                "path".to_owned()
+            };
+            fail(format!("parameters[{k}].{field}: {e}"))
+        })?;
         if !existed {
             added.push(format!("parameters[{k}].path `{}`", p.path));
         }
@@ -659,7 +665,10 @@ values = ["coarse", "fine"]
         assert!(e.starts_with("parameters[0].values: must hold"), "{e}");
         let e = error(&p("time.dt", "[0.01, \"fast\"]"));
         assert!(
-            e.contains("case 1") && e.contains("a float in the base scene, not a string"),
+            e.starts_with(
+                "case 1 (time.dt = fast): parameters[0].values[1]: `time.dt`: is a float in \
+                 the base scene, not a string"
+            ),
             "{e}"
         );
         let e = error(&p("time.dt", "[-0.01]"));
