@@ -506,6 +506,74 @@ y = ["benchmark.slide"]
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A column far too soft for its weight at E = 10 kPa (its first step would turn triangles
+/// inside out: tests/run_failure.rs), and one that stands at E = 100 MPa.
+const COLUMN: &str = r#"
+gravity = [0.0, -10.0]
+[scene]
+name = "column"
+[time]
+dt = 1.0
+duration = 2.0
+[effects]
+inertia = "quasi-static"
+remeshing = "never"
+[[materials]]
+name = "jelly"
+density = 2000.0
+elastic = { young = 1.0e4, poisson = 0.3 }
+[[bodies]]
+name = "column"
+material = "jelly"
+spacing = 0.25
+polygon = [[0.0, 0.0], [1.0, 0.0], [1.0, 4.0], [0.0, 4.0]]
+[[boundaries]]
+name = "base"
+vertices = [[-5.0, 0.0], [5.0, 0.0]]
+contact = { law = "rough" }
+"#;
+
+#[test]
+fn a_case_the_solver_stops_is_reported_and_the_others_run() {
+    let dir = scratch("stopped");
+    std::fs::write(dir.join("column.toml"), COLUMN).unwrap();
+    let path = dir.join("sweep.toml");
+    std::fs::write(
+        &path,
+        "base = \"column.toml\"\n[sweep]\nname = \"stiffness\"\nplots = false\n\
+         [[parameters]]\npath = \"materials.jelly.elastic.young\"\nname = \"young\"\n\
+         values = [1.0e4, 1.0e8]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (p, o) = (path.to_str().unwrap(), out.to_str().unwrap());
+    let stderr = run_talus(&["sweep", p, "--out", o], &[], 4);
+    assert!(
+        stderr.contains("the solver stopped 1 case (index 0)"),
+        "{stderr}"
+    );
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let status: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap())
+        .collect();
+    assert_eq!(status, ["stopped", "completed"]);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    assert!(
+        json["cases"][0]["summary"]["failure"]
+            .as_str()
+            .unwrap()
+            .contains("inside out")
+    );
+    // A stopped case is finished: run again, nothing runs, and the exit code says so again.
+    let stderr = run_talus(&["sweep", p, "--out", o], &[], 4);
+    assert_eq!(stderr.matches("finished earlier").count(), 2, "{stderr}");
+    run_talus(&["sweep", "collect", o], &[], 4);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn the_program_refuses_a_bad_sweep_naming_the_field_and_a_foreign_folder() {
     let dir = scratch("bad");
