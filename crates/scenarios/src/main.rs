@@ -354,14 +354,19 @@ fn sweep(args: SweepArgs) -> ExitCode {
         Ok(r) => r,
         Err(e) => return fail(&format!("{}: {e}", path.display()), code_of(&e)),
     };
-    let skipped = report
-        .cases
-        .iter()
-        .filter(|c| c.outcome == sweep::CaseOutcome::Skipped)
-        .count();
+    let count = |outcomes: &[sweep::CaseOutcome]| {
+        report
+            .cases
+            .iter()
+            .filter(|c| outcomes.contains(&c.outcome))
+            .count()
+    };
+    use sweep::CaseOutcome::{Ran, Resumed, Skipped};
     println!(
-        "talus: {} cases run, {skipped} finished earlier and skipped",
-        report.cases.len() - skipped
+        "talus: {} cases run ({} of them resumed), {} finished earlier and skipped",
+        count(&[Ran, Resumed]),
+        count(&[Resumed]),
+        count(&[Skipped])
     );
     let failed = report.failed();
     for c in &failed {
