@@ -338,3 +338,53 @@ pub fn detect_contacts(
     }
     contacts
 }
+
+/// A triangle reaches into a boundary's rigid side when its centroid lies behind the
+/// boundary by more than this fraction of the smallest spacing of its corners.
+const BEHIND_FRACTION: f64 = 0.1;
+
+/// Drops from `triangles` (of the particles at `positions`, each of spacing `spacing`) those
+/// that reach into a rigid boundary: whose centroid lies behind a boundary (its signed
+/// distance below −[`BEHIND_FRACTION`] h), or that hold a vertex of a boundary strictly
+/// inside. The alpha shape knows only the particles: over the top of a retaining wall,
+/// debris piled in front of it and the cliff behind it are close enough to be meshed
+/// together, and the triangles over the wall's top corners then cover the wall; the
+/// particles at their corners are inside the mesh, where no contact is looked for, and sink
+/// into the wall. Without those triangles they are on the free boundary and touch the wall.
+pub fn clear_of_boundaries(
+    positions: &[[f64; 2]],
+    spacing: &[f64],
+    triangles: Vec<[usize; 3]>,
+    boundaries: &[RigidBoundary],
+) -> Vec<[usize; 3]> {
+    if boundaries.is_empty() {
+        return triangles;
+    }
+    triangles
+        .into_iter()
+        .filter(|t| {
+            let [a, b, c] = t.map(|k| positions[k]);
+            let h = t.iter().map(|&k| spacing[k]).fold(f64::INFINITY, f64::min);
+            let centroid = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
+            let lo = [a[0].min(b[0]).min(c[0]), a[1].min(b[1]).min(c[1])];
+            let hi = [a[0].max(b[0]).max(c[0]), a[1].max(b[1]).max(c[1])];
+            let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            // Strictly inside: on the same side of the three edges as the triangle, by more
+            // than a rounding error of its area.
+            let inside = |v: [f64; 2]| {
+                let margin = 1e-9 * area2.abs();
+                let edge = |p: [f64; 2], q: [f64; 2]| {
+                    ((q[0] - p[0]) * (v[1] - p[1]) - (q[1] - p[1]) * (v[0] - p[0])) * area2.signum()
+                };
+                edge(a, b) > margin && edge(b, c) > margin && edge(c, a) > margin
+            };
+            !boundaries.iter().any(|boundary| {
+                let behind = boundary.signed_distance(centroid).0 < -BEHIND_FRACTION * h;
+                behind
+                    || boundary.vertices().iter().any(|&v| {
+                        v[0] > lo[0] && v[0] < hi[0] && v[1] > lo[1] && v[1] < hi[1] && inside(v)
+                    })
+            })
+        })
+        .collect()
+}

@@ -11,7 +11,7 @@ use talus_geometry::{
 use talus_material::MaterialParams;
 use talus_smoothing::SmoothingCells;
 
-use crate::boundary::{Contact, RigidBoundary, detect_contacts};
+use crate::boundary::{Contact, RigidBoundary, clear_of_boundaries, detect_contacts};
 use crate::effects::Effects;
 use crate::error::{PfemError, StepFailure, invalid};
 use crate::particles::Particles;
@@ -347,6 +347,9 @@ impl Simulation {
                 .with_known_boundary(known_boundary),
         )?
         .mesh;
+        let (points, triangles) = mesh.into_parts();
+        let triangles = clear_of_boundaries(&points, &particles.spacing, triangles, &boundaries);
+        let mesh = TriMesh::from_parts(points, triangles);
         let cells = SmoothingCells::new(&mesh)?;
         for k in 0..particles.len() {
             let rho = materials[particles.material[k]].density();
@@ -749,8 +752,18 @@ impl Simulation {
         Ok(sim)
     }
 
-    /// Rebuilds the mesh from the particles (Delaunay + alpha shape) and its cells, and
-    /// records the area before and after ([`RunStats::remesh_area_change`]).
+    /// `mesh` without its triangles that reach into a rigid boundary
+    /// ([`clear_of_boundaries`]).
+    fn clear_of_boundaries(&self, mesh: TriMesh) -> TriMesh {
+        let (points, triangles) = mesh.into_parts();
+        let p = &self.state.particles;
+        let triangles = clear_of_boundaries(&points, &p.spacing, triangles, &self.boundaries);
+        TriMesh::from_parts(points, triangles)
+    }
+
+    /// Rebuilds the mesh from the particles (Delaunay + alpha shape, less the triangles that
+    /// reach into a rigid boundary) and its cells, and records the area before and after
+    /// ([`RunStats::remesh_area_change`]).
     pub fn remesh(&mut self) -> Result<(), PfemError> {
         let start = Instant::now();
         let mesh = alpha_shape(
@@ -758,6 +771,7 @@ impl Simulation {
             &self.state.particles.spacing,
             self.params.alpha,
         )?;
+        let mesh = self.clear_of_boundaries(mesh);
         let before = self.cells.total_area();
         self.cells = SmoothingCells::new(&mesh)?;
         self.state.triangles = mesh.triangles().to_vec();

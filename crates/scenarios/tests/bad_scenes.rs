@@ -546,7 +546,7 @@ fn a_wall_that_is_not_a_wall_is_refused_naming_its_field() {
     );
     refused(
         &with(&scene, "[walls]\n", "[walls]\nlength = 3.0\n"),
-        "walls",
+        "walls.length",
         "unknown field",
     );
 }
