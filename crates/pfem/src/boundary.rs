@@ -341,7 +341,7 @@ pub fn detect_contacts(
 
 /// A triangle reaches into a boundary's rigid side when its centroid lies behind the
 /// boundary by more than this fraction of the smallest spacing of its corners.
-const BEHIND_FRACTION: f64 = 0.1;
+pub const BEHIND_FRACTION: f64 = 0.1;
 
 /// Drops from `triangles` (of the particles at `positions`, each of spacing `spacing`) those
 /// that reach into a rigid boundary: whose centroid lies behind a boundary (its signed

@@ -4,9 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
+use talus_scenarios::output::SeriesTable;
 use talus_scenarios::output::parse_csv;
 use talus_scenarios::run::{Existing, RunOptions, WALL_COLUMNS, run};
 use talus_scenarios::scene::Scene;
+use talus_scenarios::sweep::{Sweep, SweepOptions, run_sweep};
 
 /// Backfill: an elastic block H = 4 m high and 8 m wide on a frictionless base, between a
 /// frictionless boundary on its right and the wall on its left, in one quasi-static step.
@@ -176,6 +178,11 @@ fn a_wall_of_height_zero_is_no_wall() {
     let _ = std::fs::remove_dir_all(&b);
 }
 
+/// The series of the run in `dir`.
+fn read_series(dir: &Path) -> SeriesTable {
+    parse_csv(&std::fs::read_to_string(dir.join("series.csv")).unwrap()).unwrap()
+}
+
 /// The fixture `name`'s scene.
 fn fixture(name: &str) -> Scene {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -185,40 +192,77 @@ fn fixture(name: &str) -> Scene {
 }
 
 #[test]
-fn the_wall_less_section_7_run_is_the_section_6_run_in_simulated_time() {
+fn a_coarse_short_sweep_of_two_walls_runs_and_its_wall_less_case_is_the_section_6_run() {
     // Section 6: v_front = 0.01 m/yr, κ = 10¹⁰; section 7: 0.1 m/yr, κ = 10⁹, the same front
-    // speed in simulated time (3.17 m/s). With h = 0, the two runs are one in simulated time:
-    // the same steps, solves and meshes, and the same numbers but for what the front's real
-    // speed does in the landslides' real time (nanometres of front).
-    let six = fixture("nonuniform-weathering-coarse-short-paused");
-    let mut seven = six.clone();
-    seven.info.name = "retaining-wall-h0".into();
-    seven.walls = fixture("retaining-wall").walls;
-    seven.walls.as_mut().unwrap().height = 0.0;
-    match seven.weathering.as_mut() {
-        Some(talus_scenarios::scene::WeatheringSpec::Front {
-            front_speed_per_year,
-            time_scale,
-            ..
-        }) => {
-            *front_speed_per_year = Some(0.1);
-            *time_scale = Some(1.0e9);
-        }
-        _ => unreachable!("a front scene"),
+    // speed in simulated time (3.17 m/s). The sweep runs section 7's front with no wall and
+    // with a 20 m wall; its case with no wall and the section-6 run are one in simulated
+    // time: the same steps, solves and meshes, and the same numbers but for what the front's
+    // real speed does in the landslides' real time (nanometres of front).
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/sweeps/retaining-wall-coarse-short.toml");
+    let sweep = Sweep::from_file(&file).expect("the fixture sweep is valid");
+    assert_eq!(sweep.cases.len(), 2);
+    let dir = out("sweep");
+    let mut options = SweepOptions::new(&dir);
+    options.progress = false;
+    let report = run_sweep(&sweep, &options).expect("the sweep runs");
+    assert!(report.combined.is_some(), "every case finished");
+    for name in [
+        "sweep.json",
+        "sweep.csv",
+        "crest-retreat.svg",
+        "wall-force.svg",
+        "design-force.svg",
+    ] {
+        assert!(dir.join(name).is_file(), "no {name}");
     }
-    let (a, b) = (out("six"), out("seven"));
-    let sa = run_quietly(&six, &a);
-    let sb = run_quietly(&seven, &b);
-    let read =
-        |d: &Path| parse_csv(&std::fs::read_to_string(d.join("series.csv")).unwrap()).unwrap();
-    let (ta, tb) = (read(&a), read(&b));
-    assert_eq!(ta.names, tb.names, "no wall columns at h = 0");
-    let landslides = |s: &talus_scenarios::run::Summary| s.front.as_ref().unwrap().landslides.len();
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "a header and a row a case:\n{csv}");
+
+    // The wall of 20 m: its load in every row, pushed by the cliff, and in the summary.
+    let walled = dir.join(&sweep.cases[1].folder);
+    let table = read_series(&walled);
+    let normal = table
+        .column("wall_normal_force")
+        .expect("the wall's columns");
+    assert!(normal.iter().all(|f| f.is_finite()));
     assert!(
-        landslides(&sa) >= 1,
-        "the short run has its first landslide"
+        normal[0] > 0.0,
+        "the cliff pushes on the wall at its start: {}",
+        normal[0]
     );
-    assert_eq!(landslides(&sa), landslides(&sb));
+    let height = table.column("wall_force_height").unwrap();
+    assert!(
+        height
+            .iter()
+            .all(|y| !y.is_finite() || (0.0..=20.0).contains(y))
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(walled.join("summary.json")).unwrap())
+            .unwrap();
+    let peak = summary["walls"]["peak_normal_force"].as_f64().unwrap();
+    assert_eq!(
+        peak,
+        normal.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    );
+    assert_eq!(summary["walls"]["height_over_h"].as_f64(), Some(0.5));
+
+    // The case with no wall against the section-6 run.
+    let six = fixture("nonuniform-weathering-coarse-short-paused");
+    let a = out("six");
+    let sa = run_quietly(&six, &a);
+    let b = dir.join(&sweep.cases[0].folder);
+    let (ta, tb) = (read_series(&a), read_series(&b));
+    assert_eq!(ta.names, tb.names, "no wall columns at h = 0");
+    let sb: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("summary.json")).unwrap()).unwrap();
+    let landslides = sa.front.as_ref().unwrap().landslides.len();
+    assert!(landslides >= 1, "the short run has its first landslide");
+    assert_eq!(
+        sb["front"]["landslides"].as_array().unwrap().len(),
+        landslides
+    );
+    assert!(sb.get("walls").is_none());
     let column =
         |t: &talus_scenarios::output::SeriesTable, name: &str| t.column(name).unwrap().to_vec();
     let dynamic = sa.front.as_ref().unwrap().dynamic_time;
@@ -282,5 +326,5 @@ fn the_wall_less_section_7_run_is_the_section_6_run_in_simulated_time() {
     }
     assert!(compared > 15);
     let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
+    let _ = std::fs::remove_dir_all(&dir);
 }
