@@ -558,7 +558,7 @@ fn describe(scene: &Scene, needs: &Resources, limits: Limits) -> String {
         "{} particles, {} materials, {} rigid boundaries; {kind}; {memory}",
         needs.particles,
         scene.materials.len(),
-        scene.boundaries.len(),
+        scene.resolved_boundaries().len(),
     )
 }
 

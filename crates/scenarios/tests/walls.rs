@@ -213,6 +213,7 @@ fn a_coarse_short_sweep_of_two_walls_runs_and_its_wall_less_case_is_the_section_
         "crest-retreat.svg",
         "wall-force.svg",
         "design-force.svg",
+        "profiles-final.svg",
     ] {
         assert!(dir.join(name).is_file(), "no {name}");
     }

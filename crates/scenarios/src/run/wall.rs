@@ -147,13 +147,33 @@ impl WallGauge {
     }
 }
 
-/// What a run measures of its wall as it goes: the peaks.
+/// The simulated time (s) over which the load is averaged for its sustained peaks.
+pub const MEAN_WINDOW: f64 = 0.1;
+
+/// What a run measures of its wall as it goes: the peaks of each step's load, and of its
+/// mean over [`MEAN_WINDOW`].
+///
+/// A single step's contact forces include impulses: a particle that lands on the wall, or
+/// one pushed out of it, is stopped within one step, and on the cliff's runs single steps
+/// carry forces a hundred times the load of the steps around them. The mean over 0.1 s (ten
+/// steps of 0.01 s) is the sustained load a design would take.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct WallTracker {
-    /// The largest normal force so far (N/m) and the simulated time of it (s).
+    /// The largest normal force of a step so far (N/m) and the simulated time of it (s).
     pub peak_normal_force: Option<(f64, f64)>,
-    /// The largest overturning moment so far (N m/m) and the simulated time of it (s).
+    /// The largest overturning moment of a step so far (N m/m) and its time (s).
     pub peak_overturning_moment: Option<(f64, f64)>,
+    /// The largest mean normal force over [`MEAN_WINDOW`] so far (N/m), and the end of its
+    /// window (s).
+    #[serde(default)]
+    pub peak_mean_normal_force: Option<(f64, f64)>,
+    /// The largest mean overturning moment over [`MEAN_WINDOW`] so far (N m/m), and the end
+    /// of its window (s).
+    #[serde(default)]
+    pub peak_mean_overturning_moment: Option<(f64, f64)>,
+    /// The recorded states within the last window: time, normal force, overturning moment.
+    #[serde(default)]
+    recent: std::collections::VecDeque<[f64; 3]>,
 }
 
 impl WallTracker {
@@ -166,6 +186,35 @@ impl WallTracker {
         };
         raise(&mut self.peak_normal_force, load.normal_force);
         raise(&mut self.peak_overturning_moment, load.overturning_moment);
+        self.recent
+            .push_back([t, load.normal_force, load.overturning_moment]);
+        // The states of the window (t − 0.1 s, t], with a rounding error's slack.
+        while self
+            .recent
+            .front()
+            .is_some_and(|r| r[0] <= t - MEAN_WINDOW * (1.0 - 1e-9))
+        {
+            self.recent.pop_front();
+        }
+        // A window only once the run has lasted as long.
+        let first = self.recent.front().map_or(t, |r| r[0]);
+        let full = t - first >= MEAN_WINDOW * (1.0 - 1e-6) - self.step_of_window();
+        if full {
+            let n = self.recent.len() as f64;
+            let mean = |i: usize| self.recent.iter().map(|r| r[i]).sum::<f64>() / n;
+            let (mn, mm) = (mean(1), mean(2));
+            raise(&mut self.peak_mean_normal_force, mn);
+            raise(&mut self.peak_mean_overturning_moment, mm);
+        }
+    }
+
+    /// The spacing of the window's states (s): the last interval between two.
+    fn step_of_window(&self) -> f64 {
+        let n = self.recent.len();
+        if n < 2 {
+            return 0.0;
+        }
+        self.recent[n - 1][0] - self.recent[n - 2][0]
     }
 }
 
@@ -188,6 +237,11 @@ pub struct WallSummary {
     pub peak_overturning_moment: Option<f64>,
     /// The simulated time of the largest overturning moment (s).
     pub peak_overturning_moment_time: Option<f64>,
+    /// The largest mean normal force over 0.1 s of simulated time ([`MEAN_WINDOW`]): the
+    /// sustained load, without the impulses of single steps (N/m).
+    pub peak_mean_normal_force: Option<f64>,
+    /// The largest mean overturning moment over 0.1 s (N m/m).
+    pub peak_mean_overturning_moment: Option<f64>,
     /// The load at the end.
     pub final_load: WallLoad,
     /// The height of the highest particle over the wall's top above the top at the end (m;
@@ -221,10 +275,53 @@ impl WallSummary {
             peak_normal_force_time: tracker.peak_normal_force.map(|p| p.1),
             peak_overturning_moment: tracker.peak_overturning_moment.map(|p| p.0),
             peak_overturning_moment_time: tracker.peak_overturning_moment.map(|p| p.1),
+            peak_mean_normal_force: tracker.peak_mean_normal_force.map(|p| p.0),
+            peak_mean_overturning_moment: tracker.peak_mean_overturning_moment.map(|p| p.0),
             final_load: gauge.load(sim),
             final_cover: cover,
             final_front_deposit: front,
             buried: cover.is_some() && front.is_some_and(|f| f >= -spacing),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(n: f64) -> WallLoad {
+        WallLoad {
+            normal_force: n,
+            shear_force: 0.0,
+            force_height: f64::NAN,
+            overturning_moment: 2.0 * n,
+        }
+    }
+
+    #[test]
+    fn a_one_step_impulse_is_a_peak_of_the_steps_but_not_of_the_means() {
+        let mut t = WallTracker::default();
+        // 1 N/m for a second, with one step of 100 N/m at 0.5 s; steps of 0.01 s.
+        for i in 0..=100 {
+            let time = 0.01 * f64::from(i);
+            t.record(&load(if i == 50 { 100.0 } else { 1.0 }), time);
+        }
+        assert_eq!(t.peak_normal_force, Some((100.0, 0.5)));
+        assert_eq!(t.peak_overturning_moment.map(|p| p.0), Some(200.0));
+        // Ten steps a window: the impulse adds 99/10 to the mean of its windows.
+        let (mean, _) = t.peak_mean_normal_force.unwrap();
+        assert!((mean - (1.0 + 99.0 / 10.0)).abs() < 1e-9, "{mean}");
+        let (moment, _) = t.peak_mean_overturning_moment.unwrap();
+        assert!((moment - 2.0 * mean).abs() < 1e-9);
+    }
+
+    #[test]
+    fn no_mean_before_the_window_has_passed() {
+        let mut t = WallTracker::default();
+        for i in 0..5 {
+            t.record(&load(1.0), 0.01 * f64::from(i));
+        }
+        assert!(t.peak_mean_normal_force.is_none());
+        assert_eq!(t.peak_normal_force.map(|p| p.0), Some(1.0));
     }
 }

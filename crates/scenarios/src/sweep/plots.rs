@@ -65,13 +65,33 @@ pub enum PlotSpec {
         #[serde(default)]
         log_y: bool,
     },
+    /// The outlines of every case's body at one snapshot (each case's
+    /// `profile-LABEL.csv`, written beside a front run's snapshot plots), one line a case,
+    /// with the crest of one case marked: the paper's fig. 16, the cliff behind walls of
+    /// each height at one time with the crest of the cliff without a wall.
+    Profiles {
+        /// The file name, without `.svg`.
+        name: String,
+        /// The snapshot's label: `t06.30` (a continuous-clock run at 6.3 s), `wf0.20`,
+        /// `end03` or `final`.
+        label: String,
+        /// The index of the case whose crest is marked by a dashed vertical line (e.g. the
+        /// case with no wall). Default: none.
+        #[serde(default)]
+        crest_of: Option<usize>,
+        /// The title. Default: the sweep's name and the label.
+        #[serde(default)]
+        title: Option<String>,
+    },
 }
 
 impl PlotSpec {
     /// The plot's file name, without `.svg`.
     pub fn name(&self) -> &str {
         match self {
-            PlotSpec::Series { name, .. } | PlotSpec::Summary { name, .. } => name,
+            PlotSpec::Series { name, .. }
+            | PlotSpec::Summary { name, .. }
+            | PlotSpec::Profiles { name, .. } => name,
         }
     }
 }
@@ -99,6 +119,27 @@ pub(crate) fn validate(plots: &[PlotSpec], parameters: &[Parameter]) -> Result<(
             ));
         }
         match plot {
+            PlotSpec::Profiles {
+                label, crest_of, ..
+            } => {
+                if label.is_empty()
+                    || !label
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+                {
+                    return Err(SweepError::invalid(
+                        field("label"),
+                        format!("`{label}` must be a snapshot's label, e.g. `t06.30` or `final`"),
+                    ));
+                }
+                let cases: usize = parameters.iter().map(|p| p.values.len()).product();
+                if let Some(i) = crest_of.filter(|&i| i >= cases.max(1)) {
+                    return Err(SweepError::invalid(
+                        field("crest_of"),
+                        format!("case {i} is past the sweep's last case"),
+                    ));
+                }
+            }
             PlotSpec::Series { x, y, .. } => {
                 for (f, v) in [("x", x), ("y", y)] {
                     if v.trim().is_empty() {
@@ -207,6 +248,12 @@ pub(crate) fn draw(dir: &Path, sweep: &Sweep, table: &Table) -> Result<Vec<PathB
                 (title, x_label, y_label),
                 (*log_x, *log_y),
             )?,
+            PlotSpec::Profiles {
+                name: _,
+                label,
+                crest_of,
+                title,
+            } => profiles_plot(dir, sweep, k, label, *crest_of, title)?,
         };
         let path = dir.join(format!("{}.svg", plot.name()));
         write_figure(&path, &figure, sweep.png)?;
@@ -294,6 +341,68 @@ fn summary_plot(
                 figure = figure.with_series(Series::new(legend, points, Style::LineMarkers));
             }
         }
+    }
+    Ok(figure)
+}
+
+/// The outlines of `plots[k]`: each case's `profile-LABEL.csv`, closed, and a dashed
+/// vertical line at the crest of case `crest_of` (the most seaward point of its outline
+/// within 1% of its height of its top).
+fn profiles_plot(
+    dir: &Path,
+    sweep: &Sweep,
+    k: usize,
+    label: &str,
+    crest_of: Option<usize>,
+    title: &Option<String>,
+) -> Result<LinePlot, SweepError> {
+    let mut figure = LinePlot::new(
+        title
+            .clone()
+            .unwrap_or_else(|| format!("{}: the profiles at {label}", sweep.name)),
+        "x (m)",
+        "y (m)",
+    );
+    let mut crest = None;
+    for case in &sweep.cases {
+        let path = dir.join(&case.folder).join(format!("profile-{label}.csv"));
+        let Ok(outline) = read_csv(&path) else {
+            continue;
+        };
+        let (Some(xs), Some(ys)) = (outline.column("x"), outline.column("y")) else {
+            continue;
+        };
+        let mut points: Vec<[f64; 2]> = xs.iter().zip(ys).map(|(&a, &b)| [a, b]).collect();
+        if let Some(&first) = points.first() {
+            points.push(first);
+        }
+        if crest_of == Some(case.index) && !points.is_empty() {
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                    (l.min(p[1]), h.max(p[1]))
+                });
+            let x = points
+                .iter()
+                .filter(|p| p[1] >= hi - 0.01 * (hi - lo))
+                .map(|p| p[0])
+                .fold(f64::INFINITY, f64::min);
+            crest = Some((x, lo, hi, sweep.describe(case)));
+        }
+        figure = figure.with_series(Series::new(sweep.describe(case), points, Style::Line));
+    }
+    if figure.series.is_empty() {
+        return Err(SweepError::invalid(
+            format!("plots[{k}].label"),
+            format!("no case has profile-{label}.csv (front runs write one at each snapshot)"),
+        ));
+    }
+    if let Some((x, lo, hi, case)) = crest {
+        figure = figure.with_series(Series::new(
+            format!("crest of {case}"),
+            vec![[x, lo], [x, hi]],
+            Style::Dashed,
+        ));
     }
     Ok(figure)
 }
