@@ -82,3 +82,54 @@ fn the_mesh_does_not_cover_the_wall() {
         );
     }
 }
+
+#[test]
+fn a_block_on_the_ground_or_on_a_slope_loses_no_triangle() {
+    use talus_pfem::boundary::clear_of_boundaries;
+    // A block on flat ground, a block on a slope running down into flat ground (a concave
+    // corner under the block's toe), and a block against a back wall shorter than it (the
+    // wall's top end on the block's face): nothing reaches into a boundary.
+    let cases: Vec<(Particles, Vec<RigidBoundary>)> = vec![
+        (
+            block_particles([0.0, 0.0], 2.0, 1.0, 0.0, 0.25),
+            vec![
+                RigidBoundary::new("g", vec![[-5.0, 0.0], [5.0, 0.0]], ContactLaw::Rough).unwrap(),
+            ],
+        ),
+        (
+            block_particles([-1.0, 1.0], 1.0, 1.0, -std::f64::consts::FRAC_PI_4, 0.25),
+            vec![
+                RigidBoundary::new(
+                    "slope",
+                    vec![[-5.0, 5.0], [0.0, 0.0], [5.0, 0.0]],
+                    ContactLaw::Frictional { friction_deg: 30.0 },
+                )
+                .unwrap(),
+            ],
+        ),
+        (
+            block_particles([0.0, 0.0], 2.0, 2.0, 0.0, 0.25),
+            vec![
+                RigidBoundary::new("g", vec![[-5.0, 0.0], [5.0, 0.0]], ContactLaw::Rough).unwrap(),
+                RigidBoundary::new(
+                    "back",
+                    vec![[2.0, -1.0], [2.0, 1.0]],
+                    ContactLaw::Frictionless,
+                )
+                .unwrap(),
+            ],
+        ),
+    ];
+    for (i, (p, boundaries)) in cases.into_iter().enumerate() {
+        let mut positions = p.position.clone();
+        // Moved a little, as a step moves them: the back wall's top end now lies just
+        // inside the block's face.
+        for x in &mut positions {
+            x[0] += 1e-4 * x[1];
+        }
+        let mesh = alpha_shape(&positions, &p.spacing, 1.3).unwrap();
+        let all = mesh.triangles().to_vec();
+        let kept = clear_of_boundaries(&positions, &p.spacing, all.clone(), &boundaries);
+        assert_eq!(kept, all, "case {i}");
+    }
+}

@@ -569,13 +569,19 @@ impl StepSink {
         self.row.extend(region_columns(report));
         self.probe.record(sim, &mut self.row);
         if let Some(gauge) = &self.wall_gauge {
-            let load = gauge.load(sim);
-            self.wall_tracker.record(&load, sim.time());
-            self.row.extend(load.columns());
+            self.row.extend(gauge.load(sim).columns());
         }
         self.output.row(&self.row)?;
         self.last_row_time = sim.time();
         Ok(())
+    }
+
+    /// Takes the wall's load after a state into its peaks: every state, whether or not
+    /// it gets a row of the series.
+    fn record_wall(&mut self, sim: &Simulation) {
+        if let Some(gauge) = &self.wall_gauge {
+            self.wall_tracker.record(&gauge.load(sim), sim.time());
+        }
     }
 }
 
@@ -586,6 +592,7 @@ impl Sink<NoWeathering> for StepSink {
         let sim = e.sim;
         let t = sim.time();
         let eps = self.eps;
+        self.record_wall(sim);
         if self.series_interval <= 0.0 || t + eps >= self.next_row || e.last {
             self.write_row(sim, e.report)?;
             if self.series_interval > 0.0 {
@@ -708,6 +715,7 @@ fn run_scene(
         let frames = scene.output.frame_interval;
         let output = RunOutput::create(options, &columns, &sim, frames, scene.time.dt)?;
         let mut sink = StepSink::new(scene, options, output, probe, columns.len(), wall);
+        sink.record_wall(&sim);
         sink.write_row(&sim, None)?;
         let search = Search::Steps { count: n_steps };
         let campaign = Campaign::new(NoWeathering, (), Keep, search, 0.0);

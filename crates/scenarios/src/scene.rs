@@ -652,7 +652,7 @@ pub enum OpenSide {
 /// fig. 15), a rectangle standing on the base against the cliff's face, modelled as a rigid
 /// boundary (a rough one by default, as in the paper). Every step records the force on it
 /// (`series.csv`: `wall_normal_force`, `wall_shear_force`, `wall_force_height`,
-/// `wall_toe_moment`).
+/// `wall_overturning_moment`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
@@ -686,9 +686,10 @@ fn default_wall_contact() -> ContactLaw {
 }
 
 impl WallSpec {
-    /// The wall as a rigid boundary's polyline, the bodies on its left: up the front face,
-    /// across the top, down the back face against the cliff (an open polyline whose two ends
-    /// stand on the base). Empty for a wall of height 0.
+    /// The wall as a rigid boundary's polyline, the bodies on its left, an open polyline
+    /// whose two ends stand on the base: open to the left, up the front face, across the
+    /// top and down the back face; open to the right, up the back face, across the top and
+    /// down the front face. Empty for a wall of height 0.
     pub fn polyline(&self) -> Vec<[f64; 2]> {
         if self.height <= 0.0 {
             return Vec::new();

@@ -550,3 +550,33 @@ fn a_wall_that_is_not_a_wall_is_refused_naming_its_field() {
         "unknown field",
     );
 }
+
+#[test]
+fn snapshot_times_are_for_the_continuous_clock_and_apart_by_their_labels_resolution() {
+    let cont = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/scenes/retaining-wall-paper-times.toml"),
+    )
+    .unwrap();
+    let times = "snapshot_times = [1.8, 6.3, 8.05, 16.0]";
+    refused(
+        &with(&cont, times, "snapshot_times = [1.8, 1.803]"),
+        "weathering.snapshot_times[1]",
+        "at least 0.01 s after",
+    );
+    refused(
+        &with(&cont, times, "snapshot_times = [-1.0]"),
+        "weathering.snapshot_times[0]",
+        "at least 0",
+    );
+    let paused = retaining_wall();
+    refused(
+        &with(
+            &paused,
+            "[weathering]\n",
+            "[weathering]\nsnapshot_times = [1.0]\n",
+        ),
+        "weathering.snapshot_times",
+        "continuous clock",
+    );
+}

@@ -121,10 +121,11 @@ contact = { law = "frictionless" }"#,
         "y = {y}, H/3 = {}",
         H / 3.0
     );
+    // About the toe, with no shear: the thrust at a third of the height.
     assert!(
-        (m - n * y).abs() < 1e-9 * thrust * H,
-        "M = {m}, N y = {}",
-        n * y
+        (m / (thrust * H / 3.0) - 1.0).abs() < 0.02,
+        "M = {m}, K0 ρ g H³/6 = {}",
+        thrust * H / 3.0
     );
     // A smooth wall carries no shear.
     assert!(t.abs() < 1e-6 * thrust, "T = {t}");
@@ -135,6 +136,42 @@ contact = { law = "frictionless" }"#,
     assert!(w.final_cover.is_none());
     assert_eq!(w.peak_normal_force, Some(n));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_backfill_mirrored_and_moved_pushes_on_its_wall_alike() {
+    // The backfill of the test above, mirrored about x = 4 m and moved 3 m up, on a base at
+    // y = 3 m: the wall on its right, open to the right, its toe at (8, 3). The mirrored
+    // grid is meshed with some diagonals the other way, so the two agree to the mesh (10⁻⁴
+    // measured), not to the bit.
+    let left = backfill(
+        r#"[walls]
+height = 6.0
+toe = [0.0, 0.0]
+thickness = 1.0
+contact = { law = "frictionless" }"#,
+    );
+    let mut right = left.clone();
+    let walls = right.walls.as_mut().unwrap();
+    walls.toe = [8.0, 3.0];
+    walls.open_side = talus_scenarios::scene::OpenSide::Right;
+    right.bodies[0].polygon = vec![[0.0, 3.0], [8.0, 3.0], [8.0, 3.0 + H], [0.0, 3.0 + H]];
+    right.boundaries[0].vertices = vec![[-10.0, 3.0], [20.0, 3.0]];
+    right.boundaries[1].vertices = vec![[0.0, 13.0], [0.0, 2.0]];
+    let (a, b) = (out("left"), out("right"));
+    run_quietly(&left, &a);
+    run_quietly(&right, &b);
+    let scale = last(&a, "wall_overturning_moment").abs();
+    for column in WALL_COLUMNS {
+        let (x, y) = (last(&a, column), last(&b, column));
+        eprintln!("{column}: {x} against {y}");
+        assert!(
+            (x - y).abs() <= 1e-3 * x.abs() + 1e-9 * scale,
+            "{column}: {x} on the left, {y} on the right"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
 }
 
 #[test]
@@ -255,6 +292,7 @@ fn a_coarse_short_sweep_of_two_walls_runs_and_its_wall_less_case_is_the_section_
     let b = dir.join(&sweep.cases[0].folder);
     let (ta, tb) = (read_series(&a), read_series(&b));
     assert_eq!(ta.names, tb.names, "no wall columns at h = 0");
+    assert!(!tb.names.iter().any(|n| WALL_COLUMNS.contains(&n.as_str())));
     let sb: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(b.join("summary.json")).unwrap()).unwrap();
     let landslides = sa.front.as_ref().unwrap().landslides.len();

@@ -11,9 +11,12 @@
 //!   back, negatively);
 //! - the shear force T = F_b,y (N/m): the vertical force on the wall, positive downwards
 //!   (the weight of debris resting on it, the cliff's drag on its back face);
-//! - the moment about the toe M₀ = −(M_b − x₀ × F_b) of the force on the wall, and the
-//!   overturning moment s M₀ (N m/m), s = n_x, positive when it tends to tip the wall over
-//!   its toe towards the open side;
+//! - the moment about the heel (the foot of the back face, x₀) M₀ = −(M_b − x₀ × F_b) of the
+//!   force on the wall, and about its toe (the foot of the front face, x₀ − s t e_x, t the
+//!   thickness) M₀ + s t F_y; the overturning moment is s (M₀ + s t F_y) = s M₀ − t T
+//!   (N m/m), s = n_x, positive when the load tends to tip the wall over its toe towards the
+//!   open side (debris resting on the top, and the cliff's drag down the back face, resist
+//!   it);
 //! - the point of application: the height above the toe where the resultant's line of action
 //!   crosses the back face, y_a − y₀ = −M₀ / F_x (m), undefined (NaN) while the horizontal
 //!   force is below 10⁻⁹ of the wall's weight scale ρ g h².
@@ -41,8 +44,8 @@ pub struct WallLoad {
     /// The height above the toe of the resultant's point of application on the back face (m);
     /// NaN (written `null`) without a horizontal force.
     pub force_height: f64,
-    /// The overturning moment about the toe (N m/m), positive tipping the wall towards its
-    /// open side.
+    /// The overturning moment about the wall's toe, the foot of its front face (N m/m),
+    /// positive tipping the wall over it towards its open side.
     pub overturning_moment: f64,
 }
 
@@ -106,11 +109,12 @@ impl WallGauge {
         } else {
             f64::NAN
         };
+        let shear_force = fb[1];
         WallLoad {
             normal_force: fb[0] * n[0] + fb[1] * n[1],
-            shear_force: fb[1],
+            shear_force,
             force_height,
-            overturning_moment: n[0] * m0,
+            overturning_moment: n[0] * m0 - self.spec.thickness * shear_force,
         }
     }
 

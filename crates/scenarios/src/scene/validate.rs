@@ -813,11 +813,12 @@ fn front_problems(scene: &Scene, spec: &WeatheringSpec, p: &mut Problems) {
         }
         for (i, &t) in times.iter().enumerate() {
             p.non_negative(format!("weathering.snapshot_times[{i}]"), t);
-            if i > 0 && !(t > times[i - 1]) {
+            // Labels are to 0.01 s (`t06.30`): two snapshots closer would share their files.
+            if i > 0 && !(t >= times[i - 1] + 0.01 * (1.0 - 1e-9)) {
                 p.push(
                     format!("weathering.snapshot_times[{i}]"),
                     format!(
-                        "must be after the one before ({} s), got {} s",
+                        "must be at least 0.01 s after the one before ({} s), got {} s",
                         num(times[i - 1]),
                         num(t)
                     ),
