@@ -40,7 +40,7 @@ pub use recession::{
     FailureSummary, RECESSION_COLUMNS, RecessionSummary, ReferenceComparison, outline,
     reference_sequence,
 };
-pub use wall::{MEAN_WINDOW, WALL_COLUMNS, WallGauge, WallLoad, WallSummary, WallTracker};
+pub use wall::{MEDIAN_WINDOW, WALL_COLUMNS, WallGauge, WallLoad, WallSummary, WallTracker};
 
 /// Errors of a run.
 #[derive(Debug, thiserror::Error)]

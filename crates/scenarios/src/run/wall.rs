@@ -151,30 +151,31 @@ impl WallGauge {
     }
 }
 
-/// The simulated time (s) over which the load is averaged for its sustained peaks.
-pub const MEAN_WINDOW: f64 = 0.1;
+/// The simulated time (s) over which the load's median gives its sustained peaks.
+pub const MEDIAN_WINDOW: f64 = 0.1;
 
 /// What a run measures of its wall as it goes: the peaks of each step's load, and of its
-/// mean over [`MEAN_WINDOW`].
+/// median over [`MEDIAN_WINDOW`].
 ///
-/// A single step's contact forces include impulses: a particle that lands on the wall, or
-/// one pushed out of it, is stopped within one step, and on the cliff's runs single steps
-/// carry forces a hundred times the load of the steps around them. The mean over 0.1 s (ten
-/// steps of 0.01 s) is the sustained load a design would take.
+/// A single step's contact forces include impulses (debris that lands on the wall is
+/// stopped within one step) and, where a particle touches two rough boundaries at a corner,
+/// an indeterminate squeeze (docs/retaining-walls.md): on the cliff's runs single steps carry
+/// forces up to 10⁵ times those of the steps around them. The median over 0.1 s (ten steps of
+/// 0.01 s) passes over up to four such steps in ten: it is the sustained load.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct WallTracker {
     /// The largest normal force of a step so far (N/m) and the simulated time of it (s).
     pub peak_normal_force: Option<(f64, f64)>,
     /// The largest overturning moment of a step so far (N m/m) and its time (s).
     pub peak_overturning_moment: Option<(f64, f64)>,
-    /// The largest mean normal force over [`MEAN_WINDOW`] so far (N/m), and the end of its
+    /// The largest median normal force over [`MEDIAN_WINDOW`] so far (N/m), and the end of its
     /// window (s).
     #[serde(default)]
-    pub peak_mean_normal_force: Option<(f64, f64)>,
-    /// The largest mean overturning moment over [`MEAN_WINDOW`] so far (N m/m), and the end
+    pub peak_median_normal_force: Option<(f64, f64)>,
+    /// The largest median overturning moment over [`MEDIAN_WINDOW`] so far (N m/m), and the end
     /// of its window (s).
     #[serde(default)]
-    pub peak_mean_overturning_moment: Option<(f64, f64)>,
+    pub peak_median_overturning_moment: Option<(f64, f64)>,
     /// The recorded states within the last window: time, normal force, overturning moment.
     #[serde(default)]
     recent: std::collections::VecDeque<[f64; 3]>,
@@ -196,19 +197,27 @@ impl WallTracker {
         while self
             .recent
             .front()
-            .is_some_and(|r| r[0] <= t - MEAN_WINDOW * (1.0 - 1e-9))
+            .is_some_and(|r| r[0] <= t - MEDIAN_WINDOW * (1.0 - 1e-9))
         {
             self.recent.pop_front();
         }
         // A window only once the run has lasted as long.
         let first = self.recent.front().map_or(t, |r| r[0]);
-        let full = t - first >= MEAN_WINDOW * (1.0 - 1e-6) - self.step_of_window();
+        let full = t - first >= MEDIAN_WINDOW * (1.0 - 1e-6) - self.step_of_window();
         if full {
-            let n = self.recent.len() as f64;
-            let mean = |i: usize| self.recent.iter().map(|r| r[i]).sum::<f64>() / n;
-            let (mn, mm) = (mean(1), mean(2));
-            raise(&mut self.peak_mean_normal_force, mn);
-            raise(&mut self.peak_mean_overturning_moment, mm);
+            let median = |i: usize| {
+                let mut v: Vec<f64> = self.recent.iter().map(|r| r[i]).collect();
+                v.sort_by(f64::total_cmp);
+                let m = v.len() / 2;
+                if v.len() % 2 == 1 {
+                    v[m]
+                } else {
+                    0.5 * (v[m - 1] + v[m])
+                }
+            };
+            let (mn, mm) = (median(1), median(2));
+            raise(&mut self.peak_median_normal_force, mn);
+            raise(&mut self.peak_median_overturning_moment, mm);
         }
     }
 
@@ -241,11 +250,11 @@ pub struct WallSummary {
     pub peak_overturning_moment: Option<f64>,
     /// The simulated time of the largest overturning moment (s).
     pub peak_overturning_moment_time: Option<f64>,
-    /// The largest mean normal force over 0.1 s of simulated time ([`MEAN_WINDOW`]): the
+    /// The largest median normal force over 0.1 s of simulated time ([`MEDIAN_WINDOW`]): the
     /// sustained load, without the impulses of single steps (N/m).
-    pub peak_mean_normal_force: Option<f64>,
-    /// The largest mean overturning moment over 0.1 s (N m/m).
-    pub peak_mean_overturning_moment: Option<f64>,
+    pub peak_median_normal_force: Option<f64>,
+    /// The largest median overturning moment over 0.1 s (N m/m).
+    pub peak_median_overturning_moment: Option<f64>,
     /// The load at the end.
     pub final_load: WallLoad,
     /// The height of the highest particle over the wall's top above the top at the end (m;
@@ -279,8 +288,8 @@ impl WallSummary {
             peak_normal_force_time: tracker.peak_normal_force.map(|p| p.1),
             peak_overturning_moment: tracker.peak_overturning_moment.map(|p| p.0),
             peak_overturning_moment_time: tracker.peak_overturning_moment.map(|p| p.1),
-            peak_mean_normal_force: tracker.peak_mean_normal_force.map(|p| p.0),
-            peak_mean_overturning_moment: tracker.peak_mean_overturning_moment.map(|p| p.0),
+            peak_median_normal_force: tracker.peak_median_normal_force.map(|p| p.0),
+            peak_median_overturning_moment: tracker.peak_median_overturning_moment.map(|p| p.0),
             final_load: gauge.load(sim),
             final_cover: cover,
             final_front_deposit: front,
@@ -303,7 +312,7 @@ mod tests {
     }
 
     #[test]
-    fn a_one_step_impulse_is_a_peak_of_the_steps_but_not_of_the_means() {
+    fn a_one_step_impulse_is_a_peak_of_the_steps_but_not_of_the_medians() {
         let mut t = WallTracker::default();
         // 1 N/m for a second, with one step of 100 N/m at 0.5 s; steps of 0.01 s.
         for i in 0..=100 {
@@ -312,11 +321,11 @@ mod tests {
         }
         assert_eq!(t.peak_normal_force, Some((100.0, 0.5)));
         assert_eq!(t.peak_overturning_moment.map(|p| p.0), Some(200.0));
-        // Ten steps a window: the impulse adds 99/10 to the mean of its windows.
-        let (mean, _) = t.peak_mean_normal_force.unwrap();
-        assert!((mean - (1.0 + 99.0 / 10.0)).abs() < 1e-9, "{mean}");
-        let (moment, _) = t.peak_mean_overturning_moment.unwrap();
-        assert!((moment - 2.0 * mean).abs() < 1e-9);
+        // Ten steps a window: the impulse is one of ten, and no window's median sees it.
+        let (median, _) = t.peak_median_normal_force.unwrap();
+        assert_eq!(median, 1.0);
+        let (moment, _) = t.peak_median_overturning_moment.unwrap();
+        assert_eq!(moment, 2.0);
     }
 
     #[test]
@@ -325,7 +334,7 @@ mod tests {
         for i in 0..5 {
             t.record(&load(1.0), 0.01 * f64::from(i));
         }
-        assert!(t.peak_mean_normal_force.is_none());
+        assert!(t.peak_median_normal_force.is_none());
         assert_eq!(t.peak_normal_force.map(|p| p.0), Some(1.0));
     }
 }
