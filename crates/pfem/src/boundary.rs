@@ -345,8 +345,8 @@ pub const BEHIND_FRACTION: f64 = 0.1;
 
 /// Drops from `triangles` (of the particles at `positions`, each of spacing `spacing`) those
 /// that reach into a rigid boundary: whose centroid lies behind a boundary (its signed
-/// distance below −[`BEHIND_FRACTION`] h), or that hold a vertex of a boundary inside,
-/// farther than [`BEHIND_FRACTION`] h from each of their edges. The alpha shape knows only the particles: over the top of a retaining wall,
+/// distance below −[`BEHIND_FRACTION`] h), or that hold a vertex of a boundary strictly
+/// inside. The alpha shape knows only the particles: over the top of a retaining wall,
 /// debris piled in front of it and the cliff behind it are close enough to be meshed
 /// together, and the triangles over the wall's top corners then cover the wall; the
 /// particles at their corners are inside the mesh, where no contact is looked for, and sink
@@ -369,14 +369,16 @@ pub fn clear_of_boundaries(
             let lo = [a[0].min(b[0]).min(c[0]), a[1].min(b[1]).min(c[1])];
             let hi = [a[0].max(b[0]).max(c[0]), a[1].max(b[1]).max(c[1])];
             let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-            // Inside: farther than BEHIND_FRACTION h from each edge, on the triangle's side.
-            // A vertex on or near an edge (the top of a wall's back face on the cliff's face)
-            // leaves the triangle be.
-            let margin = BEHIND_FRACTION * h;
+            // Strictly inside: on the triangle's side of its three edges, by more than a
+            // rounding error. A vertex a tenth of a spacing inside was tried instead: it keeps
+            // the slivers over the top corner of a wall's back face, and two of the six
+            // section-7 runs on the paper's times then stopped with an unbounded step
+            // (docs/retaining-walls.md). The strict rule drops such a sliver as soon as the
+            // cliff's face above the wall leans over the corner.
             let inside = |v: [f64; 2]| {
+                let margin = 1e-9 * area2.abs();
                 let edge = |p: [f64; 2], q: [f64; 2]| {
-                    let cross = (q[0] - p[0]) * (v[1] - p[1]) - (q[1] - p[1]) * (v[0] - p[0]);
-                    cross * area2.signum() / (q[0] - p[0]).hypot(q[1] - p[1])
+                    ((q[0] - p[0]) * (v[1] - p[1]) - (q[1] - p[1]) * (v[0] - p[0])) * area2.signum()
                 };
                 edge(a, b) > margin && edge(b, c) > margin && edge(c, a) > margin
             };
