@@ -528,6 +528,19 @@ fn a_wall_that_is_not_a_wall_is_refused_naming_its_field() {
         "walls",
         "overlaps bodies[0]",
     );
+    // A slab through the wall, none of its vertices in it: the cliff with a ledge reaching
+    // out over the open side at mid-height.
+    let cliff = "polygon = [[0.0, 0.0], [100.0, 0.0], [100.0, 40.0], [0.0, 40.0]]";
+    refused(
+        &with(
+            &scene,
+            cliff,
+            "polygon = [[0.0, 0.0], [100.0, 0.0], [100.0, 40.0], [0.0, 40.0], [0.0, 12.0], \
+             [-10.0, 12.0], [-10.0, 10.0], [0.0, 10.0]]",
+        ),
+        "walls",
+        "overlaps bodies[0]",
+    );
     refused(
         // Open to the right: the wall would reach into the rock.
         &with(&scene, toe, "toe = [0.0, 0.0]\nopen_side = \"right\""),

@@ -401,7 +401,20 @@ fn walls_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems)
             ]);
         }
         let wall_inside = probes.iter().any(|&q| polygon.contains(q));
-        if vertex_inside || wall_inside {
+        // A body crossing the wall with no vertex in it (a slab through the wall): an edge of
+        // the body meets the wall's outline drawn a margin inside.
+        let inner = [
+            [lo[0] + margin, lo[1] + margin],
+            [hi[0] - margin, lo[1] + margin],
+            [hi[0] - margin, hi[1] - margin],
+            [lo[0] + margin, hi[1] - margin],
+        ];
+        let body = polygon.vertices();
+        let crossing = (0..body.len()).any(|i| {
+            let (a, b) = (body[i], body[(i + 1) % body.len()]);
+            (0..4).any(|j| segments_intersect(a, b, inner[j], inner[(j + 1) % 4]))
+        });
+        if vertex_inside || wall_inside || crossing {
             p.push(
                 "walls",
                 format!(
