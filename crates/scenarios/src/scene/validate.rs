@@ -801,6 +801,38 @@ fn uniform_failure_problems(scene: &Scene, p: &mut Problems) {
     }
 }
 
+/// The problems of `[weathering] snapshot_times`: continuous clock only, 0.01 s apart.
+fn snapshot_problems(
+    clock: talus_pfem::front::ClockMode,
+    snapshot_times: Option<&[f64]>,
+    p: &mut Problems,
+) {
+    let Some(times) = snapshot_times else {
+        return;
+    };
+    if clock != talus_pfem::front::ClockMode::Continuous {
+        p.push(
+            "weathering.snapshot_times",
+            "is for the continuous clock: the paused and event clocks take their snapshots \
+             at WF/H = 0.1, 0.2, … and at each landslide's end",
+        );
+    }
+    for (i, &t) in times.iter().enumerate() {
+        p.non_negative(format!("weathering.snapshot_times[{i}]"), t);
+        // Labels are to 0.01 s (`t06.30`): two snapshots closer would share their files.
+        if i > 0 && !(t >= times[i - 1] + 0.01 * (1.0 - 1e-9)) {
+            p.push(
+                format!("weathering.snapshot_times[{i}]"),
+                format!(
+                    "must be at least 0.01 s after the one before ({} s), got {} s",
+                    num(times[i - 1]),
+                    num(t)
+                ),
+            );
+        }
+    }
+}
+
 /// The problems of a front-weathering (transport-limited) scene.
 fn front_problems(scene: &Scene, spec: &WeatheringSpec, p: &mut Problems) {
     let WeatheringSpec::Front {
@@ -816,29 +848,7 @@ fn front_problems(scene: &Scene, spec: &WeatheringSpec, p: &mut Problems) {
         return;
     };
     run_length_problems(spec, p);
-    if let Some(times) = snapshot_times {
-        if *clock != talus_pfem::front::ClockMode::Continuous {
-            p.push(
-                "weathering.snapshot_times",
-                "is for the continuous clock: the paused and event clocks take their snapshots \
-                 at WF/H = 0.1, 0.2, … and at each landslide's end",
-            );
-        }
-        for (i, &t) in times.iter().enumerate() {
-            p.non_negative(format!("weathering.snapshot_times[{i}]"), t);
-            // Labels are to 0.01 s (`t06.30`): two snapshots closer would share their files.
-            if i > 0 && !(t >= times[i - 1] + 0.01 * (1.0 - 1e-9)) {
-                p.push(
-                    format!("weathering.snapshot_times[{i}]"),
-                    format!(
-                        "must be at least 0.01 s after the one before ({} s), got {} s",
-                        num(times[i - 1]),
-                        num(t)
-                    ),
-                );
-            }
-        }
-    }
+    snapshot_problems(*clock, snapshot_times.as_deref(), p);
     match (front_speed, front_speed_per_year) {
         (Some(v), None) => p.positive("weathering.front_speed", *v),
         (None, Some(v)) => p.positive("weathering.front_speed_per_year", *v),

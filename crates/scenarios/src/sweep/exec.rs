@@ -345,33 +345,12 @@ pub fn run_sweep(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, S
                             io: false,
                         }
                     } else {
-                        say(match state {
-                            CaseState::Fresh(why) if why == NOT_STARTED => {
-                                format!("{}: started", case.folder)
-                            }
-                            CaseState::Fresh(why) => {
-                                format!("{}: started anew ({why})", case.folder)
-                            }
-                            _ => format!("{}: resumed from its checkpoint", case.folder),
-                        });
-                        let t0 = Instant::now();
-                        let report = pool.install(|| run_case(dir, sweep, case, state, options));
-                        let wall = t0.elapsed().as_secs_f64();
-                        say(match report.outcome {
-                            CaseOutcome::Interrupted | CaseOutcome::Failed => {
-                                format!("{}: {} after {wall:.1} s", case.folder, report.status)
-                            }
-                            _ => {
-                                let done = finished.fetch_add(1, Ordering::SeqCst) + 1;
-                                format!(
-                                    "{}: {} in {wall:.1} s [{done}/{} finished]",
-                                    case.folder,
-                                    report.status,
-                                    mine.len()
-                                )
-                            }
-                        });
-                        report
+                        let progress = Progress {
+                            say: &say,
+                            finished: &finished,
+                            total: mine.len(),
+                        };
+                        pool_case(&pool, (dir, sweep, options), case, state, &progress)
                     };
                     reports.lock().unwrap().push(report);
                 }
@@ -395,6 +374,44 @@ pub fn run_sweep(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, S
         report.combined = Some(combine::write_combined(dir, sweep)?);
     }
     Ok(report)
+}
+
+/// How a worker reports its cases: a progress line, and the count of finished cases.
+struct Progress<'a> {
+    say: &'a dyn Fn(String),
+    finished: &'a AtomicUsize,
+    total: usize,
+}
+
+/// Runs `case` (in `state`) on `pool`, with its started and ended progress lines.
+fn pool_case(
+    pool: &rayon::ThreadPool,
+    (dir, sweep, options): (&Path, &Sweep, &SweepOptions),
+    case: &Case,
+    state: &CaseState,
+    progress: &Progress<'_>,
+) -> CaseReport {
+    (progress.say)(match state {
+        CaseState::Fresh(why) if why == NOT_STARTED => format!("{}: started", case.folder),
+        CaseState::Fresh(why) => format!("{}: started anew ({why})", case.folder),
+        _ => format!("{}: resumed from its checkpoint", case.folder),
+    });
+    let t0 = Instant::now();
+    let report = pool.install(|| run_case(dir, sweep, case, state, options));
+    let wall = t0.elapsed().as_secs_f64();
+    (progress.say)(match report.outcome {
+        CaseOutcome::Interrupted | CaseOutcome::Failed => {
+            format!("{}: {} after {wall:.1} s", case.folder, report.status)
+        }
+        _ => {
+            let done = progress.finished.fetch_add(1, Ordering::SeqCst) + 1;
+            format!(
+                "{}: {} in {wall:.1} s [{done}/{} finished]",
+                case.folder, report.status, progress.total
+            )
+        }
+    });
+    report
 }
 
 /// Makes `dir` ready for `sweep`: creates it and its `cases` folder, refuses a folder with
