@@ -203,6 +203,10 @@ pub struct Contact {
     /// The estimate ŝ_I of this step's tangential slip |t_Iᵀ Δu| (m), used to remove the
     /// dilatancy of associated friction (see [`crate::step`]). Zero unless set.
     pub slip_estimate: f64,
+    /// The friction coefficient μ_I of this contact in the step (paper eq. 20): the
+    /// boundary law's ([`ContactLaw::friction_coefficient`]), lowered where the particle
+    /// touches another boundary segment at a corner ([`cap_corner_friction`]).
+    pub friction: f64,
 }
 
 /// A contact touches (and so carries the interface cohesion) when its gap is at most this
@@ -262,6 +266,7 @@ pub fn detect_contacts(
                 gap,
                 length: 0.0,
                 slip_estimate: 0.0,
+                friction: boundary.law().friction_coefficient(),
             });
             // At a concave corner (a floor meeting a wall) the nearest segment is not the only
             // one the particle may reach: every segment facing another way whose span the
@@ -306,6 +311,7 @@ pub fn detect_contacts(
                         gap: side,
                         length: 0.0,
                         slip_estimate: 0.0,
+                        friction: boundary.law().friction_coefficient(),
                     });
                 }
             }
@@ -336,7 +342,70 @@ pub fn detect_contacts(
     for i in secondary {
         contacts[i].length = 0.0;
     }
+    cap_corner_friction(&mut contacts);
     contacts
+}
+
+/// The friction angles of two contacts of one particle add up to at most π − θ − this
+/// (5°), θ the angle between their normals ([`cap_corner_friction`]).
+pub const CORNER_FRICTION_MARGIN: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// Lowers the friction of contacts that meet at a corner so that no pair of them can
+/// squeeze their particle (`contacts` ordered by particle, as [`detect_contacts`] gives
+/// them).
+///
+/// Two Coulomb contacts of one particle, with friction angles φ₁, φ₂ and normals θ apart,
+/// can carry a self-equilibrating pair of forces (each one's reaction in the other's friction
+/// cone) when φ₁ + φ₂ ≥ π − θ: at a right angle, the floor's friction balancing the wall's
+/// normal force and the wall's friction the floor's, whenever μ₁μ₂ ≥ 1. Such a pair does no
+/// work and has any size, so the step's program does not fix it (the contact forces are
+/// indeterminate), and with both gaps negative it lowers the objective without bound (the
+/// step is unbounded). Two rough contacts (μ = 10) at the foot of a retaining wall are such a
+/// pair. So for each pair of a particle's contacts the angles are brought to
+/// φ₁ + φ₂ ≤ π − θ − [`CORNER_FRICTION_MARGIN`], taking from the larger angle first (a
+/// frictional floor keeps its angle against a rough wall) and then from both alike; where
+/// the budget is gone (normals nearly opposite) both become frictionless. Contacts whose
+/// normals are close to parallel are never changed: φ < 90° each.
+pub fn cap_corner_friction(contacts: &mut [Contact]) {
+    let mut start = 0;
+    while start < contacts.len() {
+        let k = contacts[start].particle;
+        let end = start
+            + contacts[start..]
+                .iter()
+                .take_while(|c| c.particle == k)
+                .count();
+        for i in start..end {
+            for j in i + 1..end {
+                let (a, b) = (contacts[i], contacts[j]);
+                let cos = (a.normal[0] * b.normal[0] + a.normal[1] * b.normal[1]).clamp(-1.0, 1.0);
+                let budget = std::f64::consts::PI - cos.acos() - CORNER_FRICTION_MARGIN;
+                let (phi_a, phi_b) = (a.friction.atan(), b.friction.atan());
+                if phi_a + phi_b <= budget {
+                    continue;
+                }
+                let (phi_a, phi_b) = if budget <= 0.0 {
+                    (0.0, 0.0)
+                } else {
+                    let low = phi_a.min(phi_b);
+                    if low <= 0.5 * budget {
+                        // The larger angle gives way; the smaller keeps its value.
+                        let high = budget - low;
+                        if phi_a <= phi_b {
+                            (phi_a, high)
+                        } else {
+                            (high, phi_b)
+                        }
+                    } else {
+                        (0.5 * budget, 0.5 * budget)
+                    }
+                };
+                contacts[i].friction = phi_a.tan();
+                contacts[j].friction = phi_b.tan();
+            }
+        }
+        start = end;
+    }
 }
 
 /// A triangle reaches into a boundary's rigid side when its centroid lies behind the
@@ -391,4 +460,80 @@ pub fn clear_of_boundaries(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn contact(particle: usize, normal: [f64; 2], friction: f64) -> Contact {
+        Contact {
+            particle,
+            boundary: 0,
+            normal,
+            gap: 0.0,
+            length: 0.0,
+            slip_estimate: 0.0,
+            friction,
+        }
+    }
+
+    const DEG: f64 = std::f64::consts::PI / 180.0;
+
+    #[test]
+    fn two_rough_contacts_at_a_right_angle_share_what_the_corner_allows() {
+        let mut c = [
+            contact(0, [0.0, 1.0], ROUGH_FRICTION),
+            contact(0, [1.0, 0.0], ROUGH_FRICTION),
+        ];
+        cap_corner_friction(&mut c);
+        // φ1 + φ2 = 90° − 5°, alike: μ = tan 42.5° < 1, so μ1 μ2 < 1.
+        for k in &c {
+            assert!(
+                (k.friction.atan() - 42.5 * DEG).abs() < 1e-12,
+                "{}",
+                k.friction
+            );
+        }
+        assert!(c[0].friction * c[1].friction < 1.0);
+    }
+
+    #[test]
+    fn a_frictional_floor_keeps_its_angle_against_a_rough_wall() {
+        let mut c = [
+            contact(3, [0.0, 1.0], (30.0 * DEG).tan()),
+            contact(3, [1.0, 0.0], ROUGH_FRICTION),
+        ];
+        cap_corner_friction(&mut c);
+        assert!((c[0].friction.atan() - 30.0 * DEG).abs() < 1e-12);
+        assert!((c[1].friction.atan() - 55.0 * DEG).abs() < 1e-12);
+    }
+
+    #[test]
+    fn contacts_that_cannot_squeeze_or_belong_to_other_particles_are_left_alone() {
+        // Two smooth-ish contacts at a right angle: 20° + 20° < 85°.
+        let mu = (20.0 * DEG).tan();
+        let mut c = [
+            contact(0, [0.0, 1.0], mu),
+            contact(0, [1.0, 0.0], mu),
+            // Rough, but on two particles.
+            contact(1, [0.0, 1.0], ROUGH_FRICTION),
+            contact(2, [1.0, 0.0], ROUGH_FRICTION),
+        ];
+        let before = c;
+        cap_corner_friction(&mut c);
+        assert_eq!(c, before);
+    }
+
+    #[test]
+    fn nearly_opposite_contacts_lose_their_friction() {
+        let a = 178.0 * DEG;
+        let mut c = [
+            contact(0, [0.0, 1.0], ROUGH_FRICTION),
+            contact(0, [a.sin(), a.cos()], ROUGH_FRICTION),
+        ];
+        cap_corner_friction(&mut c);
+        assert_eq!(c[0].friction, 0.0);
+        assert_eq!(c[1].friction, 0.0);
+    }
 }

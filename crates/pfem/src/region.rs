@@ -545,12 +545,7 @@ pub fn out_of_balance(
             let t = c.tangent();
             let an = c.normal[0] * r[0] + c.normal[1] * r[1];
             let at = t[0] * r[0] + t[1] * r[1];
-            let (pn, qt) = nearest_contact_force(
-                an,
-                at,
-                law.friction_coefficient(),
-                law.cohesion() * c.length,
-            );
+            let (pn, qt) = nearest_contact_force(an, at, c.friction, law.cohesion() * c.length);
             let force = [0, 1].map(|d| c.normal[d] * pn + t[d] * qt);
             let x = [0, 1].map(|d| p.position[k][d] + motion.get(k).map_or(0.0, |u| u[d]));
             for d in 0..2 {

@@ -1013,7 +1013,7 @@ impl Simulation {
         let mut worst = 0.0f64;
         let mut converged = true;
         for (i, c) in contacts.iter_mut().enumerate() {
-            let mu = self.boundaries[c.boundary].law().friction_coefficient();
+            let mu = c.friction;
             if mu == 0.0 {
                 continue;
             }
@@ -1534,7 +1534,7 @@ impl Simulation {
                 let at = t[0] * a[0] + t[1] * a[1];
                 let ahead = vt + th2 * at * dt;
                 let before = vt - at * dt;
-                let mu = self.boundaries[c.boundary].law().friction_coefficient();
+                let mu = c.friction;
                 let floor = self.params.slip_tolerance * self.state.particles.spacing[c.particle];
                 let sliding = mu * vt.abs() * dt > floor
                     && mu * before.abs() * dt > floor

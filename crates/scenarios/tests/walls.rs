@@ -18,6 +18,11 @@ const G: f64 = 10.0;
 const NU: f64 = 0.25;
 
 fn backfill(wall: &str) -> Scene {
+    backfill_on("frictionless", wall)
+}
+
+/// The backfill on a base of contact law `base`.
+fn backfill_on(base: &str, wall: &str) -> Scene {
     let text = format!(
         r#"
 gravity = [0.0, -{G}]
@@ -46,7 +51,7 @@ polygon = [[0.0, 0.0], [8.0, 0.0], [8.0, {H}], [0.0, {H}]]
 [[boundaries]]
 name = "base"
 vertices = [[-10.0, 0.0], [20.0, 0.0]]
-contact = {{ law = "frictionless" }}
+contact = {{ law = "{base}" }}
 
 [[boundaries]]
 name = "right"
@@ -195,6 +200,51 @@ fn a_rough_wall_holds_the_settling_backfill_up_and_so_carries_it_downwards() {
         "T = {t}, N = {n}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_rough_base_does_not_squeeze_the_foot_of_a_rough_wall() {
+    // The particle at the foot of the wall touches two rough boundaries at a right angle.
+    // With μ = 10 on both, the base's friction could balance any wall normal force and the
+    // wall's friction the base's (a squeeze the step's program does not fix); the corner's
+    // friction is lowered so that it cannot (boundary.rs, cap_corner_friction).
+    let wall = "[walls]\nheight = 6.0\ntoe = [0.0, 0.0]\nthickness = 1.0";
+    let mut smooth = backfill(wall);
+    let mut rough = backfill_on("rough", wall);
+    smooth.solver.friction_iterations = Some(40);
+    rough.solver.friction_iterations = Some(40);
+    let (dir_s, dir_r) = (out("rough-wall-smooth-base"), out("rough-wall-rough-base"));
+    run_quietly(&smooth, &dir_s);
+    run_quietly(&rough, &dir_r);
+    let k0 = NU / (1.0 - NU);
+    let thrust = k0 * RHO * G * H * H / 2.0;
+    let (n_s, t_s) = (
+        last(&dir_s, "wall_normal_force"),
+        last(&dir_s, "wall_shear_force"),
+    );
+    let (n_r, t_r) = (
+        last(&dir_r, "wall_normal_force"),
+        last(&dir_r, "wall_shear_force"),
+    );
+    eprintln!(
+        "smooth base: N = {n_s} ({} K0), T = {t_s}; rough base: N = {n_r} ({} K0), T = {t_r}",
+        n_s / thrust,
+        n_r / thrust
+    );
+    // A base that holds the block's foot takes part of its lateral load: an elastic solution
+    // with both faces bonded (linear triangles, 64 × 32 cells) has the wall's thrust fall
+    // from 0.85 to 0.41 K0 ρ g H²/2 when the base is bonded too. The squeeze raised it
+    // instead, to 3.06 times, with an upward shear.
+    assert!(
+        n_r > 0.0 && n_r < n_s,
+        "N = {n_r} on a rough base, {n_s} on a smooth one"
+    );
+    assert!(
+        t_r > 0.0,
+        "the settling backfill pulls the wall down: T = {t_r}"
+    );
+    let _ = std::fs::remove_dir_all(&dir_s);
+    let _ = std::fs::remove_dir_all(&dir_r);
 }
 
 #[test]

@@ -62,7 +62,8 @@ pub(super) fn assemble(
         }
         let law = input.boundaries[c.boundary].law();
         // The gap plus the associated dilation μ ŝ (see the module docs).
-        let mu = law.friction_coefficient();
+        // μ is the contact's own: the law's, lowered at a corner (boundary.rs).
+        let mu = c.friction;
         b.add_linear(pv, i, (c.gap + mu * c.slip_estimate) / plan.l_ref)?;
         b.add_row(
             layout.contact_normal.expect("a contact block"),
