@@ -491,3 +491,36 @@ fn on_the_limit_analysis_profiles_the_next_failure_matches_the_free_log_spiral()
         assert!((c - free).abs() < 0.03 * free, "{c} vs {free}");
     }
 }
+
+#[test]
+fn a_wall_at_the_toe_props_the_cliff_and_its_load_is_recorded_in_every_state() {
+    let bare = small(1);
+    let mut walled = small(1);
+    walled.walls =
+        Some(toml::from_str("height = 10.0\ntoe = [0.0, 0.0]\nthickness = 3.0").expect("a wall"));
+    let s0 = run_quiet(&bare, "bare", false);
+    let s1 = run_quiet(&walled, "walled", true);
+    let (c0, c1) = (failures(&s0)[0].cohesion, failures(&s1)[0].cohesion);
+    println!("first failure: c = {c0} Pa without the wall, {c1} Pa with a 10 m wall");
+    // The wall holds the toe: a mechanism through the toe is blocked, and what fails is the
+    // face above the wall, a lower cliff, at a lower cohesion.
+    assert!(c1 < c0, "c = {c1} Pa with the wall, {c0} Pa without");
+    let table = talus_scenarios::output::parse_csv(
+        &std::fs::read_to_string(tmp("walled").join("series.csv")).unwrap(),
+    )
+    .unwrap();
+    let normal = table
+        .column("wall_normal_force")
+        .expect("the wall's columns");
+    let height = table
+        .column("wall_force_height")
+        .expect("the wall's columns");
+    // The cliff settles under its weight and pushes on the wall (Poisson's effect), below
+    // the wall's top.
+    assert!(normal[0] > 0.0, "N = {}", normal[0]);
+    assert!(height[0] > 0.0 && height[0] < 10.0, "y = {}", height[0]);
+    let w = s1.walls.as_ref().expect("the summary has the wall");
+    assert!(w.peak_normal_force.is_some_and(|p| p >= normal[0]));
+    assert!(s0.walls.is_none());
+    std::fs::remove_dir_all(tmp("walled")).ok();
+}

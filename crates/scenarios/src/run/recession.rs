@@ -14,13 +14,14 @@ use talus_pfem::geometry::boundary_loops;
 use talus_pfem::recession::{RecessionFailure, RecessionParams};
 use talus_pfem::reduction::{FailureCriterion, crest};
 
+use super::wall::{WALL_COLUMNS, WallGauge, WallSummary, WallTracker};
 use super::{RunError, RunOptions, RunOutput, Summary, frame};
 use crate::limit_analysis::{FailureStep, Profile, SearchOptions, failure_sequence};
 use crate::output::{CsvWriter, FieldData};
 use crate::scene::{Benchmark, Scene};
 
 /// The columns of `series.csv` of a uniform-weathering run: one row per quasi-static state
-/// (or bisection trial).
+/// (or bisection trial), followed by [`WALL_COLUMNS`] in a scene with a retaining wall.
 pub const RECESSION_COLUMNS: &[&str] = &[
     "state",
     "cohesion",
@@ -233,6 +234,7 @@ impl<'a> RecessionSink<'a> {
             first_state_failed: None,
             onset_frames: Vec::new(),
             failures: Vec::new(),
+            retaining: None,
         }
     }
 }
@@ -259,11 +261,17 @@ pub(super) fn run_recession(
     };
     let reference = reference_sequence(scene, params.height, crest0, params.max_failures)?;
 
-    let mut output = RunOutput::create(options, RECESSION_COLUMNS, &sim, 0.0, scene.time.dt)?;
+    let gauge = WallGauge::of(scene);
+    let mut columns = RECESSION_COLUMNS.to_vec();
+    if gauge.is_some() {
+        columns.extend(WALL_COLUMNS);
+    }
+    let mut output = RunOutput::create(options, &columns, &sim, 0.0, scene.time.dt)?;
     output.spinner(options, &scene.info.name);
 
     let area0 = sim.area();
     let mut sink = RecessionSink::new(options, output, wall, &params, (gamma_h, crest0), &sim);
+    sink.retaining = gauge.map(|g| (g, WallTracker::default()));
     let mut campaign = params.campaign();
     let outcome = match params.validate(&sim) {
         Ok(()) => campaign.run(&mut sim, &mut sink),
@@ -305,6 +313,8 @@ pub(super) fn run_recession(
         area0,
     );
     summary.failures = Some(if end.is_some() { failures } else { Vec::new() });
+    summary.walls = (sink.retaining.as_ref())
+        .map(|(g, tracker)| WallSummary::new(g, tracker, &sim, params.height));
     summary.recession = Some(recession_summary(
         &params,
         unit_weight,
@@ -391,6 +401,10 @@ struct RecessionSink<'a> {
     first_state_failed: Option<bool>,
     onset_frames: Vec<OnsetPicture>,
     failures: Vec<RecessionFailure>,
+    /// The retaining wall and its peaks over the kept states. The states are quasi-static
+    /// and numbered 1, 2, …: the tracker takes the state's number for its time, so that its
+    /// median over 0.1 s is a single state's load.
+    retaining: Option<(WallGauge, WallTracker)>,
 }
 
 impl Sink<UniformWeathering> for RecessionSink<'_> {
@@ -400,7 +414,7 @@ impl Sink<UniformWeathering> for RecessionSink<'_> {
         let cohesion = w.cohesion;
         self.state += 1;
         self.first_state_failed.get_or_insert(e.failed);
-        self.output.row(&[
+        let mut row = vec![
             self.state as f64,
             cohesion,
             cohesion / self.gamma_h,
@@ -410,7 +424,16 @@ impl Sink<UniformWeathering> for RecessionSink<'_> {
             self.crest_ratio,
             self.n_particles as f64,
             self.wall.elapsed().as_secs_f64(),
-        ])?;
+        ];
+        if let Some((gauge, tracker)) = &mut self.retaining {
+            // Every state's own load, a trial's too; the peaks only of the states kept.
+            let load = gauge.load(e.sim);
+            row.extend(load.columns());
+            if e.kept {
+                tracker.record(&load, self.state as f64);
+            }
+        }
+        self.output.row(&row)?;
         if let Some(bar) = self.output.progress() {
             bar.set_message(format!(
                 "failures {}/{}, state {}: c = {:.1} kPa, I = {}",
