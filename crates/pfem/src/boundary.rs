@@ -247,6 +247,24 @@ pub fn detect_contacts(
     // The contact index of each (particle, boundary) pair within `contacts`, for the
     // tributary lengths.
     let mut first_of = vec![usize::MAX; n];
+    // For each boundary, the number of convex vertices (turning right, the bodies on the
+    // left) among its interior vertices 1..=v: a chain of vertices i+1..=j has a convex one
+    // when the counts at j and i differ.
+    let convex_before: Vec<Vec<usize>> = boundaries
+        .iter()
+        .map(|boundary| {
+            let v = boundary.vertices();
+            let mut count = vec![0; v.len()];
+            for i in 1..v.len() {
+                let convex = i + 1 < v.len() && {
+                    let (a, b, c) = (v[i - 1], v[i], v[i + 1]);
+                    (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) < 0.0
+                };
+                count[i] = count[i - 1] + usize::from(convex);
+            }
+            count
+        })
+        .collect();
     for k in 0..n {
         let on_surface = cells.is_boundary(k) || cells.areas()[k] == 0.0;
         if !on_surface {
@@ -285,11 +303,7 @@ pub fn detect_contacts(
                 // Every vertex from the nearest segment to this one must turn left, the
                 // bodies on the left: a concave corner (or a chain of them, a channel).
                 let (i, j) = (s.min(nearest), s.max(nearest));
-                let convex = (i + 1..=j).any(|v| {
-                    let (a, b, c) = (vertices[v - 1], vertices[v], vertices[v + 1]);
-                    (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) < 0.0
-                });
-                if convex {
+                if convex_before[b][j] != convex_before[b][i] {
                     continue;
                 }
                 let (a, e) = (w[0], w[1]);
