@@ -155,7 +155,10 @@ impl RigidBoundary {
     /// unit normal pointing into the body at the closest point. Ties between segments go to
     /// the first. Beyond an open end of the polyline (the closest point is an end vertex and
     /// `p` lies past it) the point is in open air: the distance is positive and the normal
-    /// points from the end vertex to `p`.
+    /// points from the end vertex to `p`. Likewise outside a convex corner (the top of a
+    /// retaining wall), where the closest point is the corner's vertex: the normal points
+    /// from the vertex to `p`, so that a particle passing over the corner is held off the
+    /// vertex, not off the line of one of its segments.
     pub fn signed_distance(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
         let c = closest_point_on_polyline(p, &self.vertices).expect("validated: 2 vertices");
         let (i, d) = (c.segment, c.distance);
@@ -176,6 +179,26 @@ impl RigidBoundary {
                 n
             };
             return (d, n);
+        }
+        // The closest point is an interior vertex (the projection clamped to an end of its
+        // segment), on the body's side: outside the corner if it turns right.
+        let corner = if t > 1.0 {
+            Some(i + 1)
+        } else if t < 0.0 {
+            Some(i)
+        } else {
+            None
+        };
+        if let Some(v) = corner
+            && side > 0.0
+            && d > 0.0
+        {
+            let (a, b, c) = (self.vertices[v - 1], self.vertices[v], self.vertices[v + 1]);
+            let turn = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+            if turn < 0.0 {
+                let q = b;
+                return (d, [(p[0] - q[0]) / d, (p[1] - q[1]) / d]);
+            }
         }
         (if side < 0.0 { -d } else { d }, n)
     }

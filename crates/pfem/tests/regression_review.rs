@@ -399,3 +399,38 @@ fn a_pair_of_particles_that_meet_does_not_halve_the_step() {
         "energy {before} -> {after}"
     );
 }
+
+/// Outside a convex corner (the top of a retaining wall) the normal was the first segment's:
+/// a particle just above the corner, a little in front of the wall, was held off the line of
+/// the front face, so that debris passing over the wall was stopped in the air.
+#[test]
+fn outside_a_wall_s_top_corner_the_normal_points_from_the_corner() {
+    // A wall open to the left: up its front face at x = -2, over its top at y = 3, down its
+    // back face at x = 0.
+    let wall = RigidBoundary::new(
+        "wall",
+        vec![[-2.0, 0.0], [-2.0, 3.0], [0.0, 3.0], [0.0, 0.0]],
+        ContactLaw::Rough,
+    )
+    .unwrap();
+    // Above and in front of the front-top corner, 0.3 m up and 0.4 m out: 0.5 m from it.
+    let (gap, normal) = wall.signed_distance([-2.4, 3.3]);
+    assert!((gap - 0.5).abs() < 1e-12, "gap {gap}");
+    assert!(
+        (normal[0] + 0.8).abs() < 1e-12 && (normal[1] - 0.6).abs() < 1e-12,
+        "normal {normal:?}"
+    );
+    // Beside the faces and over the top nothing changes.
+    assert_eq!(wall.signed_distance([-2.5, 1.0]), (0.5, [-1.0, 0.0]));
+    let (gap, normal) = wall.signed_distance([-1.0, 3.2]);
+    assert!(
+        (gap - 0.2).abs() < 1e-12 && normal == [-0.0, 1.0],
+        "{gap} {normal:?}"
+    );
+    // Inside the wall, near the corner, the nearest face's line still gives the depth.
+    let (gap, normal) = wall.signed_distance([-1.9, 2.5]);
+    assert!(
+        (gap + 0.1).abs() < 1e-12 && normal == [-1.0, 0.0],
+        "{gap} {normal:?}"
+    );
+}
