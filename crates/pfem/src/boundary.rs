@@ -181,18 +181,10 @@ impl RigidBoundary {
             return (d, n);
         }
         // The closest point is an interior vertex (the projection clamped to an end of its
-        // segment), on the body's side: outside the corner if it turns right.
-        let corner = if t > 1.0 {
-            Some(i + 1)
-        } else if t < 0.0 {
-            Some(i)
-        } else {
-            None
-        };
-        if let Some(v) = corner
-            && side > 0.0
-            && d > 0.0
-        {
+        // segment), on the body's side: outside the corner if it turns right. Ties go to
+        // the first segment, so the vertex is its end (t > 1), never the next one's start.
+        if t > 1.0 && side > 0.0 && d > 0.0 {
+            let v = i + 1;
             let (a, b, c) = (self.vertices[v - 1], self.vertices[v], self.vertices[v + 1]);
             let turn = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
             if turn < 0.0 {
@@ -227,8 +219,9 @@ pub struct Contact {
     /// dilatancy of associated friction (see [`crate::step`]). Zero unless set.
     pub slip_estimate: f64,
     /// The friction coefficient μ_I of this contact in the step (paper eq. 20): the
-    /// boundary law's ([`ContactLaw::friction_coefficient`]), lowered where the particle
-    /// touches another boundary segment at a corner ([`cap_corner_friction`]).
+    /// boundary law's ([`ContactLaw::friction_coefficient`]); the step's contacts
+    /// ([`crate::Simulation::contacts`]) have it lowered where the particle has another
+    /// contact at a corner ([`cap_corner_friction`]).
     pub friction: f64,
 }
 
@@ -379,7 +372,6 @@ pub fn detect_contacts(
     for i in secondary {
         contacts[i].length = 0.0;
     }
-    cap_corner_friction(&mut contacts);
     contacts
 }
 
@@ -389,7 +381,9 @@ pub const CORNER_FRICTION_MARGIN: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 /// Lowers the friction of contacts that meet at a corner so that no pair of them can
 /// squeeze their particle (`contacts` ordered by particle, as [`detect_contacts`] gives
-/// them).
+/// them). Applied to a step's contacts once those that take no force are dropped, and to
+/// every potential contact (within the detection window, touching or not): both of a pair
+/// may close during the step.
 ///
 /// Two Coulomb contacts of one particle, with friction angles φ₁, φ₂ and normals θ apart,
 /// can carry a self-equilibrating pair of forces (each one's reaction in the other's friction
@@ -401,8 +395,11 @@ pub const CORNER_FRICTION_MARGIN: f64 = 5.0 * std::f64::consts::PI / 180.0;
 /// pair. So for each pair of a particle's contacts the angles are brought to
 /// φ₁ + φ₂ ≤ π − θ − [`CORNER_FRICTION_MARGIN`], taking from the larger angle first (a
 /// frictional floor keeps its angle against a rough wall) and then from both alike; where
-/// the budget is gone (normals nearly opposite) both become frictionless. Contacts whose
-/// normals are close to parallel are never changed: φ < 90° each.
+/// the budget is gone (normals nearly opposite) both become frictionless.
+///
+/// Pairs only: a particle whose contact normals alone span the plane (three faces around
+/// it, or two opposite ones, a slot one particle wide) can still be squeezed without
+/// friction, and no friction cap removes that.
 pub fn cap_corner_friction(contacts: &mut [Contact]) {
     let mut start = 0;
     while start < contacts.len() {

@@ -11,7 +11,9 @@ use talus_geometry::{
 use talus_material::MaterialParams;
 use talus_smoothing::SmoothingCells;
 
-use crate::boundary::{Contact, RigidBoundary, clear_of_boundaries, detect_contacts};
+use crate::boundary::{
+    Contact, RigidBoundary, cap_corner_friction, clear_of_boundaries, detect_contacts,
+};
 use crate::effects::Effects;
 use crate::error::{PfemError, StepFailure, invalid};
 use crate::particles::Particles;
@@ -1508,6 +1510,9 @@ impl Simulation {
             );
             normal_free && (dynamic || stressed)
         });
+        // No two contacts of a particle may squeeze it (boundary.rs): after the drops, so
+        // that a contact the program does not have lowers no other's friction.
+        cap_corner_friction(&mut contacts);
         // The first slip estimate: the tangential motion of the step, |tᵀΔu| with
         // Δu = Δt (θ2 v_{n+1} + (1 − θ2) v_n) and v_{n+1} extrapolated from the last
         // sub-step's acceleration, v_n + a Δt (a slide that accelerates steadily, under

@@ -48,16 +48,9 @@ fn cornered(sink: f64) -> Simulation {
 #[test]
 fn the_rough_corner_contacts_cannot_squeeze_their_particle() {
     let sim = cornered(2e-3);
-    let n = sim.particles().len();
-    let contacts = detect_contacts(
-        &sim.particles().position,
-        &sim.particles().spacing,
-        &vec![0.0; n],
-        sim.cells(),
-        sim.boundaries(),
-    );
+    let contacts = sim.contacts(0.01);
     let mut checked = 0;
-    for k in 0..n {
+    for k in 0..sim.particles().len() {
         let own: Vec<_> = contacts.iter().filter(|c| c.particle == k).collect();
         for (i, a) in own.iter().enumerate() {
             for b in &own[i + 1..] {
@@ -76,6 +69,38 @@ fn the_rough_corner_contacts_cannot_squeeze_their_particle() {
         }
     }
     assert!(checked >= 1, "the corner particle has two contacts");
+    // The detection itself leaves the laws' coefficients: the cap is the step's.
+    let n = sim.particles().len();
+    let detected = detect_contacts(
+        &sim.particles().position,
+        &sim.particles().spacing,
+        &vec![0.0; n],
+        sim.cells(),
+        sim.boundaries(),
+    );
+    assert!(detected.iter().all(|c| c.friction == 10.0));
+}
+
+#[test]
+fn a_contact_the_step_drops_lowers_no_other_s_friction() {
+    // The corner particle fixed horizontally: its wall contact (normal along x) takes no
+    // force and is dropped, and its floor contact keeps the rough law's μ = 10.
+    let mut sim = cornered(0.0);
+    let corner = sim
+        .particles()
+        .position
+        .iter()
+        .position(|p| p[0].abs() < 1e-12 && p[1].abs() < 1e-12)
+        .unwrap();
+    sim.particles_mut().fixed[corner] = [true, false];
+    let own: Vec<_> = sim
+        .contacts(0.01)
+        .into_iter()
+        .filter(|c| c.particle == corner)
+        .collect();
+    assert_eq!(own.len(), 1, "{own:?}");
+    assert_eq!(own[0].normal, [-0.0, 1.0]);
+    assert_eq!(own[0].friction, 10.0);
 }
 
 #[test]

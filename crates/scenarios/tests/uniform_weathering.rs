@@ -520,7 +520,10 @@ fn a_wall_at_the_toe_props_the_cliff_and_its_load_is_recorded_in_every_state() {
     assert!(normal[0] > 0.0, "N = {}", normal[0]);
     assert!(height[0] > 0.0 && height[0] < 10.0, "y = {}", height[0]);
     let w = s1.walls.as_ref().expect("the summary has the wall");
-    assert!(w.peak_normal_force.is_some_and(|p| p >= normal[0]));
+    let kept_peak = w.peak_normal_force.expect("a peak over the kept states");
+    assert!(kept_peak > 0.0 && kept_peak <= normal.iter().copied().fold(f64::MIN, f64::max));
+    // Quasi-static states have no impulses: the sustained peak is the peak.
+    assert_eq!(w.peak_median_normal_force, Some(kept_peak));
     assert!(s0.walls.is_none());
     std::fs::remove_dir_all(tmp("walled")).ok();
 }

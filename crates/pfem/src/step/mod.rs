@@ -355,7 +355,7 @@ impl<'a> Plan<'a> {
             let law = boundaries[c.boundary].law();
             // |q| ≤ μp + cℓ bounds q (p = 0 unless the contact closes); frictionless contacts
             // without cohesion have no tangential force at all.
-            if law.friction_coefficient() > 0.0 || law.cohesion() > 0.0 {
+            if c.friction > 0.0 || law.cohesion() > 0.0 {
                 shear_of[i] = n_shear;
                 n_shear += 1;
             }

@@ -401,9 +401,9 @@ struct RecessionSink<'a> {
     first_state_failed: Option<bool>,
     onset_frames: Vec<OnsetPicture>,
     failures: Vec<RecessionFailure>,
-    /// The retaining wall and its peaks over the kept states. The states are quasi-static
-    /// and numbered 1, 2, …: the tracker takes the state's number for its time, so that its
-    /// median over 0.1 s is a single state's load.
+    /// The retaining wall and its peaks over the kept states (quasi-static: the median peaks
+    /// are the peaks, [`WallTracker::record_quasi_static`]; their "times" are the states'
+    /// numbers).
     retaining: Option<(WallGauge, WallTracker)>,
 }
 
@@ -430,7 +430,7 @@ impl Sink<UniformWeathering> for RecessionSink<'_> {
             let load = gauge.load(e.sim);
             row.extend(load.columns());
             if e.kept {
-                tracker.record(&load, self.state as f64);
+                tracker.record_quasi_static(&load, self.state as f64);
             }
         }
         self.output.row(&row)?;

@@ -157,10 +157,8 @@ pub const MEDIAN_WINDOW: f64 = 0.1;
 /// What a run measures of its wall as it goes: the peaks of each step's load, and of its
 /// median over [`MEDIAN_WINDOW`].
 ///
-/// A single step's contact forces include impulses (debris that lands on the wall is
-/// stopped within one step) and, where a particle touches two rough boundaries at a corner,
-/// an indeterminate squeeze (docs/retaining-walls.md): on the cliff's runs single steps carry
-/// forces up to 10⁵ times those of the steps around them. The median over 0.1 s (ten steps of
+/// A single step's contact forces include impulses: debris that lands on the wall is
+/// stopped within one step (docs/retaining-walls.md). The median over 0.1 s (ten steps of
 /// 0.01 s) passes over up to four such steps in ten: it is the sustained load.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct WallTracker {
@@ -219,6 +217,23 @@ impl WallTracker {
             raise(&mut self.peak_median_normal_force, mn);
             raise(&mut self.peak_median_overturning_moment, mm);
         }
+    }
+
+    /// Takes the load of a quasi-static state (numbered `state`) into the peaks: a state has
+    /// no impulse, so its load is a sustained one and counts for the median peaks as well.
+    pub fn record_quasi_static(&mut self, load: &WallLoad, state: f64) {
+        let raise = |peak: &mut Option<(f64, f64)>, v: f64| {
+            if v.is_finite() && peak.is_none_or(|(p, _)| v > p) {
+                *peak = Some((v, state));
+            }
+        };
+        raise(&mut self.peak_normal_force, load.normal_force);
+        raise(&mut self.peak_overturning_moment, load.overturning_moment);
+        raise(&mut self.peak_median_normal_force, load.normal_force);
+        raise(
+            &mut self.peak_median_overturning_moment,
+            load.overturning_moment,
+        );
     }
 
     /// The spacing of the window's states (s): the last interval between two.
