@@ -547,6 +547,22 @@ fn a_wall_that_is_not_a_wall_is_refused_naming_its_field() {
         "walls",
         "overlaps bodies[0]",
     );
+    // Standing in the air: debris would slide under it.
+    refused(
+        &with(&scene, toe, "toe = [0.0, 1.0]"),
+        "walls.toe",
+        "stands on no boundary (the nearest, `base`, is 1 m from it)",
+    );
+    // The base stops short of the wall's front foot (x = -2 m).
+    refused(
+        &with(
+            &scene,
+            "vertices = [[-100.0, 0.0], [120.0, 0.0]]",
+            "vertices = [[-1.0, 0.0], [120.0, 0.0]]",
+        ),
+        "walls.toe",
+        "the wall's foot at (-2, 0) m stands on no boundary",
+    );
     refused(
         &with(&scene, "name = \"back-wall\"", "name = \"wall\""),
         "boundaries[1].name",

@@ -100,11 +100,12 @@ fn every_fixture_parses_and_builds() {
     let files = fixture_files();
     assert_eq!(
         files.len(),
-        26,
+        27,
         "six sliding blocks, three uniformly weathering cliffs, thirteen under a weathering front \
          (six paused and event runs to the end, four on the paper's times, two short ones, and \
-         the 2.5 m paused run of the active-region bench), two with a retaining wall (to the \
-         end, and on the paper's times), the block run-out and the default: {files:?}"
+         the 2.5 m paused run of the active-region bench), three with a retaining wall (to the \
+         end, on the paper's times, and to the end on 2.5 m and the event clock), the block \
+         run-out and the default: {files:?}"
     );
     for path in files {
         let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -117,7 +118,7 @@ fn every_fixture_parses_and_builds() {
         assert!(!sim.particles().is_empty());
         if stem.starts_with("retaining-wall") {
             // The wall is a boundary of its own, and the front that of section 6 in
-            // simulated time: 0.1 m/yr at κ = 10⁹.
+            // simulated time: 0.1 m/yr at κ = 10⁹ (0.1 m/yr on the event clock, κ → 0).
             assert_eq!(scene.wall_boundary(), Some(scene.boundaries.len()));
             assert_eq!(sim.boundaries().len(), scene.boundaries.len() + 1);
             let front = scene
@@ -127,12 +128,13 @@ fn every_fixture_parses_and_builds() {
                 .front_params()
                 .unwrap()
                 .unwrap();
-            let per_sim_second = front.front.front_speed() * front.time_scale;
-            assert!(
-                (per_sim_second - 0.01 / talus_scenarios::pfem::material::SECONDS_PER_YEAR * 1e10)
-                    .abs()
-                    < 1e-12
-            );
+            let year = talus_scenarios::pfem::material::SECONDS_PER_YEAR;
+            if front.clock == talus_scenarios::pfem::front::ClockMode::Event {
+                assert!((front.front.front_speed() - 0.1 / year).abs() < 1e-20);
+            } else {
+                let per_sim_second = front.front.front_speed() * front.time_scale;
+                assert!((per_sim_second - 0.01 / year * 1e10).abs() < 1e-12);
+            }
         }
         if stem.starts_with("sliding-block") {
             let m = sim.particles().total_mass();
