@@ -241,6 +241,22 @@ impl Contact {
     }
 }
 
+/// The number of convex vertices (turning right, the bodies on the left) among the interior
+/// vertices 1..=v of `boundary`, for each v: a chain of vertices i+1..=j has a convex one when
+/// the counts at j and i differ.
+fn convex_counts(boundary: &RigidBoundary) -> Vec<usize> {
+    let v = boundary.vertices();
+    let mut count = vec![0; v.len()];
+    for i in 1..v.len() {
+        let convex = i + 1 < v.len() && {
+            let (a, b, c) = (v[i - 1], v[i], v[i + 1]);
+            (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) < 0.0
+        };
+        count[i] = count[i - 1] + usize::from(convex);
+    }
+    count
+}
+
 /// Finds the potential contacts of the particles at `positions` with `boundaries`.
 ///
 /// Only particles on the free boundary or in no triangle can touch a rigid boundary. A
@@ -263,24 +279,7 @@ pub fn detect_contacts(
     // The contact index of each (particle, boundary) pair within `contacts`, for the
     // tributary lengths.
     let mut first_of = vec![usize::MAX; n];
-    // For each boundary, the number of convex vertices (turning right, the bodies on the
-    // left) among its interior vertices 1..=v: a chain of vertices i+1..=j has a convex one
-    // when the counts at j and i differ.
-    let convex_before: Vec<Vec<usize>> = boundaries
-        .iter()
-        .map(|boundary| {
-            let v = boundary.vertices();
-            let mut count = vec![0; v.len()];
-            for i in 1..v.len() {
-                let convex = i + 1 < v.len() && {
-                    let (a, b, c) = (v[i - 1], v[i], v[i + 1]);
-                    (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) < 0.0
-                };
-                count[i] = count[i - 1] + usize::from(convex);
-            }
-            count
-        })
-        .collect();
+    let convex_before: Vec<Vec<usize>> = boundaries.iter().map(convex_counts).collect();
     for k in 0..n {
         let on_surface = cells.is_boundary(k) || cells.areas()[k] == 0.0;
         if !on_surface {

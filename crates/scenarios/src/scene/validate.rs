@@ -13,7 +13,7 @@ use talus_pfem::recession::MIN_RELATIVE_RESOLUTION;
 
 use super::{
     Benchmark, ContactLaw, DebrisHandling, Fix, Inertia, MaterialSpec, Remeshing, Resurface, Scene,
-    SceneError, SolverParams, Until, WALL_BOUNDARY, WeatheringSpec,
+    SceneError, SolverParams, Until, WALL_BOUNDARY, WallSpec, WeatheringSpec,
 };
 
 /// The most halvings of a step: 2²⁰ sub-steps of one step is already far past useful.
@@ -372,38 +372,7 @@ fn walls_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems)
         );
     }
     let outline = w.polyline();
-    // The wall stands on a boundary: each end of its outline (the feet of its two faces) lies
-    // on another boundary, or behind one. A gap under the wall, however thin, lets debris
-    // sliding on the base pass beneath it (the outline is open at its foot).
-    let tolerance = 1e-9 * w.height.max(w.thickness).max(1.0);
-    let bases: Vec<_> = scene
-        .boundaries
-        .iter()
-        .filter_map(|b| {
-            talus_pfem::RigidBoundary::new(&b.name, b.vertices.clone(), b.contact.into()).ok()
-        })
-        .collect();
-    for foot in [outline[0], outline[outline.len() - 1]] {
-        let nearest = bases
-            .iter()
-            .map(|b| (b.signed_distance(foot).0, b.name()))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        if nearest.is_none_or(|(d, _)| d > tolerance) {
-            let to = nearest.map_or(" (the scene has no boundary)".to_string(), |(d, name)| {
-                format!(" (the nearest, `{name}`, is {} m from it)", num(d))
-            });
-            p.push(
-                "walls.toe",
-                format!(
-                    "the wall's foot at ({}, {}) m stands on no boundary{to}: debris would pass \
-                     under the wall; put the toe on the base",
-                    num(foot[0]),
-                    num(foot[1])
-                ),
-            );
-            break;
-        }
-    }
+    wall_foot_problems(scene, w, &outline, p);
     // The wall stands outside every body: its inside and the bodies' insides are apart.
     let (lo, hi) = outline.iter().fold(
         ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
@@ -459,6 +428,41 @@ fn walls_problems(scene: &Scene, polygons: &[Option<Polygon>], p: &mut Problems)
                     scene.bodies[j].name
                 ),
             );
+        }
+    }
+}
+
+/// The wall stands on a boundary: each end of its `outline` (the feet of its two faces) lies
+/// on another boundary, or behind one. A gap under the wall, however thin, lets debris
+/// sliding on the base pass beneath it (the outline is open at its foot).
+fn wall_foot_problems(scene: &Scene, w: &WallSpec, outline: &[[f64; 2]], p: &mut Problems) {
+    let tolerance = 1e-9 * w.height.max(w.thickness).max(1.0);
+    let bases: Vec<_> = scene
+        .boundaries
+        .iter()
+        .filter_map(|b| {
+            talus_pfem::RigidBoundary::new(&b.name, b.vertices.clone(), b.contact.into()).ok()
+        })
+        .collect();
+    for foot in [outline[0], outline[outline.len() - 1]] {
+        let nearest = bases
+            .iter()
+            .map(|b| (b.signed_distance(foot).0, b.name()))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if nearest.is_none_or(|(d, _)| d > tolerance) {
+            let to = nearest.map_or(" (the scene has no boundary)".to_string(), |(d, name)| {
+                format!(" (the nearest, `{name}`, is {} m from it)", num(d))
+            });
+            p.push(
+                "walls.toe",
+                format!(
+                    "the wall's foot at ({}, {}) m stands on no boundary{to}: debris would pass \
+                     under the wall; put the toe on the base",
+                    num(foot[0]),
+                    num(foot[1])
+                ),
+            );
+            break;
         }
     }
 }
