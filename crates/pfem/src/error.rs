@@ -25,6 +25,21 @@ pub enum PfemError {
     /// A material parameter is invalid.
     #[error(transparent)]
     Material(#[from] talus_material::MaterialError),
+    /// The event clock cannot go on: the first state of its weathering phase fails at the
+    /// level its last motion came to rest at, after `restarts` motions in a row started
+    /// again from it ([`crate::campaign::MAX_RESTARTS`]).
+    #[error(
+        "the weathering cannot go on from level {level:e}: its first state fails ({criterion}) \
+         after {restarts} motions started again from it came to rest"
+    )]
+    NoProgress {
+        /// The level (s of the front's real time).
+        level: f64,
+        /// The motions started from it in a row.
+        restarts: u32,
+        /// The failure criterion of its first state.
+        criterion: String,
+    },
     /// The step did not converge, even after the time step was halved `halvings` times.
     #[error(
         "step at t = {time} s did not converge with Δt = {dt} s after {halvings} halvings: {reason}"
@@ -36,6 +51,9 @@ pub enum PfemError {
         dt: f64,
         /// The number of halvings tried.
         halvings: u32,
+        /// Whether the step was quasi-static (a state of equilibrium, not a time step: its
+        /// Δt only labels it, and it is never halved).
+        quasi_static: bool,
         /// Why the last attempt failed.
         reason: StepFailure,
     },
@@ -59,6 +77,9 @@ pub enum StepFailure {
         iterations: u32,
         /// The largest μ |slip − estimate| left (m).
         mismatch: f64,
+        /// The largest μ |slip − estimate| over the spacing of the contact's particle: the
+        /// fixed point's tolerance is `slip_tolerance` (10⁻³) of it.
+        relative: f64,
     },
     /// The mean-stress fixed point of the fixed-pressure cones (see `talus_pfem::step`) did
     /// not converge: after `iterations` solves some yield radius at the estimated mean
@@ -84,9 +105,11 @@ impl std::fmt::Display for StepFailure {
             StepFailure::Friction {
                 iterations,
                 mismatch,
+                relative,
             } => write!(
                 f,
-                "the friction fixed point left a slip mismatch of {mismatch:.3e} m after {iterations} solves"
+                "the friction fixed point left a slip mismatch of {mismatch:.3e} m \
+                 ({relative:.3e} of the particle's spacing) after {iterations} solves"
             ),
             StepFailure::Pressure {
                 iterations,
@@ -146,6 +169,7 @@ mod tests {
             time: 1.5,
             dt: 0.01,
             halvings: 4,
+            quasi_static: false,
             reason: StepFailure::Solver(SolveStatus::InsufficientProgress),
         };
         let m = e.to_string();

@@ -8,7 +8,9 @@
 //!   crest particle since the reference state over the cliff height, reaches
 //!   I_failure (3.5 × 10⁻³ in the paper);
 //! - **no admissible state**: the quasi-static program is infeasible, i.e. no statically
-//!   admissible stress field exists with the lowered strength (collapse).
+//!   admissible stress field exists with the lowered strength (collapse); the campaign's
+//!   [`Inadmissibility`](crate::campaign::Inadmissibility) detector also counts a state
+//!   that turns the mesh inside out, and one whose contacts keep sliding.
 //!
 //! The failed mass is identified from the mechanism: the particles whose displacement in the
 //! failing state (for the displacement criterion, the last step's Δu; for collapse, the
@@ -44,6 +46,18 @@ pub enum FailureCriterion {
     MeshInverted {
         /// The first triangle that would invert.
         triangle: usize,
+    },
+    /// A quasi-static state whose contacts keep sliding: the friction fixed point ended with
+    /// some contact's slip at least [`crate::campaign::SLIDING_MISMATCH`] of its particle's
+    /// spacing away from its estimate. Each solve lets the contact slide by as much as it is
+    /// allowed to without opening, and it takes all of it and more: no equilibrium with
+    /// non-dilatant Coulomb friction is near, the body slides off (a mechanism, as a
+    /// collapse is one).
+    Sliding {
+        /// The largest μ |slip − estimate| left (m).
+        mismatch: f64,
+        /// The same over the spacing of the contact's particle.
+        relative: f64,
     },
 }
 

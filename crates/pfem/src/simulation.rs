@@ -854,6 +854,7 @@ impl Simulation {
                 time: self.state.time,
                 dt,
                 halvings: depth,
+                quasi_static: self.state.effects.inertia == crate::effects::Inertia::QuasiStatic,
                 reason: failure,
             });
         }
@@ -958,7 +959,7 @@ impl Simulation {
             }
             // The friction fixed point: compare each frictional contact's slip with its
             // estimate.
-            let (mut converged, worst) =
+            let (mut converged, worst, relative) =
                 self.friction_update(&mut contacts, &mut previous, &result.delta_u);
             let friction_converged = converged;
             // The mean-stress fixed point: substitute the solved mean stresses.
@@ -995,6 +996,7 @@ impl Simulation {
                     StepFailure::Friction {
                         iterations,
                         mismatch: worst,
+                        relative,
                     }
                 };
                 return Ok((result, Some(failure)));
@@ -1005,14 +1007,16 @@ impl Simulation {
     /// One update of the friction fixed point after a solve with displacements `delta_u`:
     /// each frictional contact's slip estimate moves towards its solved slip (by a secant
     /// step on `previous`, its last (estimate, slip) pair). Whether every contact was within
-    /// the slip tolerance, and the largest mismatch μ|slip − ŝ| (m).
+    /// the slip tolerance, the largest mismatch μ|slip − ŝ| (m), and the largest over the
+    /// spacing of the contact's particle.
     fn friction_update(
         &self,
         contacts: &mut [Contact],
         previous: &mut [Option<(f64, f64)>],
         delta_u: &[[f64; 2]],
-    ) -> (bool, f64) {
+    ) -> (bool, f64, f64) {
         let mut worst = 0.0f64;
+        let mut relative = 0.0f64;
         let mut converged = true;
         for (i, c) in contacts.iter_mut().enumerate() {
             let mu = c.friction;
@@ -1041,6 +1045,7 @@ impl Simulation {
             }
             let mismatch = mu * error.abs();
             worst = worst.max(mismatch);
+            relative = relative.max(mismatch / self.state.particles.spacing[c.particle]);
             if mismatch > tolerance {
                 converged = false;
             }
@@ -1051,7 +1056,7 @@ impl Simulation {
             previous[i] = Some((c.slip_estimate, slip));
             c.slip_estimate = (c.slip_estimate + factor * error).max(0.0);
         }
-        (converged, worst)
+        (converged, worst, relative)
     }
 
     /// The cells of the predicted midpoint configuration x_n + ½ v_n `dt` on the current

@@ -194,3 +194,66 @@ fn until_ends_the_weathering_at_its_level() {
     assert_eq!(front.clock.real_time(), 0.75);
     assert_eq!(t, 0.0);
 }
+
+/// A weathering phase whose first state fails starts the motion again at the level it came
+/// to rest at; when that keeps happening with the body standing still (here the motion
+/// counts as over after one step, and the cut is weathered past its collapse), the run
+/// stops after `MAX_RESTARTS` such motions rather than alternating for ever.
+#[test]
+fn a_first_state_that_keeps_failing_stops_the_run_after_the_restarts() {
+    let mut sim = dynamic_cut();
+    let mut front = front(&sim);
+    front.clock = FrontClock::new(FrontParams {
+        front: WeatheringFront::new(V, WIDTH).unwrap(),
+        time_scale: 1.0,
+        motion: MotionThresholds {
+            start_speed: 1e3,
+            stop_speed: 1e3,
+            quiet_time: 0.0,
+            start_area: 0.0,
+        },
+        clock: ClockMode::Event,
+    })
+    .unwrap();
+    // Weathered 5 m deep: past the cut's onset (2-3 m, the test above).
+    front.clock.set_real_time(5.0 / V).unwrap();
+    let crest = talus_pfem::campaign::CrestIndex::new(3.5e-3, H, H, 0.5);
+    let mut campaign = Campaign::new(
+        front,
+        (Inadmissibility, crest),
+        Keep,
+        Search::Event {
+            increment: 0.5 / V,
+            tolerance: 0.01 / V,
+            until: 8.0 / V,
+            count: 100,
+        },
+        0.0,
+    );
+    let mut record = Record::default();
+    let error = campaign.run(&mut sim, &mut record).unwrap_err();
+    let message = error.to_string();
+    assert!(
+        matches!(
+            error,
+            talus_pfem::campaign::CampaignError::Pfem(talus_pfem::PfemError::NoProgress {
+                restarts: talus_pfem::campaign::MAX_RESTARTS,
+                ..
+            })
+        ),
+        "{message}"
+    );
+    assert!(message.contains("NoAdmissibleState"), "{message}");
+    // One onset per motion, each at the level the last motion came to rest at: the motion's
+    // one step advances the front by Δt of real time.
+    let restarts = talus_pfem::campaign::MAX_RESTARTS as usize;
+    assert_eq!(record.onsets.len(), restarts, "{:?}", record.onsets);
+    for (i, (level, criterion, _)) in record.onsets.iter().enumerate() {
+        assert!((level - (5.0 / V + i as f64 * DT)).abs() < 1e-9, "{level}");
+        assert!(
+            matches!(criterion, FailureCriterion::NoAdmissibleState { .. }),
+            "{criterion:?}"
+        );
+    }
+    assert_eq!(campaign.weathering.clock.motions() as usize, restarts);
+}

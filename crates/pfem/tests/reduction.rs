@@ -98,6 +98,9 @@ fn reduction_finds_the_cut_failure_and_its_wedge() {
         FailureCriterion::NoAdmissibleState { status } => assert!(status.is_infeasible()),
         FailureCriterion::Displacement { index } => assert!(index >= 3.5e-3),
         FailureCriterion::MeshInverted { .. } => panic!("the cut's failure inverts no triangle"),
+        FailureCriterion::Sliding { .. } => {
+            panic!("the cut fails through its body, not on its base")
+        }
     }
     // The failed mass: the crest and the face's top move; the ground far behind does not.
     let failed: Vec<usize> = (0..failure.onset.failed.len())

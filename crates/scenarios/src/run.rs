@@ -795,6 +795,7 @@ pub(crate) fn criterion_name(c: &FailureCriterion) -> (&'static str, Option<f64>
         FailureCriterion::Displacement { index } => ("displacement", Some(index)),
         FailureCriterion::NoAdmissibleState { .. } => ("no-admissible-state", None),
         FailureCriterion::MeshInverted { .. } => ("mesh-inverted", None),
+        FailureCriterion::Sliding { .. } => ("sliding", None),
     }
 }
 

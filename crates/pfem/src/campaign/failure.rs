@@ -83,8 +83,16 @@ impl<A: FailureDetector, B: FailureDetector> FailureDetector for (A, B) {
     }
 }
 
-/// A failure when no statically admissible state exists (the program is infeasible), or
-/// when the step would turn the mesh inside out (a mechanism too large to mesh).
+/// The slip mismatch, over the particle's spacing, from which a quasi-static state whose
+/// friction fixed point did not converge counts as sliding ([`FailureCriterion::Sliding`]):
+/// a hundred times the fixed point's default tolerance. Below it, the fixed point converges
+/// slowly and the state is an error of the run.
+pub const SLIDING_MISMATCH: f64 = 0.1;
+
+/// A failure when no statically admissible state exists (the program is infeasible), when
+/// the step would turn the mesh inside out (a mechanism too large to mesh), or when a
+/// quasi-static state's contacts keep sliding (its friction fixed point ends a tenth of a
+/// spacing or more from its estimate, [`SLIDING_MISMATCH`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Inadmissibility;
@@ -98,6 +106,17 @@ impl FailureDetector for Inadmissibility {
             } if status.is_infeasible() => {
                 Some(FailureCriterion::NoAdmissibleState { status: *status })
             }
+            PfemError::StepFailed {
+                reason:
+                    StepFailure::Friction {
+                        mismatch, relative, ..
+                    },
+                quasi_static: true,
+                ..
+            } if *relative >= SLIDING_MISMATCH => Some(FailureCriterion::Sliding {
+                mismatch: *mismatch,
+                relative: *relative,
+            }),
             PfemError::StepFailed {
                 reason: StepFailure::InvertedTriangle { triangle },
                 ..
@@ -174,5 +193,45 @@ impl FailureDetector for CrestIndex {
     fn crest(&self, sim: &Simulation) -> Option<[f64; 2]> {
         self.crest_particle(sim)
             .map(|k| sim.particles().position[k])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn friction_failure(relative: f64, quasi_static: bool) -> PfemError {
+        PfemError::StepFailed {
+            time: 0.0,
+            dt: 0.01,
+            halvings: 0,
+            quasi_static,
+            reason: StepFailure::Friction {
+                iterations: 10,
+                mismatch: 2.0 * relative,
+                relative,
+            },
+        }
+    }
+
+    /// A quasi-static state whose friction fixed point ends a tenth of a spacing or more
+    /// from its estimate slides; one nearer, or a time step that did not converge, is an
+    /// error of the run.
+    #[test]
+    fn a_quasi_static_state_slides_when_its_slip_runs_a_tenth_of_a_spacing_away() {
+        let d = Inadmissibility;
+        assert_eq!(
+            d.no_state(&friction_failure(0.92, true)),
+            Some(FailureCriterion::Sliding {
+                mismatch: 1.84,
+                relative: 0.92
+            })
+        );
+        assert!(matches!(
+            d.no_state(&friction_failure(SLIDING_MISMATCH, true)),
+            Some(FailureCriterion::Sliding { .. })
+        ));
+        assert_eq!(d.no_state(&friction_failure(0.099, true)), None);
+        assert_eq!(d.no_state(&friction_failure(0.92, false)), None);
     }
 }

@@ -35,8 +35,8 @@ mod weathering;
 
 pub(crate) use debris::uniform_spacing;
 pub use debris::{Debris, Keep, Remove, Resurface, reseeded};
-pub use failure::{CrestIndex, FailureDetector, Inadmissibility, Judgement};
-pub use search::Search;
+pub use failure::{CrestIndex, FailureDetector, Inadmissibility, Judgement, SLIDING_MISMATCH};
+pub use search::{MAX_RESTARTS, Search};
 pub use sink::{Failure, Onset, Sink, StateEvent};
 pub use weathering::{Front, NoWeathering, UniformWeathering, Weathering, yield_onset_cohesion};
 
@@ -115,6 +115,9 @@ pub struct CampaignState {
     /// Steps of trials whose state the run took over as a failure's onset: they are not
     /// steps of the run.
     pub trial_steps: u64,
+    /// The event clock: the motions started in a row from the first state of a weathering
+    /// phase, at the level the last motion came to rest at ([`MAX_RESTARTS`]).
+    pub restarts: u32,
 }
 
 impl CampaignState {

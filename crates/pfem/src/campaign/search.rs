@@ -63,6 +63,14 @@ pub enum Search {
     },
 }
 
+/// How many motions in a row the event clock starts from the first state of a weathering
+/// phase (at the level the last motion came to rest at, the front not advanced by a
+/// quasi-static state in between) before a failure of that first state stops the run. A
+/// state that fails again and again while the body stands still would otherwise alternate
+/// with motions that end at once; a landslide that sets off the next as it comes to rest
+/// is a restart too, so the limit leaves room for a chain of them.
+pub const MAX_RESTARTS: u32 = 10;
+
 /// A trial's verdict: the state stood (with the detector's index), or a failure.
 enum Verdict {
     Stood {
@@ -469,6 +477,23 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
         let before = sim.clone();
         self.state.states += 1;
         let verdict = self.quasi_static_trial(sim, level)?;
+        // A phase's first state that fails starts the motion again at the level it came to
+        // rest at; after MAX_RESTARTS such motions in a row its failure stops the run.
+        if first {
+            if let Verdict::Failed { criterion, .. } = verdict {
+                if self.state.restarts >= MAX_RESTARTS {
+                    return Err(crate::PfemError::NoProgress {
+                        level,
+                        restarts: self.state.restarts,
+                        criterion: format!("{criterion:?}"),
+                    }
+                    .into());
+                }
+                self.state.restarts += 1;
+            } else {
+                self.state.restarts = 0;
+            }
+        }
         match verdict {
             Verdict::Stood { report, index } => {
                 self.weathering.keep_level(level)?;

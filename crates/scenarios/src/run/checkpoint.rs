@@ -32,7 +32,7 @@ pub const CHECKPOINT: &str = "checkpoint.bin";
 const MAGIC: &[u8; 8] = b"TALUSCK1";
 
 /// The version of the checkpoint's layout.
-const FORMAT: u32 = 2;
+const FORMAT: u32 = 3;
 
 /// What a checkpoint belongs to.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

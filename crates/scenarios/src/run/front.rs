@@ -109,8 +109,8 @@ pub struct MotionSummary {
 /// The onset of a landslide on the event clock: what failed, and the search that found it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct OnsetSummary {
-    /// `"no-admissible-state"`, `"displacement"` (the crest index reached its threshold) or
-    /// `"mesh-inverted"`.
+    /// `"no-admissible-state"`, `"displacement"` (the crest index reached its threshold),
+    /// `"mesh-inverted"` or `"sliding"` (the state's contacts keep sliding).
     pub criterion: String,
     /// The crest index reached, for the displacement criterion.
     pub failure_index: Option<f64>,

@@ -61,8 +61,9 @@ pub struct FailureSummary {
     /// Particles in the cliff after the removal (and the re-seeding).
     pub particles_after: usize,
     /// `"displacement"` (the failure index reached its threshold),
-    /// `"no-admissible-state"` (the static program is infeasible) or `"mesh-inverted"` (the
-    /// failing step's displacement would turn the mesh inside out).
+    /// `"no-admissible-state"` (the static program is infeasible), `"mesh-inverted"` (the
+    /// failing step's displacement would turn the mesh inside out) or `"sliding"` (the
+    /// state's contacts keep sliding: its friction fixed point did not converge).
     pub criterion: String,
     /// The failure index reached, for the displacement criterion.
     pub failure_index: Option<f64>,
@@ -520,9 +521,9 @@ pub(super) struct OnsetPicture {
 fn onset_field(f: &RecessionFailure) -> Vec<f64> {
     match f.criterion {
         FailureCriterion::Displacement { .. } => f.onset.plastic_strain_increment.clone(),
-        FailureCriterion::NoAdmissibleState { .. } | FailureCriterion::MeshInverted { .. } => {
-            f.onset.mechanism_shear_strain.clone()
-        }
+        FailureCriterion::NoAdmissibleState { .. }
+        | FailureCriterion::MeshInverted { .. }
+        | FailureCriterion::Sliding { .. } => f.onset.mechanism_shear_strain.clone(),
     }
 }
 
