@@ -702,6 +702,22 @@ impl WallSpec {
         }
     }
 
+    /// The wall as the simulation's rigid boundary: [`Self::polyline`] with both faces
+    /// continued below the toe's level by the wall's thickness, into the base it stands on.
+    /// The outline's two ends are then no open ends: a particle at the wall's heel that has
+    /// sunk a little into the base still lies against the face, where past the end of an
+    /// open polyline it would take a normal from the end's vertex, pointing under the wall,
+    /// and be let through. Empty for a wall of height 0.
+    pub fn boundary_polyline(&self) -> Vec<[f64; 2]> {
+        let mut v = self.polyline();
+        if let (Some(first), Some(last)) = (v.first().copied(), v.last().copied()) {
+            let n = v.len();
+            v[0] = [first[0], first[1] - self.thickness];
+            v[n - 1] = [last[0], last[1] - self.thickness];
+        }
+        v
+    }
+
     /// The unit normal of the back face, pointing into the cliff.
     pub fn back_normal(&self) -> [f64; 2] {
         match self.open_side {
@@ -1016,7 +1032,7 @@ impl Scene {
     pub fn resolved_boundaries(&self) -> Vec<BoundarySpec> {
         let mut all = self.boundaries.clone();
         if let Some(w) = &self.walls {
-            let vertices = w.polyline();
+            let vertices = w.boundary_polyline();
             if !vertices.is_empty() {
                 all.push(BoundarySpec {
                     name: WALL_BOUNDARY.to_owned(),

@@ -417,3 +417,47 @@ fn a_coarse_short_sweep_of_two_walls_runs_and_its_wall_less_case_is_the_section_
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The wall's two faces go on into the base below its toe: a particle at the heel (the foot
+/// of the back face) that has sunk 0.1 mm into the base and moved 25 mm behind the face lies
+/// 25 mm inside the wall, the face's normal pushing it back out. On the outline alone, open
+/// at the toe, it lay past the outline's end: 25 mm away from the wall, its normal from the
+/// end's vertex pointing under the wall (a debris particle there was let through, and in the
+/// corner with the base the step's friction fixed point did not converge).
+#[test]
+fn a_particle_sunk_into_the_base_at_the_wall_s_heel_lies_inside_the_wall() {
+    let scene = backfill(
+        r#"[walls]
+height = 6.0
+toe = [0.0, 0.0]
+thickness = 1.0"#,
+    );
+    let spec = scene.walls.as_ref().unwrap();
+    let boundary = |vertices: Vec<[f64; 2]>| {
+        talus_scenarios::pfem::RigidBoundary::new(
+            "wall",
+            vertices,
+            talus_scenarios::pfem::ContactLaw::Rough,
+        )
+        .unwrap()
+    };
+    let wall = scene
+        .resolved_boundaries()
+        .into_iter()
+        .find(|b| b.name == talus_scenarios::scene::WALL_BOUNDARY)
+        .unwrap();
+    let (closed, open) = (boundary(wall.vertices), boundary(spec.polyline()));
+    let back = spec.back_normal();
+    let heel = [spec.toe[0] - 0.025 * back[0], spec.toe[1] - 1e-4];
+    let (gap, normal) = closed.signed_distance(heel);
+    assert!((gap + 0.025).abs() < 1e-12, "{gap}");
+    assert_eq!(normal, back);
+    // The open outline: past its end, away from the wall.
+    let (gap, normal) = open.signed_distance(heel);
+    assert!(gap > 0.0 && normal[0] * back[0] < 0.0, "{gap} {normal:?}");
+    // Above the toe's level the two are the same wall.
+    for y in [1e-4, 1.0, 5.9] {
+        let p = [heel[0], spec.toe[1] + y];
+        assert_eq!(closed.signed_distance(p), open.signed_distance(p));
+    }
+}
