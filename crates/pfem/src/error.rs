@@ -27,7 +27,7 @@ pub enum PfemError {
     Material(#[from] talus_material::MaterialError),
     /// The event clock cannot go on: the first state of its weathering phase fails at the
     /// level its last motion came to rest at, after `restarts` motions in a row started
-    /// again from it ([`crate::campaign::MAX_RESTARTS`]).
+    /// again from it ([`crate::campaign::Campaign::with_max_restarts`]).
     #[error(
         "the weathering cannot go on from level {level:e}: its first state fails ({criterion}) \
          after {restarts} motions started again from it came to rest"

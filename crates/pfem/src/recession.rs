@@ -6,8 +6,8 @@
 //! between quasi-static states, the friction staying constant, and each state is the
 //! elasto-plastic step from the previous one, so the history stays on the particles. A
 //! failure is declared when the failure index I = d_crest / H reaches I_failure
-//! ([`CrestIndex`]), or when no statically admissible state exists or the step would turn
-//! the mesh inside out ([`Inadmissibility`]). The failed mass
+//! ([`CrestIndex`]), or when no statically admissible state exists, the step would turn
+//! the mesh inside out or the state's contacts keep sliding ([`Inadmissibility`]). The failed mass
 //! ([`crate::reduction::failed_mass`]) is removed with whatever it leaves unconnected to the
 //! largest remaining piece ([`Remove`]), the reference of I is reset to the new crest, and
 //! the sequence goes on from the failure's cohesion until a given number of failures or until

@@ -48,11 +48,11 @@ pub enum FailureCriterion {
         triangle: usize,
     },
     /// A quasi-static state whose contacts keep sliding: the friction fixed point ended with
-    /// some contact's slip at least [`crate::campaign::SLIDING_MISMATCH`] of its particle's
-    /// spacing away from its estimate. Each solve lets the contact slide by as much as it is
-    /// allowed to without opening, and it takes all of it and more: no equilibrium with
-    /// non-dilatant Coulomb friction is near, the body slides off (a mechanism, as a
-    /// collapse is one).
+    /// μ|slip − ŝ| at some contact at least [`crate::campaign::SLIDING_MISMATCH`] of its
+    /// particle's spacing. Each solve lets the contact slide by as much as it is allowed to
+    /// without opening, and it takes all of it and more: no equilibrium with non-dilatant
+    /// Coulomb friction is near, the body slides off (a mechanism, as a collapse is one; its
+    /// mechanism is the next step's first solve, as for a collapse).
     Sliding {
         /// The largest μ |slip − estimate| left (m).
         mismatch: f64,

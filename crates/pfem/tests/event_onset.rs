@@ -198,7 +198,7 @@ fn until_ends_the_weathering_at_its_level() {
 /// A weathering phase whose first state fails starts the motion again at the level it came
 /// to rest at; when that keeps happening with the body standing still (here the motion
 /// counts as over after one step, and the cut is weathered past its collapse), the run
-/// stops after `MAX_RESTARTS` such motions rather than alternating for ever.
+/// stops after its limit of such motions (here 4) rather than alternating for ever.
 #[test]
 fn a_first_state_that_keeps_failing_stops_the_run_after_the_restarts() {
     let mut sim = dynamic_cut();
@@ -229,7 +229,8 @@ fn a_first_state_that_keeps_failing_stops_the_run_after_the_restarts() {
             count: 100,
         },
         0.0,
-    );
+    )
+    .with_max_restarts(4);
     let mut record = Record::default();
     let error = campaign.run(&mut sim, &mut record).unwrap_err();
     let message = error.to_string();
@@ -237,7 +238,7 @@ fn a_first_state_that_keeps_failing_stops_the_run_after_the_restarts() {
         matches!(
             error,
             talus_pfem::campaign::CampaignError::Pfem(talus_pfem::PfemError::NoProgress {
-                restarts: talus_pfem::campaign::MAX_RESTARTS,
+                restarts: 4,
                 ..
             })
         ),
@@ -246,7 +247,7 @@ fn a_first_state_that_keeps_failing_stops_the_run_after_the_restarts() {
     assert!(message.contains("NoAdmissibleState"), "{message}");
     // One onset per motion, each at the level the last motion came to rest at: the motion's
     // one step advances the front by Δt of real time.
-    let restarts = talus_pfem::campaign::MAX_RESTARTS as usize;
+    let restarts = 4;
     assert_eq!(record.onsets.len(), restarts, "{:?}", record.onsets);
     for (i, (level, criterion, _)) in record.onsets.iter().enumerate() {
         assert!((level - (5.0 / V + i as f64 * DT)).abs() < 1e-9, "{level}");
@@ -256,4 +257,10 @@ fn a_first_state_that_keeps_failing_stops_the_run_after_the_restarts() {
         );
     }
     assert_eq!(campaign.weathering.clock.motions() as usize, restarts);
+    // The run stops where the last motion came to rest: four steps of Δt simulated.
+    assert!(
+        (sim.time() - restarts as f64 * DT).abs() < 1e-12,
+        "{}",
+        sim.time()
+    );
 }

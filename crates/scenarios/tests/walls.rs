@@ -422,8 +422,8 @@ fn a_coarse_short_sweep_of_two_walls_runs_and_its_wall_less_case_is_the_section_
 /// of the back face) that has sunk 0.1 mm into the base and moved 25 mm behind the face lies
 /// 25 mm inside the wall, the face's normal pushing it back out. On the outline alone, open
 /// at the toe, it lay past the outline's end: 25 mm away from the wall, its normal from the
-/// end's vertex pointing under the wall (a debris particle there was let through, and in the
-/// corner with the base the step's friction fixed point did not converge).
+/// end's vertex pointing under the wall (the cliff's toe particle was let through there, and
+/// in the corner with the base the step's friction fixed point did not converge).
 #[test]
 fn a_particle_sunk_into_the_base_at_the_wall_s_heel_lies_inside_the_wall() {
     let scene = backfill(

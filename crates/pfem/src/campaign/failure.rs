@@ -83,16 +83,17 @@ impl<A: FailureDetector, B: FailureDetector> FailureDetector for (A, B) {
     }
 }
 
-/// The slip mismatch, over the particle's spacing, from which a quasi-static state whose
-/// friction fixed point did not converge counts as sliding ([`FailureCriterion::Sliding`]):
-/// a hundred times the fixed point's default tolerance. Below it, the fixed point converges
-/// slowly and the state is an error of the run.
+/// The friction fixed point's mismatch μ|slip − ŝ| over the particle's spacing from which a
+/// quasi-static state whose fixed point did not converge counts as sliding
+/// ([`FailureCriterion::Sliding`]): a hundred times the default `slip_tolerance` (10⁻³;
+/// the threshold does not follow a scene's own). Below it, the fixed point converges slowly
+/// and the state is an error of the run.
 pub const SLIDING_MISMATCH: f64 = 0.1;
 
 /// A failure when no statically admissible state exists (the program is infeasible), when
 /// the step would turn the mesh inside out (a mechanism too large to mesh), or when a
-/// quasi-static state's contacts keep sliding (its friction fixed point ends a tenth of a
-/// spacing or more from its estimate, [`SLIDING_MISMATCH`]).
+/// quasi-static state's contacts keep sliding (its friction fixed point ends with
+/// μ|slip − ŝ| of a tenth of a spacing or more, [`SLIDING_MISMATCH`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Inadmissibility;
@@ -214,9 +215,9 @@ mod tests {
         }
     }
 
-    /// A quasi-static state whose friction fixed point ends a tenth of a spacing or more
-    /// from its estimate slides; one nearer, or a time step that did not converge, is an
-    /// error of the run.
+    /// A quasi-static state whose friction fixed point ends with μ|slip − ŝ| of a tenth of a
+    /// spacing or more slides; one nearer, or a time step that did not converge, is an error
+    /// of the run.
     #[test]
     fn a_quasi_static_state_slides_when_its_slip_runs_a_tenth_of_a_spacing_away() {
         let d = Inadmissibility;

@@ -116,7 +116,7 @@ pub struct CampaignState {
     /// steps of the run.
     pub trial_steps: u64,
     /// The event clock: the motions started in a row from the first state of a weathering
-    /// phase, at the level the last motion came to rest at ([`MAX_RESTARTS`]).
+    /// phase, at the level the last motion came to rest at ([`Campaign::with_max_restarts`]).
     pub restarts: u32,
 }
 
@@ -154,6 +154,9 @@ pub struct Campaign<W, F, D> {
     pub search: Search,
     /// The campaign ends after this many failures (`None`: no limit).
     pub max_failures: Option<usize>,
+    /// The event clock: how many motions in a row may start from the first state of a
+    /// weathering phase before its failure stops the run ([`MAX_RESTARTS`] unless set).
+    pub max_restarts: u32,
     /// The loop's bookkeeping.
     pub state: CampaignState,
 }
@@ -207,11 +210,20 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
             debris,
             search,
             max_failures: None,
+            max_restarts: MAX_RESTARTS,
             state: CampaignState {
                 level,
                 ..CampaignState::default()
             },
         }
+    }
+
+    /// On the event clock, stops the run when the first state of a weathering phase fails
+    /// after `n` motions in a row have started from such states ([`MAX_RESTARTS`] unless
+    /// set).
+    pub fn with_max_restarts(mut self, n: u32) -> Self {
+        self.max_restarts = n;
+        self
     }
 
     /// Ends the campaign after `n` failures.

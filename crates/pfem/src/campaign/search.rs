@@ -44,8 +44,8 @@ pub enum Search {
     /// While the body stands, a weathering phase is a sequence of quasi-static states that
     /// raise the level (the front's real time) by `increment`, taking no simulated time;
     /// the first state of the phase re-equilibrates the body at the level it stands at.
-    /// The first state that fails (no admissible state, or the detector's index past its
-    /// threshold) is bracketed by bisection to `tolerance`, every trial one state from the
+    /// The first state that fails (the detector's verdict: no admissible state, contacts
+    /// that keep sliding, or its index past its threshold) is bracketed by bisection to `tolerance`, every trial one state from the
     /// last kept state on a clone, as [`Search::Bisection`] brackets c. The motion then
     /// starts from the highest level that stood (its state), the weathering written at the
     /// top of the bracket, just past it: time steps of Δt until the weathering sees the
@@ -63,13 +63,15 @@ pub enum Search {
     },
 }
 
-/// How many motions in a row the event clock starts from the first state of a weathering
-/// phase (at the level the last motion came to rest at, the front not advanced by a
-/// quasi-static state in between) before a failure of that first state stops the run. A
-/// state that fails again and again while the body stands still would otherwise alternate
-/// with motions that end at once; a landslide that sets off the next as it comes to rest
-/// is a restart too, so the limit leaves room for a chain of them.
-pub const MAX_RESTARTS: u32 = 10;
+/// How many motions in a row the event clock starts, by default, from the first state of a
+/// weathering phase (at the level the last motion came to rest at, the front not advanced by
+/// a quasi-static state in between) before a failure of that first state stops the run
+/// ([`Campaign::with_max_restarts`]). A state that fails again and again while the body
+/// stands still would otherwise alternate for ever with motions that end at once (each at
+/// least the quiet time, 20 steps by default). A landslide that sets off the next as it comes
+/// to rest is a restart too: the 2.5 m wall sweep chains up to three, so the limit is far
+/// above any chain seen, and a loop costs a few thousand steps before it stops.
+pub const MAX_RESTARTS: u32 = 100;
 
 /// A trial's verdict: the state stood (with the detector's index), or a failure.
 enum Verdict {
@@ -478,10 +480,12 @@ impl<W: Weathering, F: FailureDetector, D: Debris> Campaign<W, F, D> {
         self.state.states += 1;
         let verdict = self.quasi_static_trial(sim, level)?;
         // A phase's first state that fails starts the motion again at the level it came to
-        // rest at; after MAX_RESTARTS such motions in a row its failure stops the run.
+        // rest at; after `max_restarts` such motions in a row its failure stops the run.
         if first {
             if let Verdict::Failed { criterion, .. } = verdict {
-                if self.state.restarts >= MAX_RESTARTS {
+                if self.state.restarts >= self.max_restarts {
+                    // The run's state is the last good one.
+                    *sim = before;
                     return Err(crate::PfemError::NoProgress {
                         level,
                         restarts: self.state.restarts,
