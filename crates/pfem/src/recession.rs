@@ -265,7 +265,7 @@ impl RecessionParams {
         );
         Campaign::new(
             UniformWeathering::default(),
-            (Inadmissibility, detector),
+            (Inadmissibility::default(), detector),
             Remove {
                 resurface: self.resurface,
             },

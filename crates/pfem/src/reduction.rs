@@ -48,8 +48,9 @@ pub enum FailureCriterion {
         triangle: usize,
     },
     /// A quasi-static state whose contacts keep sliding: the friction fixed point ended with
-    /// μ|slip − ŝ| at some contact at least [`crate::campaign::SLIDING_MISMATCH`] of its
-    /// particle's spacing. Each solve lets the contact slide by as much as it is allowed to
+    /// μ|slip − ŝ| at some contact at least the detector's threshold of its particle's
+    /// spacing ([`crate::campaign::SLIDING_MISMATCH`] by default; any on the event clock,
+    /// [`crate::campaign::Inadmissibility::unsettled`]). Each solve lets the contact slide by as much as it is allowed to
     /// without opening, and it takes all of it and more: no equilibrium with non-dilatant
     /// Coulomb friction is near, the body slides off (a mechanism, as a collapse is one; its
     /// mechanism is the next step's first solve, as for a collapse).

@@ -117,7 +117,7 @@ fn run(increment: f64, tolerance: f64, until: f64, count: u64) -> (Record, End, 
     let crest = talus_pfem::campaign::CrestIndex::new(3.5e-3, H, H, 0.5);
     let mut campaign = Campaign::new(
         front(&sim),
-        (Inadmissibility, crest),
+        (Inadmissibility::unsettled(), crest),
         Keep,
         Search::Event {
             increment: increment / V,
@@ -220,7 +220,7 @@ fn a_first_state_that_keeps_failing_stops_the_run_after_the_restarts() {
     let crest = talus_pfem::campaign::CrestIndex::new(3.5e-3, H, H, 0.5);
     let mut campaign = Campaign::new(
         front,
-        (Inadmissibility, crest),
+        (Inadmissibility::unsettled(), crest),
         Keep,
         Search::Event {
             increment: 0.5 / V,

@@ -58,7 +58,10 @@ fn reduction_finds_the_cut_failure_and_its_wedge() {
     let crest_particle = nearest(&sim, [0.0, H]);
     let mut campaign = Campaign::new(
         UniformWeathering::default(),
-        (Inadmissibility, CrestIndex::new(3.5e-3, H, H, 0.25)),
+        (
+            Inadmissibility::default(),
+            CrestIndex::new(3.5e-3, H, H, 0.25),
+        ),
         Keep,
         Search::Stepping {
             decrement,

@@ -93,10 +93,35 @@ pub const SLIDING_MISMATCH: f64 = 0.1;
 /// A failure when no statically admissible state exists (the program is infeasible), when
 /// the step would turn the mesh inside out (a mechanism too large to mesh), or when a
 /// quasi-static state's contacts keep sliding (its friction fixed point ends with
-/// μ|slip − ŝ| of a tenth of a spacing or more, [`SLIDING_MISMATCH`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// μ|slip − ŝ| of at least `sliding_mismatch` of a spacing; by default a tenth,
+/// [`SLIDING_MISMATCH`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Inadmissibility;
+pub struct Inadmissibility {
+    /// The mismatch μ|slip − ŝ| over the particle's spacing from which a quasi-static state
+    /// whose friction fixed point did not converge counts as sliding. 0 counts every such
+    /// state: the event clock's, where a body that has just come to rest and finds no
+    /// equilibrium has not settled, and its motion goes on.
+    pub sliding_mismatch: f64,
+}
+
+impl Default for Inadmissibility {
+    fn default() -> Self {
+        Self {
+            sliding_mismatch: SLIDING_MISMATCH,
+        }
+    }
+}
+
+impl Inadmissibility {
+    /// The detector of the event clock: every quasi-static state whose friction fixed point
+    /// does not converge slides (the motion goes on from it).
+    pub fn unsettled() -> Self {
+        Self {
+            sliding_mismatch: 0.0,
+        }
+    }
+}
 
 impl FailureDetector for Inadmissibility {
     fn no_state(&self, error: &PfemError) -> Option<FailureCriterion> {
@@ -114,7 +139,7 @@ impl FailureDetector for Inadmissibility {
                     },
                 quasi_static: true,
                 ..
-            } if *relative >= SLIDING_MISMATCH => Some(FailureCriterion::Sliding {
+            } if *relative >= self.sliding_mismatch => Some(FailureCriterion::Sliding {
                 mismatch: *mismatch,
                 relative: *relative,
             }),
@@ -220,7 +245,7 @@ mod tests {
     /// of the run.
     #[test]
     fn a_quasi_static_state_slides_when_its_slip_runs_a_tenth_of_a_spacing_away() {
-        let d = Inadmissibility;
+        let d = Inadmissibility::default();
         assert_eq!(
             d.no_state(&friction_failure(0.92, true)),
             Some(FailureCriterion::Sliding {
@@ -234,5 +259,12 @@ mod tests {
         ));
         assert_eq!(d.no_state(&friction_failure(0.099, true)), None);
         assert_eq!(d.no_state(&friction_failure(0.92, false)), None);
+        // The event clock's: any quasi-static state that did not converge.
+        let e = Inadmissibility::unsettled();
+        assert!(matches!(
+            e.no_state(&friction_failure(0.0079, true)),
+            Some(FailureCriterion::Sliding { .. })
+        ));
+        assert_eq!(e.no_state(&friction_failure(0.92, false)), None);
     }
 }

@@ -1074,7 +1074,7 @@ fn new_campaign(scene: &Scene, front: Front, g: &FrontGeometry) -> FrontCampaign
     match event_search(scene, g) {
         Some(search) => {
             let crest = CrestIndex::new(DISPLACED_RATIO, g.height, g.hi, g.tolerance);
-            let detector = (Inadmissibility, crest);
+            let detector = (Inadmissibility::unsettled(), crest);
             FrontCampaign::Event(Campaign::new(front, detector, Keep, search, 0.0))
         }
         None => {
