@@ -45,8 +45,9 @@ pub enum Search {
     /// raise the level (the front's real time) by `increment`, taking no simulated time;
     /// the first state of the phase re-equilibrates the body at the level it stands at.
     /// The first state that fails (the detector's verdict: no admissible state, contacts
-    /// that keep sliding, or its index past its threshold) is bracketed by bisection to `tolerance`, every trial one state from the
-    /// last kept state on a clone, as [`Search::Bisection`] brackets c. The motion then
+    /// that keep sliding, or its index past its threshold) is bracketed by bisection to
+    /// `tolerance`, every trial one state from the last kept state on a clone, as
+    /// [`Search::Bisection`] brackets c. The motion then
     /// starts from the highest level that stood (its state), the weathering written at the
     /// top of the bracket, just past it: time steps of Δt until the weathering sees the
     /// motion end, and a new weathering phase.
